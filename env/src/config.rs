@@ -1,0 +1,268 @@
+//! The environment's whole configuration in one serde struct, loadable from TOML or JSON.
+//!
+//! Each part lives beside what it configures ([`RobotConfig`] in `robot.rs`, [`HumanConfig`] in
+//! `human.rs`, [`TofConfig`] in `tof.rs`); this file holds the timing and the aggregate.
+//! `Default` is the paper's setup; [`EnvConfig::validate`] names the first field that is wrong.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::ConfigError;
+use crate::human::HumanConfig;
+use crate::robot::RobotConfig;
+use crate::tof::TofConfig;
+
+/// Physics and sensing rates.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhysicsConfig {
+    /// Physics time step (s). Default 0.002 (500 Hz, the UR e-Series control rate).
+    pub dt: f32,
+    /// One `env.step()`: the ToF sensor period (s), a whole number of physics steps.
+    /// Default 0.030 (the VL53L0X's default timing budget).
+    pub sensor_period: f32,
+    /// Rapier solver iterations. Default 1: no contacts are solved in this scene (see `world.rs`),
+    /// and the multibody's joint motors track as well with 1 as with 4, at 2.8x the speed.
+    pub solver_iterations: usize,
+    /// Gravity along −z (m/s²). Default 9.81.
+    pub gravity: f32,
+}
+
+impl Default for PhysicsConfig {
+    fn default() -> Self {
+        PhysicsConfig {
+            dt: 0.002,
+            sensor_period: 0.030,
+            solver_iterations: 1,
+            gravity: 9.81,
+        }
+    }
+}
+
+impl PhysicsConfig {
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_positive("physics.dt", self.dt)?;
+        if self.dt > 0.02 {
+            return Err(ConfigError::invalid(
+                "physics.dt",
+                self.dt,
+                "must be at most 0.02 s for a stable arm",
+            ));
+        }
+        check_positive("physics.sensor_period", self.sensor_period)?;
+        let n = self.sensor_period / self.dt;
+        if n.round() < 1.0 || (n - n.round()).abs() > 1e-3 {
+            return Err(ConfigError::invalid(
+                "physics.sensor_period",
+                self.sensor_period,
+                format!("must be a whole multiple of physics.dt = {}", self.dt),
+            ));
+        }
+        if self.solver_iterations == 0 || self.solver_iterations > 64 {
+            return Err(ConfigError::invalid(
+                "physics.solver_iterations",
+                self.solver_iterations,
+                "must be in 1..=64",
+            ));
+        }
+        check_finite("physics.gravity", self.gravity)?;
+        Ok(())
+    }
+
+    /// Physics steps per sensor period.
+    pub fn substeps(&self) -> usize {
+        (self.sensor_period / self.dt).round() as usize
+    }
+}
+
+/// Everything that defines an environment. `Default` is the paper's scenario.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EnvConfig {
+    /// Time steps.
+    pub physics: PhysicsConfig,
+    /// The UR10 and its joint targets.
+    pub robot: RobotConfig,
+    /// The walking person.
+    pub human: HumanConfig,
+    /// The ToF rings.
+    pub sensors: TofConfig,
+    /// Episode settings.
+    pub episode: EpisodeConfig,
+}
+
+/// Episode length and ending.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EpisodeConfig {
+    /// Steps (sensor periods) after which `truncated` is set. Default 2000 (60 s at 30 ms).
+    pub max_steps: u32,
+    /// End the episode (`terminated`) when an arm link touches the person. Default false:
+    /// the paper's arm moves blind, so contacts are allowed and merely reported in `reward`.
+    pub terminate_on_contact: bool,
+}
+
+impl Default for EpisodeConfig {
+    fn default() -> Self {
+        EpisodeConfig {
+            max_steps: 2000,
+            terminate_on_contact: false,
+        }
+    }
+}
+
+impl EnvConfig {
+    /// Checks every part; the error names the first bad field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.physics.validate()?;
+        self.robot.validate()?;
+        self.human.validate()?;
+        self.sensors.validate()?;
+        if self.episode.max_steps == 0 {
+            return Err(ConfigError::invalid(
+                "episode.max_steps",
+                0,
+                "must be at least 1",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Reads and validates a `.toml` or `.json` file; fields left out keep their defaults.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ConfigError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            path: path.into(),
+            source,
+        })?;
+        let cfg = match path.extension().and_then(|e| e.to_str()) {
+            Some("toml") => Self::from_toml(&text),
+            Some("json") => Self::from_json(&text),
+            _ => return Err(ConfigError::Format { path: path.into() }),
+        };
+        cfg.map_err(|e| match e {
+            ConfigError::Parse { message, .. } => ConfigError::Parse {
+                path: path.into(),
+                message,
+            },
+            other => other,
+        })
+    }
+
+    /// Parses and validates TOML text.
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let cfg: EnvConfig = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            path: "<toml>".into(),
+            message: e.to_string(),
+        })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Parses and validates JSON text.
+    pub fn from_json(text: &str) -> Result<Self, ConfigError> {
+        let cfg: EnvConfig = serde_json::from_str(text).map_err(|e| ConfigError::Parse {
+            path: "<json>".into(),
+            message: e.to_string(),
+        })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// The configuration as pretty TOML (for `meta.json`-style records and templates).
+    pub fn to_toml(&self) -> String {
+        // Every field is a plain number, bool, array or table: serialisation cannot fail.
+        toml::to_string_pretty(self).expect("EnvConfig serialises to TOML")
+    }
+}
+
+/// Errors unless `v` is finite.
+pub(crate) fn check_finite(field: &str, v: f32) -> Result<(), ConfigError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(field, v, "must be a finite number"))
+    }
+}
+
+/// Errors unless `v` is finite and > 0.
+pub(crate) fn check_positive(field: &str, v: f32) -> Result<(), ConfigError> {
+    check_finite(field, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(field, v, "must be > 0"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_valid_and_round_trips_through_toml_and_json() {
+        let cfg = EnvConfig::default();
+        cfg.validate().unwrap();
+        assert_eq!(EnvConfig::from_toml(&cfg.to_toml()).unwrap(), cfg);
+        assert_eq!(
+            EnvConfig::from_json(&serde_json::to_string(&cfg).unwrap()).unwrap(),
+            cfg
+        );
+    }
+
+    #[test]
+    fn partial_file_keeps_defaults_and_bad_values_name_the_field() {
+        let cfg = EnvConfig::from_toml("[sensors]\nrays_per_sensor = 1\n").unwrap();
+        assert_eq!(cfg.sensors.rays_per_sensor, 1);
+        assert_eq!(cfg.sensors.max_range, 2.0);
+        for (text, field) in [
+            ("[sensors]\nmax_range = -1.0\n", "sensors.max_range"),
+            (
+                "[sensors]\nsensors_per_ring = 0\n",
+                "sensors.sensors_per_ring",
+            ),
+            (
+                "[physics]\nsensor_period = 0.031\n",
+                "physics.sensor_period",
+            ),
+            ("[human]\nradius = nan\n", "human.radius"),
+            (
+                "[[sensors.rings]]\nlink = 9\nposition = 0.5\n",
+                "sensors.rings[0].link",
+            ),
+        ] {
+            let e = EnvConfig::from_toml(text).unwrap_err().to_string();
+            assert!(e.contains(field), "{text:?} gave {e}");
+        }
+        let e = EnvConfig::from_toml("[sensors]\nmax_rnge = 2.0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("max_rnge"), "unknown field not named: {e}");
+    }
+
+    #[test]
+    fn file_errors_name_the_file() {
+        let e = EnvConfig::from_file("/nonexistent/x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("/nonexistent/x.toml"), "{e}");
+        let dir = std::env::temp_dir().join(format!("insideout-cfg-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("bad.json");
+        std::fs::write(&p, "{\"sensors\": {\"fov\": 4.0}}").unwrap();
+        assert!(
+            EnvConfig::from_file(&p)
+                .unwrap_err()
+                .to_string()
+                .contains("sensors.fov")
+        );
+        let p = dir.join("cfg.yaml");
+        std::fs::write(&p, "").unwrap();
+        assert!(matches!(
+            EnvConfig::from_file(&p),
+            Err(ConfigError::Format { .. })
+        ));
+    }
+}

@@ -1,0 +1,483 @@
+//! [`Env`]: the UR10 with its ToF rings and a walking person, behind Gymnasium's contract.
+//!
+//! ## Description
+//! A UR10 arm on the floor moves to uniform random joint targets (the paper's setup) while a
+//! person walks around it. Three rings of 16 time-of-flight rangers on the arm's links look
+//! outward; the task is to find the person's floor position from their sparse returns.
+//!
+//! ## Action
+//! [`Action::Auto`] (default): the paper's random joint targets, re-drawn every 2–4 s.
+//! [`Action::JointTargets`]: six joint targets (rad) inside [`Env::action_space`]. Either way the
+//! commanded target moves toward the goal no faster than the UR10's joint speed limits.
+//!
+//! ## Observation
+//! [`Observation::readings`]: one [`Reading`] per sensor, ring-major (ring 0's 16 sensors, then
+//! ring 1's...), each with its distance, label and world-frame geometry; plus the joint angles and
+//! velocities. Flattened by [`Observation::write_flat`] (the [`Env::observation_space`] order):
+//!
+//! | index | meaning | unit | range |
+//! |---|---|---|---|
+//! | 0..S | sensor distance (`max_range` = no return) | m | [0, max_range] |
+//! | S..S+6 | joint angles, base to wrist 3 | rad | [-2π, 2π] |
+//! | S+6..S+12 | joint velocities | rad/s | ±1.5 × speed limit |
+//!
+//! ## Reward
+//! The minimum distance between the person's capsule and any arm link's capsule surface (m);
+//! negative when they overlap. It is what speed-and-separation monitoring keeps positive.
+//!
+//! ## Start state
+//! Joint angles uniform in the target ranges, at rest; the person uniform in the workspace
+//! annulus (outside the keep-out disc), random heading, mean speed.
+//!
+//! ## Episode end
+//! `truncated` after `episode.max_steps` steps (default 2000 = 60 s). `terminated` only when
+//! `episode.terminate_on_contact` is set and an arm link touches the person.
+//!
+//! ## Timing
+//! One step is one sensor period (default 30 ms = 15 physics steps of 2 ms). Bodies move, the
+//! physics steps, and the rays are cast after the last physics step: rapier's queries see the
+//! world as of the last step.
+//!
+//! ## Seeding
+//! `reset(Some(seed))` re-seeds the env's generator; `reset(None)` continues it (from OS entropy
+//! if the env was never seeded). Robot, walk and sensor noise draw from separate streams derived
+//! from the episode seed, so changing the sensor model leaves the trajectories unchanged.
+
+use rand::{RngExt, SeedableRng, rngs::StdRng};
+use rapier3d::prelude::Vector;
+use serde::{Deserialize, Serialize};
+
+use crate::capsule::segment_distance;
+use crate::config::EnvConfig;
+use crate::error::{ConfigError, EnvError};
+use crate::human::{HumanPose, Walk};
+use crate::robot::{LinkCapsule, NUM_JOINTS, TargetGenerator, link_capsules, uniform};
+use crate::space::BoxSpace;
+use crate::tof::{Reading, Sensor, layout, make_reading};
+use crate::world::World;
+
+/// What to do with the arm during one step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum Action {
+    /// The paper's uniform random joint targets.
+    #[default]
+    Auto,
+    /// Drive the arm to these joint targets (rad), base to wrist 3.
+    JointTargets([f32; NUM_JOINTS]),
+}
+
+/// What the robot senses: its 48 readings and its own joint state.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Observation {
+    /// One reading per sensor, ring-major.
+    pub readings: Vec<Reading>,
+    /// Joint angles (rad).
+    pub joint_angles: [f32; NUM_JOINTS],
+    /// Joint velocities (rad/s).
+    pub joint_velocities: [f32; NUM_JOINTS],
+    /// Episode time (s).
+    pub time: f32,
+}
+
+impl Observation {
+    /// Number of readings labelled [`crate::Label::Human`].
+    pub fn human_returns(&self) -> usize {
+        self.readings.iter().filter(|r| r.is_human()).count()
+    }
+
+    /// Copies `other` into `self`, reusing `self`'s buffer (no allocation once sized).
+    pub fn copy_from(&mut self, other: &Observation) {
+        self.readings.clone_from(&other.readings);
+        self.joint_angles = other.joint_angles;
+        self.joint_velocities = other.joint_velocities;
+        self.time = other.time;
+    }
+
+    /// Appends the flat vector of [`Env::observation_space`] to `out`.
+    pub fn write_flat(&self, out: &mut Vec<f32>) {
+        out.extend(self.readings.iter().map(|r| r.distance));
+        out.extend_from_slice(&self.joint_angles);
+        out.extend_from_slice(&self.joint_velocities);
+    }
+}
+
+/// The arm's state as the controller knows it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RobotState {
+    /// Joint angles (rad).
+    pub joint_angles: [f32; NUM_JOINTS],
+    /// Joint velocities (rad/s).
+    pub joint_velocities: [f32; NUM_JOINTS],
+    /// The rate-limited target sent to the motors (rad).
+    pub commanded: [f32; NUM_JOINTS],
+    /// The goal the commanded target moves toward (rad).
+    pub goal: [f32; NUM_JOINTS],
+}
+
+/// Ground truth that comes with every step (Gymnasium's `info`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Info {
+    /// The person's floor pose, world frame.
+    pub human: HumanPose,
+    /// The arm.
+    pub robot: RobotState,
+    /// Minimum human–arm capsule separation (m), negative when overlapping.
+    pub min_separation: f32,
+    /// Episode time (s).
+    pub time: f32,
+    /// Steps taken in this episode.
+    pub step: u32,
+    /// The seed this episode's streams derive from (reproduce it with `reset(Some(seed))` on a fresh env).
+    pub episode_seed: u64,
+}
+
+/// The result of [`Env::step`].
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Step {
+    /// What the robot senses after the step.
+    pub observation: Observation,
+    /// Minimum human–arm separation (m); see the module docs.
+    pub reward: f32,
+    /// A real end of the episode (contact, when `terminate_on_contact`).
+    pub terminated: bool,
+    /// The time limit was reached.
+    pub truncated: bool,
+    /// Ground truth.
+    pub info: Info,
+}
+
+/// The environment. See the module docs for the full contract.
+pub struct Env {
+    cfg: EnvConfig,
+    sensors: Vec<Sensor>,
+    capsules: Vec<LinkCapsule>,
+    world: World,
+    walk: Walk,
+    targets: TargetGenerator,
+    automatic: bool,
+    seed_rng: StdRng,
+    seeded: bool,
+    robot_rng: StdRng,
+    human_rng: StdRng,
+    sensor_rng: StdRng,
+    obs: Observation,
+    info: Info,
+    done: bool,
+}
+
+/// Derives independent stream seeds from one episode seed (SplitMix64 finaliser).
+fn stream_seed(seed: u64, stream: u64) -> u64 {
+    let mut z = seed.wrapping_add(stream.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl Env {
+    /// Builds an environment after validating `cfg`. Call [`Env::reset`] before stepping.
+    pub fn new(cfg: EnvConfig) -> Result<Env, ConfigError> {
+        cfg.validate()?;
+        let sensors = layout(&cfg.sensors, &cfg.robot.link_radius);
+        let capsules = (1..=NUM_JOINTS)
+            .flat_map(|i| link_capsules(i, cfg.robot.link_radius[i - 1]))
+            .collect();
+        let mut rng = StdRng::seed_from_u64(0);
+        let q0 = std::array::from_fn(|j| (cfg.robot.joint_low[j] + cfg.robot.joint_high[j]) / 2.0);
+        let walk = Walk::start(&cfg.human, &mut rng);
+        let world = World::new(&cfg, &q0, walk.pose.x, walk.pose.y);
+        let targets = TargetGenerator::new(&cfg.robot, q0, &mut rng);
+        let n = sensors.len();
+        Ok(Env {
+            sensors,
+            capsules,
+            world,
+            walk,
+            targets,
+            automatic: true,
+            seed_rng: StdRng::seed_from_u64(0),
+            seeded: false,
+            robot_rng: StdRng::seed_from_u64(0),
+            human_rng: StdRng::seed_from_u64(0),
+            sensor_rng: rng,
+            obs: Observation {
+                readings: vec![Reading::default(); n],
+                ..Observation::default()
+            },
+            info: Info::default(),
+            done: true,
+            cfg,
+        })
+    }
+
+    /// The configuration this env was built with.
+    pub fn config(&self) -> &EnvConfig {
+        &self.cfg
+    }
+
+    /// The sensors' link-frame layout.
+    pub fn sensors(&self) -> &[Sensor] {
+        &self.sensors
+    }
+
+    /// The rapier world, for users who want to inspect or render it.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The latest observation (as returned by the last `reset`/`step`).
+    pub fn observation(&self) -> &Observation {
+        &self.obs
+    }
+
+    /// The latest ground truth.
+    pub fn info(&self) -> &Info {
+        &self.info
+    }
+
+    /// The arm's link capsules (link frames), for rendering and separation.
+    pub fn capsules(&self) -> &[LinkCapsule] {
+        &self.capsules
+    }
+
+    /// Starts a new episode. `Some(seed)` re-seeds (bit-identical episodes for equal seeds and
+    /// configs on the same build and machine); `None` continues the env's generator.
+    pub fn reset(&mut self, seed: Option<u64>) -> (Observation, Info) {
+        self.reset_in_place(seed);
+        (self.obs.clone(), self.info)
+    }
+
+    /// [`Env::reset`] without copying the observation out; read it with [`Env::observation`].
+    pub fn reset_in_place(&mut self, seed: Option<u64>) {
+        match seed {
+            Some(s) => {
+                self.seed_rng = StdRng::seed_from_u64(s);
+                self.seeded = true;
+            }
+            None if !self.seeded => {
+                self.seed_rng = rand::make_rng::<StdRng>();
+                self.seeded = true;
+            }
+            None => {}
+        }
+        let episode_seed: u64 = self.seed_rng.random();
+        self.robot_rng = StdRng::seed_from_u64(stream_seed(episode_seed, 1));
+        self.human_rng = StdRng::seed_from_u64(stream_seed(episode_seed, 2));
+        self.sensor_rng = StdRng::seed_from_u64(stream_seed(episode_seed, 3));
+        let r = &self.cfg.robot;
+        let q0: [f32; NUM_JOINTS] =
+            std::array::from_fn(|j| uniform(&mut self.robot_rng, r.joint_low[j], r.joint_high[j]));
+        self.targets = TargetGenerator::new(r, q0, &mut self.robot_rng);
+        self.automatic = true;
+        self.walk = Walk::start(&self.cfg.human, &mut self.human_rng);
+        // A fresh world: no broad-phase, island or warm-start state carries over between episodes.
+        self.world = World::new(&self.cfg, &q0, self.walk.pose.x, self.walk.pose.y);
+        // One physics step at rest so the query pipeline sees the scene (rapier's queries lag a step).
+        self.world.set_motor_targets(r, &q0, &[0.0; NUM_JOINTS]);
+        self.world.step();
+        self.info = Info {
+            episode_seed,
+            ..Info::default()
+        };
+        self.done = false;
+        self.sense();
+    }
+
+    /// Advances one sensor period. Errors on an invalid action or after the episode ended.
+    pub fn step(&mut self, action: &Action) -> Result<Step, EnvError> {
+        let mut out = Step::default();
+        self.step_into(action, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Env::step`] into a caller-owned [`Step`], reusing its buffers: no allocation per step.
+    pub fn step_into(&mut self, action: &Action, out: &mut Step) -> Result<(), EnvError> {
+        self.advance(action)?;
+        out.observation.copy_from(&self.obs);
+        out.reward = self.info.min_separation;
+        out.terminated = self.cfg.episode.terminate_on_contact && self.info.min_separation <= 0.0;
+        out.truncated = self.info.step >= self.cfg.episode.max_steps;
+        out.info = self.info;
+        self.done = out.terminated || out.truncated;
+        Ok(())
+    }
+
+    /// Teleports the arm to joint angles `q` (rad, at rest, holding there) and the person to floor
+    /// point (`x`, `y`) (m, standing still), steps the physics once so the rays see it, and senses.
+    /// For tests and scripted scenes; the episode goes on from there.
+    pub fn set_state(
+        &mut self,
+        q: [f32; NUM_JOINTS],
+        x: f32,
+        y: f32,
+    ) -> Result<&Observation, EnvError> {
+        let r = &self.cfg.robot;
+        for (j, &v) in q.iter().enumerate() {
+            if !(v >= r.joint_low[j] && v <= r.joint_high[j]) {
+                return Err(EnvError::Action {
+                    joint: j,
+                    value: v,
+                    low: r.joint_low[j],
+                    high: r.joint_high[j],
+                });
+            }
+        }
+        if !(x.is_finite() && y.is_finite() && self.cfg.human.contains(x, y)) {
+            return Err(EnvError::Config(ConfigError::invalid(
+                "human position",
+                (x, y),
+                "must lie inside the workspace and outside the keep-out disc",
+            )));
+        }
+        self.targets.goal = q;
+        self.targets.commanded = q;
+        self.targets.commanded_rate = [0.0; NUM_JOINTS];
+        self.automatic = false;
+        self.walk.pose = HumanPose {
+            x,
+            y,
+            heading: self.walk.pose.heading,
+            vx: 0.0,
+            vy: 0.0,
+        };
+        self.world.set_joint_angles(&q);
+        self.world.set_motor_targets(r, &q, &[0.0; NUM_JOINTS]);
+        self.world.set_human(x, y);
+        self.world.step();
+        self.sense();
+        Ok(&self.obs)
+    }
+
+    /// Whether the episode has ended (a `reset` is due).
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    fn advance(&mut self, action: &Action) -> Result<(), EnvError> {
+        if self.done {
+            return Err(EnvError::NeedsReset);
+        }
+        match action {
+            Action::Auto => {
+                if !self.automatic {
+                    self.automatic = true;
+                    self.targets.draw(&self.cfg.robot, &mut self.robot_rng);
+                }
+            }
+            Action::JointTargets(q) => {
+                let r = &self.cfg.robot;
+                for (j, &v) in q.iter().enumerate() {
+                    if !(v >= r.joint_low[j] && v <= r.joint_high[j]) {
+                        return Err(EnvError::Action {
+                            joint: j,
+                            value: v,
+                            low: r.joint_low[j],
+                            high: r.joint_high[j],
+                        });
+                    }
+                }
+                self.automatic = false;
+                self.targets.goal = *q;
+            }
+        }
+        let dt = self.cfg.physics.dt;
+        for _ in 0..self.cfg.physics.substeps() {
+            self.targets
+                .advance(&self.cfg.robot, dt, self.automatic, &mut self.robot_rng);
+            self.world.set_motor_targets(
+                &self.cfg.robot,
+                &self.targets.commanded,
+                &self.targets.commanded_rate,
+            );
+            self.walk.advance(&self.cfg.human, dt, &mut self.human_rng);
+            self.world.set_human(self.walk.pose.x, self.walk.pose.y);
+            self.world.step();
+        }
+        self.info.step += 1;
+        self.info.time = self.info.step as f32 * self.cfg.physics.sensor_period;
+        self.sense();
+        if !self.info.min_separation.is_finite()
+            || self.obs.joint_angles.iter().any(|q| !q.is_finite())
+        {
+            self.done = true;
+            return Err(EnvError::Diverged {
+                time: self.info.time,
+                what: "arm state",
+            });
+        }
+        Ok(())
+    }
+
+    /// Casts the rays and fills the observation and ground truth from the current world.
+    fn sense(&mut self) {
+        let poses = self.world.link_poses();
+        let max = self.cfg.sensors.max_range;
+        for (reading, sensor) in self.obs.readings.iter_mut().zip(&self.sensors) {
+            let pose = &poses[sensor.link];
+            let ret = self.world.cast(sensor, pose, max);
+            *reading = make_reading(&self.cfg.sensors, sensor, pose, ret, &mut self.sensor_rng);
+        }
+        self.obs.joint_angles = self.world.joint_angles();
+        self.obs.joint_velocities = self.world.joint_velocities();
+        self.obs.time = self.info.time;
+        self.info.human = self.walk.pose;
+        self.info.robot = RobotState {
+            joint_angles: self.obs.joint_angles,
+            joint_velocities: self.obs.joint_velocities,
+            commanded: self.targets.commanded,
+            goal: self.targets.goal,
+        };
+        self.info.min_separation = self.min_separation(&poses);
+    }
+
+    fn min_separation(&self, poses: &[rapier3d::prelude::Pose]) -> f32 {
+        let h = &self.cfg.human;
+        let (x, y) = (self.walk.pose.x, self.walk.pose.y);
+        let hp = Vector::new(x, y, h.radius);
+        let hq = Vector::new(x, y, h.height - h.radius);
+        self.capsules
+            .iter()
+            .map(|c| {
+                let p = &poses[c.link];
+                segment_distance(p.transform_point(c.a), p.transform_point(c.b), hp, hq)
+                    - c.radius
+                    - h.radius
+            })
+            .fold(f32::INFINITY, f32::min)
+    }
+
+    /// The flat observation's bounds (see the table in the module docs).
+    pub fn observation_space(&self) -> BoxSpace {
+        let s = &self.cfg.sensors;
+        let n = self.sensors.len();
+        let tau = std::f32::consts::TAU;
+        let mut low = vec![0.0; n];
+        let mut high = vec![s.max_range; n];
+        let mut names: Vec<String> = (0..n)
+            .map(|i| format!("sensor[{i}].distance (m)"))
+            .collect();
+        for j in 0..NUM_JOINTS {
+            low.push(-tau);
+            high.push(tau);
+            names.push(format!("joint[{j}].angle (rad)"));
+        }
+        for j in 0..NUM_JOINTS {
+            let v = 1.5 * self.cfg.robot.max_speed[j];
+            low.push(-v);
+            high.push(v);
+            names.push(format!("joint[{j}].velocity (rad/s)"));
+        }
+        BoxSpace { low, high, names }
+    }
+
+    /// The bounds of [`Action::JointTargets`]: the configured target ranges (rad).
+    pub fn action_space(&self) -> BoxSpace {
+        let r = &self.cfg.robot;
+        BoxSpace {
+            low: r.joint_low.to_vec(),
+            high: r.joint_high.to_vec(),
+            names: (0..NUM_JOINTS)
+                .map(|j| format!("joint[{j}].target (rad)"))
+                .collect(),
+        }
+    }
+}

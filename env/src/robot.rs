@@ -1,0 +1,386 @@
+//! The UR10 arm: its kinematics (standard DH), its links as capsules, and the joint-target
+//! generator that drives it (the paper's uniform random targets, rate-limited to the UR10's
+//! joint speed limits).
+//!
+//! Frames: link `i` (1..=6) carries the standard DH frame `i`; link 0 is the fixed base whose
+//! frame is the world frame (origin on the floor under the base, z up).
+
+use rand::{RngExt, rngs::StdRng};
+use rapier3d::prelude::{Pose, Rotation, Vector};
+use serde::{Deserialize, Serialize};
+
+use crate::config::{check_finite, check_positive};
+use crate::error::ConfigError;
+
+/// Number of revolute joints of the UR10.
+pub const NUM_JOINTS: usize = 6;
+
+/// Universal Robots' published UR10 standard-DH `d` parameters (m).
+pub const UR10_D: [f32; NUM_JOINTS] = [0.1273, 0.0, 0.0, 0.163941, 0.1157, 0.0922];
+/// UR10 standard-DH `a` parameters (m).
+pub const UR10_A: [f32; NUM_JOINTS] = [0.0, -0.612, -0.5723, 0.0, 0.0, 0.0];
+/// UR10 standard-DH `alpha` parameters (rad).
+pub const UR10_ALPHA: [f32; NUM_JOINTS] = [
+    std::f32::consts::FRAC_PI_2,
+    0.0,
+    0.0,
+    std::f32::consts::FRAC_PI_2,
+    -std::f32::consts::FRAC_PI_2,
+    0.0,
+];
+/// UR10 link masses (kg), links 1..=6.
+pub const UR10_MASS: [f32; NUM_JOINTS] = [7.1, 12.7, 4.27, 2.0, 2.0, 0.365];
+
+/// Names of the links, index 0 = base, for configs and error messages.
+pub const LINK_NAMES: [&str; NUM_JOINTS + 1] = [
+    "base",
+    "shoulder",
+    "upper_arm",
+    "forearm",
+    "wrist_1",
+    "wrist_2",
+    "wrist_3",
+];
+
+/// The arm's configuration: joint target ranges, speed limits and motor gains.
+///
+/// `Default` is the paper's setup: uniform random joint targets, re-drawn every 2–4 s, inside
+/// ranges that keep every link above the floor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobotConfig {
+    /// Lower bound of the random (and of explicit) joint targets (rad). Default: base ±π,
+    /// shoulder −130°, elbow −70°, wrists −π.
+    pub joint_low: [f32; NUM_JOINTS],
+    /// Upper bound of the joint targets (rad). Default: shoulder −50°, elbow +70°, others +π.
+    pub joint_high: [f32; NUM_JOINTS],
+    /// Maximum joint speeds (rad/s); the commanded target moves no faster. Default: the UR10's
+    /// 120°/s for base and shoulder, 180°/s for elbow and wrists.
+    pub max_speed: [f32; NUM_JOINTS],
+    /// Maximum joint acceleration of the commanded target (rad/s²): it speeds up and brakes at
+    /// this rate, so the motors never overshoot the speed limits. Default 10.
+    pub max_accel: f32,
+    /// Shortest time between two random targets (s). Default 2.0.
+    pub target_period_min: f32,
+    /// Longest time between two random targets (s); each period is uniform in [min, max]. Default 4.0.
+    pub target_period_max: f32,
+    /// Motor stiffness (acceleration-based, 1/s²). Default 1e4.
+    pub stiffness: f32,
+    /// Motor damping (acceleration-based, 1/s). Default 200.
+    pub damping: f32,
+    /// Capsule radius of each link 1..=6 (m). Default 0.075, 0.075, 0.06, 0.045, 0.045, 0.045.
+    pub link_radius: [f32; NUM_JOINTS],
+    /// Radius of the base cylinder (m). Default 0.095.
+    pub base_radius: f32,
+    /// Height of the base cylinder standing on the floor (m). Default 0.09.
+    pub base_height: f32,
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        use std::f32::consts::PI;
+        let deg = PI / 180.0;
+        RobotConfig {
+            joint_low: [-PI, -130.0 * deg, -70.0 * deg, -PI, -PI, -PI],
+            joint_high: [PI, -50.0 * deg, 70.0 * deg, PI, PI, PI],
+            max_speed: [
+                120.0 * deg,
+                120.0 * deg,
+                180.0 * deg,
+                180.0 * deg,
+                180.0 * deg,
+                180.0 * deg,
+            ],
+            max_accel: 10.0,
+            target_period_min: 2.0,
+            target_period_max: 4.0,
+            stiffness: 1.0e4,
+            damping: 200.0,
+            link_radius: [0.075, 0.075, 0.06, 0.045, 0.045, 0.045],
+            base_radius: 0.095,
+            base_height: 0.09,
+        }
+    }
+}
+
+impl RobotConfig {
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        for j in 0..NUM_JOINTS {
+            let (lo, hi) = (self.joint_low[j], self.joint_high[j]);
+            check_finite(&format!("robot.joint_low[{j}]"), lo)?;
+            check_finite(&format!("robot.joint_high[{j}]"), hi)?;
+            if lo > hi {
+                return Err(ConfigError::invalid(
+                    format!("robot.joint_low[{j}]"),
+                    lo,
+                    format!("must not exceed robot.joint_high[{j}] = {hi}"),
+                ));
+            }
+            if lo < -2.0 * std::f32::consts::PI || hi > 2.0 * std::f32::consts::PI {
+                return Err(ConfigError::invalid(
+                    format!("robot.joint_low/high[{j}]"),
+                    (lo, hi),
+                    "joint ranges must lie within [-2π, 2π] rad (the UR10's travel)",
+                ));
+            }
+            check_positive(&format!("robot.max_speed[{j}]"), self.max_speed[j])?;
+            check_positive(&format!("robot.link_radius[{j}]"), self.link_radius[j])?;
+        }
+        check_positive("robot.max_accel", self.max_accel)?;
+        check_positive("robot.target_period_min", self.target_period_min)?;
+        check_positive("robot.target_period_max", self.target_period_max)?;
+        if self.target_period_min > self.target_period_max {
+            return Err(ConfigError::invalid(
+                "robot.target_period_min",
+                self.target_period_min,
+                "must not exceed robot.target_period_max",
+            ));
+        }
+        check_positive("robot.stiffness", self.stiffness)?;
+        check_positive("robot.damping", self.damping)?;
+        check_positive("robot.base_radius", self.base_radius)?;
+        check_positive("robot.base_height", self.base_height)?;
+        Ok(())
+    }
+}
+
+/// The fixed transform from DH frame `i-1` to frame `i` at joint angle `theta`:
+/// `Rz(theta) · Tz(d) · Tx(a) · Rx(alpha)`.
+pub fn dh_transform(i: usize, theta: f32) -> Pose {
+    let rz = Rotation::from_rotation_z(theta);
+    let rx = Rotation::from_rotation_x(UR10_ALPHA[i]);
+    let t = rz * Vector::new(UR10_A[i], 0.0, UR10_D[i]);
+    Pose::from_parts(t, rz * rx)
+}
+
+/// World poses of the DH frames 1..=6 for the given joint angles (forward kinematics).
+pub fn forward_kinematics(q: &[f32; NUM_JOINTS]) -> [Pose; NUM_JOINTS] {
+    let mut out = [Pose::IDENTITY; NUM_JOINTS];
+    let mut acc = Pose::IDENTITY;
+    for i in 0..NUM_JOINTS {
+        acc *= dh_transform(i, q[i]);
+        out[i] = acc;
+    }
+    out
+}
+
+/// A capsule segment of a link, in that link's DH frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkCapsule {
+    /// Link index 1..=6 (0 = base).
+    pub link: usize,
+    /// Segment start, link frame (m).
+    pub a: Vector,
+    /// Segment end, link frame (m).
+    pub b: Vector,
+    /// Radius (m).
+    pub radius: f32,
+}
+
+/// The capsules making up link `i` (1..=6), in its DH frame.
+///
+/// Link `i` spans from the origin of frame `i-1` to that of frame `i`, first along `z_{i-1}`
+/// by `d_i`, then along `x_i` by `a_i`; in frame `i` these points are
+/// `(-a, -d·sin α, -d·cos α)`, `(-a, 0, 0)` and the origin. Each non-empty leg is one capsule.
+pub fn link_capsules(i: usize, radius: f32) -> Vec<LinkCapsule> {
+    let j = i - 1;
+    let (a, d, alpha) = (UR10_A[j], UR10_D[j], UR10_ALPHA[j]);
+    let prev = Vector::new(-a, -d * alpha.sin(), -d * alpha.cos());
+    let knee = Vector::new(-a, 0.0, 0.0);
+    let mut out = Vec::new();
+    if d.abs() > 0.0 {
+        // The shoulder column starts on top of the base cylinder, not on the floor.
+        let start = if i == 1 { prev.lerp(knee, 0.6) } else { prev };
+        out.push(LinkCapsule {
+            link: i,
+            a: start,
+            b: knee,
+            radius,
+        });
+    }
+    if a.abs() > 0.0 {
+        out.push(LinkCapsule {
+            link: i,
+            a: knee,
+            b: Vector::ZERO,
+            radius,
+        });
+    }
+    out
+}
+
+/// The main (longest) segment of link `i`, in its DH frame: where a ring sits.
+pub fn link_axis(i: usize) -> (Vector, Vector) {
+    let caps = link_capsules(i, 1.0);
+    let best = caps
+        .iter()
+        .max_by(|x, y| (x.b - x.a).length().total_cmp(&(y.b - y.a).length()))
+        .copied();
+    // Every UR10 link has a non-zero a or d, so there is always one segment.
+    let c = best.expect("every UR10 link has a segment");
+    (c.a, c.b)
+}
+
+/// The joint-target generator: the paper's uniform random targets, or explicit ones, with the
+/// commanded target rate-limited to the joint speed limits.
+#[derive(Clone, Debug)]
+pub struct TargetGenerator {
+    /// The goal drawn (or given) last (rad).
+    pub goal: [f32; NUM_JOINTS],
+    /// The rate-limited target sent to the motors (rad).
+    pub commanded: [f32; NUM_JOINTS],
+    /// The commanded target's rate of change (rad/s).
+    pub commanded_rate: [f32; NUM_JOINTS],
+    /// Seconds until the next random goal.
+    pub time_to_next: f32,
+}
+
+impl TargetGenerator {
+    /// Starts at rest at `q0` with a first random goal.
+    pub fn new(cfg: &RobotConfig, q0: [f32; NUM_JOINTS], rng: &mut StdRng) -> Self {
+        let mut g = TargetGenerator {
+            goal: q0,
+            commanded: q0,
+            commanded_rate: [0.0; NUM_JOINTS],
+            time_to_next: 0.0,
+        };
+        g.draw(cfg, rng);
+        g
+    }
+
+    /// Draws a new uniform goal and the time until the next one.
+    pub fn draw(&mut self, cfg: &RobotConfig, rng: &mut StdRng) {
+        for j in 0..NUM_JOINTS {
+            self.goal[j] = uniform(rng, cfg.joint_low[j], cfg.joint_high[j]);
+        }
+        self.time_to_next = uniform(rng, cfg.target_period_min, cfg.target_period_max);
+    }
+
+    /// Advances by `dt`: re-draws the goal when its period is over (if `automatic`), then moves
+    /// the commanded target toward the goal along an acceleration- and speed-limited profile
+    /// (full speed, then braking so as to stop on the goal).
+    pub fn advance(&mut self, cfg: &RobotConfig, dt: f32, automatic: bool, rng: &mut StdRng) {
+        if automatic {
+            self.time_to_next -= dt;
+            if self.time_to_next <= 0.0 {
+                self.draw(cfg, rng);
+            }
+        }
+        let a = cfg.max_accel;
+        for j in 0..NUM_JOINTS {
+            let err = self.goal[j] - self.commanded[j];
+            // The fastest speed from which we can still brake to rest on the goal.
+            let brake = (2.0 * a * err.abs()).sqrt();
+            let wanted = err.signum() * brake.min(cfg.max_speed[j]);
+            let v = self.commanded_rate[j];
+            let mut v_new = wanted.clamp(v - a * dt, v + a * dt);
+            // Never step past the goal.
+            if (v_new * dt).abs() > err.abs() {
+                v_new = err / dt;
+            }
+            self.commanded[j] += v_new * dt;
+            self.commanded_rate[j] = v_new;
+        }
+    }
+}
+
+/// A uniform draw in `[lo, hi]` that tolerates `lo == hi`.
+pub(crate) fn uniform(rng: &mut StdRng, lo: f32, hi: f32) -> f32 {
+    if hi > lo {
+        rng.random_range(lo..=hi)
+    } else {
+        lo
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn forward_kinematics_matches_ur10_home_geometry() {
+        // Arm straight up (shoulder -90°): the flange sits above the base at the sum of
+        // the link lengths and d1, offset sideways by d4 + d6 and forward by d5.
+        let q = [
+            0.0,
+            -std::f32::consts::FRAC_PI_2,
+            0.0,
+            -std::f32::consts::FRAC_PI_2,
+            0.0,
+            0.0,
+        ];
+        let f = forward_kinematics(&q);
+        let elbow = f[1].translation;
+        assert!(
+            (elbow.z - (0.1273 + 0.612)).abs() < 1e-5,
+            "elbow height {}",
+            elbow.z
+        );
+        let wrist = f[2].translation;
+        assert!(
+            (wrist.z - (0.1273 + 0.612 + 0.5723)).abs() < 1e-5,
+            "wrist height {}",
+            wrist.z
+        );
+        // All DH-zero: the arm lies horizontal along -x, total reach 1.1843 m.
+        let f0 = forward_kinematics(&[0.0; 6]);
+        assert!((f0[2].translation.x + 1.1843).abs() < 1e-5);
+        assert!((f0[2].translation.z - 0.1273).abs() < 1e-5);
+    }
+
+    #[test]
+    fn link_capsules_connect_consecutive_frames() {
+        let q = [0.3, -1.0, 0.7, 0.2, -0.4, 0.9];
+        let f = forward_kinematics(&q);
+        for i in 2..=6 {
+            let caps = link_capsules(i, 0.05);
+            let first = caps.first().unwrap();
+            let last = caps.last().unwrap();
+            // The capsule chain of link i runs from the origin of frame i-1 to that of frame i.
+            let start_world = f[i - 1] * first.a;
+            let end_world = f[i - 1] * last.b;
+            assert!(
+                (start_world - f[i - 2].translation).length() < 1e-5,
+                "link {i} start"
+            );
+            assert!(
+                (end_world - f[i - 1].translation).length() < 1e-5,
+                "link {i} end"
+            );
+        }
+    }
+
+    #[test]
+    fn rate_limit_respects_speed() {
+        let cfg = RobotConfig::default();
+        let mut rng = <StdRng as rand::SeedableRng>::seed_from_u64(1);
+        let mut g = TargetGenerator::new(&cfg, [0.0; 6], &mut rng);
+        g.goal = [3.0, -1.0, 1.0, -3.0, 3.0, -3.0];
+        for _ in 0..10 {
+            let before = g.commanded;
+            g.advance(&cfg, 0.002, false, &mut rng);
+            for j in 0..6 {
+                assert!((g.commanded[j] - before[j]).abs() <= cfg.max_speed[j] * 0.002 + 1e-6);
+            }
+        }
+        assert!(g.commanded[0] > 0.0 && g.commanded[3] < 0.0);
+    }
+
+    #[test]
+    fn validate_names_the_field() {
+        let mut cfg = RobotConfig::default();
+        cfg.max_speed[2] = f32::NAN;
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains("robot.max_speed[2]"), "{e}");
+        let mut cfg = RobotConfig::default();
+        cfg.joint_low[1] = 0.0;
+        cfg.joint_high[1] = -1.0;
+        assert!(
+            cfg.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("robot.joint_low[1]")
+        );
+    }
+}

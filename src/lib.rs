@@ -1,0 +1,11 @@
+//! # insideout
+//!
+//! Inside-out human tracking for robot arms, after "Human position detection and tracking with
+//! on-robot time-of-flight laser ranging sensors": a simulated UR10 with three rings of ToF
+//! rangers ([`env`]), a neural detector of the person's floor position ([`learn`]), and the
+//! particle and Kalman filters that track it through the gaps when no ray touches the person
+//! ([`track`]). This facade re-exports the three crates and owns the `insideout` CLI.
+
+pub use insideout_env as env;
+pub use insideout_learn as learn;
+pub use insideout_track as track;
