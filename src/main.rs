@@ -1,1 +1,41 @@
-fn main() {}
+//! The `insideout` command line: the demo, dataset generation, training, evaluation, the
+//! paper's experiment end to end, and the benchmarks.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+
+/// Inside-out human tracking for robot arms (UR10 + ToF rings, rapier + burn).
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand, Debug)]
+enum Cmd {
+    /// Run the environment; print steps/s and sensor statistics.
+    Demo(cmd::demo::Args),
+    /// Simulate and write a dataset (.npy + meta.json).
+    Generate(cmd::generate::Args),
+    /// Train a detector on a dataset.
+    Train(cmd::train::Args),
+    /// Evaluate a detector on a dataset's test split.
+    Eval(cmd::eval::Args),
+    /// Reproduce the paper: data, network, filters, table and figure.
+    Paper(cmd::paper::Args),
+    /// Quick benchmarks of every hot path, optionally as JSON.
+    Bench(cmd::bench::Args),
+}
+
+fn main() -> anyhow::Result<()> {
+    match Cli::parse().cmd {
+        Cmd::Demo(a) => cmd::demo::run(a),
+        Cmd::Generate(a) => cmd::generate::run(a),
+        Cmd::Train(a) => cmd::train::run(a),
+        Cmd::Eval(a) => cmd::eval::run(a),
+        Cmd::Paper(a) => cmd::paper::run(a),
+        Cmd::Bench(a) => cmd::bench::run(a),
+    }
+}

@@ -1,0 +1,8 @@
+//! One file per `insideout` subcommand.
+
+pub mod bench;
+pub mod demo;
+pub mod eval;
+pub mod generate;
+pub mod paper;
+pub mod train;
