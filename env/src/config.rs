@@ -52,6 +52,7 @@ impl PhysicsConfig {
             ));
         }
         check_positive("physics.sensor_period", self.sensor_period)?;
+        check_range("physics.sensor_period", self.sensor_period, 0.0, 1.0)?;
         let n = self.sensor_period / self.dt;
         if n.round() < 1.0 || (n - n.round()).abs() > 1e-3 {
             return Err(ConfigError::invalid(
@@ -67,7 +68,7 @@ impl PhysicsConfig {
                 "must be in 1..=64",
             ));
         }
-        check_finite("physics.gravity", self.gravity)?;
+        check_range("physics.gravity", self.gravity, -100.0, 100.0)?;
         Ok(())
     }
 
@@ -184,6 +185,20 @@ pub(crate) fn check_finite(field: &str, v: f32) -> Result<(), ConfigError> {
         Ok(())
     } else {
         Err(ConfigError::invalid(field, v, "must be a finite number"))
+    }
+}
+
+/// Errors unless `v` is finite and within `[lo, hi]`: the range of physically sensible values.
+pub(crate) fn check_range(field: &str, v: f32, lo: f32, hi: f32) -> Result<(), ConfigError> {
+    check_finite(field, v)?;
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            field,
+            v,
+            format!("must be in [{lo}, {hi}]"),
+        ))
     }
 }
 

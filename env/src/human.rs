@@ -10,7 +10,7 @@ use rand::rngs::StdRng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
-use crate::config::{check_finite, check_positive};
+use crate::config::{check_finite, check_positive, check_range};
 use crate::error::ConfigError;
 use crate::robot::uniform;
 
@@ -61,7 +61,9 @@ impl HumanConfig {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_positive("human.radius", self.radius)?;
+        check_range("human.radius", self.radius, 0.0, 1.0)?;
         check_positive("human.height", self.height)?;
+        check_range("human.height", self.height, 0.0, 3.0)?;
         if self.height < 2.0 * self.radius {
             return Err(ConfigError::invalid(
                 "human.height",
@@ -69,8 +71,8 @@ impl HumanConfig {
                 "must be at least twice human.radius",
             ));
         }
-        check_finite("human.speed_mean", self.speed_mean)?;
-        check_finite("human.speed_std", self.speed_std)?;
+        check_range("human.speed_mean", self.speed_mean, 0.0, 3.0)?;
+        check_range("human.speed_std", self.speed_std, 0.0, 3.0)?;
         if self.speed_std < 0.0 {
             return Err(ConfigError::invalid(
                 "human.speed_std",
@@ -79,6 +81,7 @@ impl HumanConfig {
             ));
         }
         check_positive("human.speed_tau", self.speed_tau)?;
+        check_range("human.speed_tau", self.speed_tau, 0.0, 3600.0)?;
         check_finite("human.speed_min", self.speed_min)?;
         check_finite("human.speed_max", self.speed_max)?;
         if self.speed_min < 0.0 || self.speed_min > self.speed_max {
@@ -95,7 +98,7 @@ impl HumanConfig {
                 "a walk above 3 m/s is not a walk",
             ));
         }
-        check_finite("human.turn_sigma", self.turn_sigma)?;
+        check_range("human.turn_sigma", self.turn_sigma, 0.0, 100.0)?;
         if self.turn_sigma < 0.0 {
             return Err(ConfigError::invalid(
                 "human.turn_sigma",
@@ -104,6 +107,7 @@ impl HumanConfig {
             ));
         }
         check_positive("human.workspace_half", self.workspace_half)?;
+        check_range("human.workspace_half", self.workspace_half, 0.0, 50.0)?;
         check_finite("human.keep_out", self.keep_out)?;
         if self.keep_out < 0.0 {
             return Err(ConfigError::invalid(

@@ -9,7 +9,7 @@ use rand::{RngExt, rngs::StdRng};
 use rapier3d::prelude::{Pose, Rotation, Vector};
 use serde::{Deserialize, Serialize};
 
-use crate::config::{check_finite, check_positive};
+use crate::config::{check_finite, check_positive, check_range};
 use crate::error::ConfigError;
 
 /// Number of revolute joints of the UR10.
@@ -125,11 +125,30 @@ impl RobotConfig {
                 ));
             }
             check_positive(&format!("robot.max_speed[{j}]"), self.max_speed[j])?;
+            check_range(
+                &format!("robot.max_speed[{j}]"),
+                self.max_speed[j],
+                0.0,
+                20.0,
+            )?;
             check_positive(&format!("robot.link_radius[{j}]"), self.link_radius[j])?;
+            check_range(
+                &format!("robot.link_radius[{j}]"),
+                self.link_radius[j],
+                0.0,
+                0.3,
+            )?;
         }
         check_positive("robot.max_accel", self.max_accel)?;
+        check_range("robot.max_accel", self.max_accel, 0.0, 1000.0)?;
         check_positive("robot.target_period_min", self.target_period_min)?;
         check_positive("robot.target_period_max", self.target_period_max)?;
+        check_range(
+            "robot.target_period_max",
+            self.target_period_max,
+            0.0,
+            3600.0,
+        )?;
         if self.target_period_min > self.target_period_max {
             return Err(ConfigError::invalid(
                 "robot.target_period_min",
@@ -137,10 +156,15 @@ impl RobotConfig {
                 "must not exceed robot.target_period_max",
             ));
         }
+        // Above these the 2 ms acceleration-based motors stop being stable.
         check_positive("robot.stiffness", self.stiffness)?;
+        check_range("robot.stiffness", self.stiffness, 0.0, 1.0e5)?;
         check_positive("robot.damping", self.damping)?;
+        check_range("robot.damping", self.damping, 0.0, 2.0e3)?;
         check_positive("robot.base_radius", self.base_radius)?;
+        check_range("robot.base_radius", self.base_radius, 0.0, 0.5)?;
         check_positive("robot.base_height", self.base_height)?;
+        check_range("robot.base_height", self.base_height, 0.0, 0.12)?;
         Ok(())
     }
 }
