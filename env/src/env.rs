@@ -48,12 +48,13 @@ use rapier3d::prelude::Vector;
 use serde::{Deserialize, Serialize};
 
 use crate::capsule::segment_distance;
+use crate::caster::{AnalyticCaster, CasterKind};
 use crate::config::EnvConfig;
 use crate::error::{ConfigError, EnvError};
 use crate::human::{HumanPose, Walk};
 use crate::robot::{LinkCapsule, NUM_JOINTS, TargetGenerator, link_capsules, uniform};
 use crate::space::BoxSpace;
-use crate::tof::{Reading, Sensor, layout, make_reading};
+use crate::tof::{Reading, Return, Sensor, layout, make_reading};
 use crate::world::World;
 
 /// What to do with the arm during one step.
@@ -152,6 +153,7 @@ pub struct Env {
     sensors: Vec<Sensor>,
     capsules: Vec<LinkCapsule>,
     world: World,
+    caster: AnalyticCaster,
     walk: Walk,
     targets: TargetGenerator,
     automatic: bool,
@@ -191,6 +193,7 @@ impl Env {
             sensors,
             capsules,
             world,
+            caster: AnalyticCaster::new(),
             walk,
             targets,
             automatic: true,
@@ -353,6 +356,25 @@ impl Env {
     }
 
     fn advance(&mut self, action: &Action) -> Result<(), EnvError> {
+        self.apply_action(action)?;
+        self.advance_physics();
+        self.info.step += 1;
+        self.info.time = self.info.step as f32 * self.cfg.physics.sensor_period;
+        self.sense();
+        if !self.info.min_separation.is_finite()
+            || self.obs.joint_angles.iter().any(|q| !q.is_finite())
+        {
+            self.done = true;
+            return Err(EnvError::Diverged {
+                time: self.info.time,
+                what: "arm state",
+            });
+        }
+        Ok(())
+    }
+
+    /// Checks the episode is running and takes on `action`'s targets.
+    fn apply_action(&mut self, action: &Action) -> Result<(), EnvError> {
         if self.done {
             return Err(EnvError::NeedsReset);
         }
@@ -379,6 +401,11 @@ impl Env {
                 self.targets.goal = *q;
             }
         }
+        Ok(())
+    }
+
+    /// One sensor period of targets, walk and physics.
+    fn advance_physics(&mut self) {
         let dt = self.cfg.physics.dt;
         for _ in 0..self.cfg.physics.substeps() {
             self.targets
@@ -392,28 +419,58 @@ impl Env {
             self.world.set_human(self.walk.pose.x, self.walk.pose.y);
             self.world.step();
         }
-        self.info.step += 1;
-        self.info.time = self.info.step as f32 * self.cfg.physics.sensor_period;
-        self.sense();
-        if !self.info.min_separation.is_finite()
-            || self.obs.joint_angles.iter().any(|q| !q.is_finite())
-        {
-            self.done = true;
-            return Err(EnvError::Diverged {
-                time: self.info.time,
-                what: "arm state",
-            });
-        }
+    }
+
+    /// Advances one sensor period like [`Env::step`] — targets, walk, physics — but casts no
+    /// rays and leaves the observation and ground truth as they were. For benchmarks that time
+    /// the physics alone; the episode's step count does not advance.
+    pub fn advance_blind(&mut self, action: &Action) -> Result<(), EnvError> {
+        self.apply_action(action)?;
+        self.advance_physics();
         Ok(())
+    }
+
+    /// The noise-free nearest return of every sensor against the world as of the last physics
+    /// step, cast with `caster` (whatever the config says), into `out` (one entry per sensor,
+    /// resized to fit). For benchmarks and for checking the casters against each other.
+    pub fn scan(&mut self, caster: CasterKind, out: &mut Vec<Option<Return>>) {
+        out.resize(self.sensors.len(), None);
+        let poses = self.world.link_poses();
+        let max = self.cfg.sensors.max_range;
+        if caster == CasterKind::Analytic {
+            self.caster.gather(&self.world);
+        }
+        for (ret, sensor) in out.iter_mut().zip(&self.sensors) {
+            let pose = &poses[sensor.link];
+            *ret = match caster {
+                CasterKind::Analytic => self.caster.cast(&self.world, sensor, pose, max),
+                CasterKind::Rapier => self.world.cast(sensor, pose, max),
+            };
+        }
+    }
+
+    /// The analytic caster with the world's colliders gathered as of the last physics step,
+    /// for casting arbitrary rays ([`AnalyticCaster::cast_ray`]).
+    pub fn analytic_caster(&mut self) -> &mut AnalyticCaster {
+        self.caster.gather(&self.world);
+        &mut self.caster
     }
 
     /// Casts the rays and fills the observation and ground truth from the current world.
     fn sense(&mut self) {
         let poses = self.world.link_poses();
         let max = self.cfg.sensors.max_range;
+        let analytic = self.cfg.sensors.caster == CasterKind::Analytic;
+        if analytic {
+            self.caster.gather(&self.world);
+        }
         for (reading, sensor) in self.obs.readings.iter_mut().zip(&self.sensors) {
             let pose = &poses[sensor.link];
-            let ret = self.world.cast(sensor, pose, max);
+            let ret = if analytic {
+                self.caster.cast(&self.world, sensor, pose, max)
+            } else {
+                self.world.cast(sensor, pose, max)
+            };
             *reading = make_reading(&self.cfg.sensors, sensor, pose, ret, &mut self.sensor_rng);
         }
         self.obs.joint_angles = self.world.joint_angles();

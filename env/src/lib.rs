@@ -13,7 +13,7 @@
 //! Layout: `config.rs` (timing and the aggregate config), `robot.rs` (UR10 kinematics and joint
 //! targets), `human.rs` (the walk), `tof.rs` (the rangers), `world.rs` (the rapier scene and
 //! ray casts), `env.rs` (the Gymnasium contract), `vec_env.rs`, `samples.rs`, `space.rs`,
-//! `capsule.rs` (capsule distances and ray casts), `render.rs` (top-down figures).
+//! `capsule.rs` (capsule distances and ray casts), `caster.rs` (the sensors' analytic ray caster), `render.rs` (top-down figures).
 //!
 //! ```no_run
 //! use insideout_env::prelude::*;
@@ -30,6 +30,7 @@
 #![warn(missing_docs)]
 
 pub mod capsule;
+pub mod caster;
 pub mod config;
 pub mod env;
 pub mod error;
@@ -42,6 +43,7 @@ pub mod tof;
 pub mod vec_env;
 pub mod world;
 
+pub use caster::{AnalyticCaster, CasterKind};
 pub use config::{EnvConfig, EpisodeConfig, PhysicsConfig};
 pub use env::{Action, Env, Info, Observation, RobotState, Step};
 pub use error::{ConfigError, EnvError};

@@ -384,8 +384,8 @@ mod tests {
         for _ in 0..10 {
             let before = g.commanded;
             g.advance(&cfg, 0.002, false, &mut rng);
-            for j in 0..6 {
-                assert!((g.commanded[j] - before[j]).abs() <= cfg.max_speed[j] * 0.002 + 1e-6);
+            for ((now, was), max) in g.commanded.iter().zip(before).zip(cfg.max_speed) {
+                assert!((now - was).abs() <= max * 0.002 + 1e-6);
             }
         }
         assert!(g.commanded[0] > 0.0 && g.commanded[3] < 0.0);

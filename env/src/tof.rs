@@ -3,8 +3,8 @@
 //!
 //! A sensor's cone is sampled by a fixed pattern of rays (the centre ray, then a sunflower
 //! spiral out to the cone's edge); the reading is the nearest return among them, as a
-//! single-zone ToF sensor reports. Rays are cast through rapier's query pipeline with a filter
-//! that excludes the sensor's own link, and each return is labelled by what it hit. Range noise
+//! single-zone ToF sensor reports. Rays are cast (by `caster.rs`, or rapier's query pipeline) past
+//! the sensor's own link, and each return is labelled by what it hit. Range noise
 //! is Gaussian with a standard deviation proportional to the range plus a floor.
 //!
 //! Frames: a sensor's origin and directions are fixed in its link's DH frame; readings carry
@@ -15,6 +15,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rapier3d::prelude::{Pose, Vector};
 use serde::{Deserialize, Serialize};
 
+use crate::caster::CasterKind;
 use crate::config::{check_finite, check_positive};
 use crate::error::ConfigError;
 use crate::robot::{LINK_NAMES, NUM_JOINTS, link_axis};
@@ -51,6 +52,9 @@ pub struct TofConfig {
     pub noise_abs: f32,
     /// Probability that a reading is lost (reported as [`Label::Dropout`]). Default 0.
     pub dropout: f32,
+    /// The ray caster: `"analytic"` (default; closed-form tests, same results) or `"rapier"`
+    /// (rapier's query pipeline, the reference).
+    pub caster: CasterKind,
 }
 
 impl Default for TofConfig {
@@ -78,6 +82,7 @@ impl Default for TofConfig {
             noise_rel: 0.015,
             noise_abs: 0.005,
             dropout: 0.0,
+            caster: CasterKind::default(),
         }
     }
 }
@@ -215,6 +220,18 @@ pub struct Sensor {
     pub origin: Vector,
     /// Unit ray directions in the link frame; `[0]` is the centre ray.
     pub rays: Vec<Vector>,
+}
+
+impl Sensor {
+    /// Cosine of the cone's half-angle as sampled: the widest ray's angle from the centre ray
+    /// (1 for a single ray).
+    pub fn cos_half_angle(&self) -> f32 {
+        let axis = self.rays[0];
+        self.rays
+            .iter()
+            .map(|r| r.dot(axis).min(1.0))
+            .fold(1.0, f32::min)
+    }
 }
 
 /// The sunflower pattern of `n` rays in a cone of half-angle `half` around `axis`: ray 0 on the

@@ -217,12 +217,47 @@ impl World {
         })
     }
 
-    fn label_of(&self, h: ColliderHandle) -> Label {
-        match self.physics.colliders.get(h).map(|c| c.user_data) {
-            Some(USER_HUMAN) => Label::Human,
-            Some(USER_ROBOT) => Label::Robot,
-            _ => Label::Static,
+    /// The first hit of one world-frame ray (unit `dir`) within `max_range`, through rapier's
+    /// query pipeline, ignoring the colliders of link `exclude_link` (0..=6; any other value
+    /// excludes nothing).
+    pub fn cast_ray(
+        &self,
+        origin: Vector,
+        dir: Vector,
+        exclude_link: usize,
+        max_range: f32,
+    ) -> Option<Return> {
+        let mut filter = QueryFilter::default();
+        if let Some(link) = self.links.get(exclude_link) {
+            filter = filter.exclude_rigid_body(*link);
         }
+        let qp = self.physics.broad_phase.as_query_pipeline(
+            self.physics.narrow_phase.query_dispatcher(),
+            &self.physics.bodies,
+            &self.physics.colliders,
+            filter,
+        );
+        qp.cast_ray(&Ray::new(origin, dir), max_range, true)
+            .map(|(h, distance)| Return {
+                distance,
+                label: self.label_of(h),
+            })
+    }
+
+    fn label_of(&self, h: ColliderHandle) -> Label {
+        self.physics
+            .colliders
+            .get(h)
+            .map_or(Label::Static, |c| label_of_user_data(c.user_data))
+    }
+}
+
+/// What a collider is, from the tag this scene stores in its `user_data`.
+pub(crate) fn label_of_user_data(user_data: u128) -> Label {
+    match user_data {
+        USER_HUMAN => Label::Human,
+        USER_ROBOT => Label::Robot,
+        _ => Label::Static,
     }
 }
 

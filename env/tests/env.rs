@@ -213,8 +213,8 @@ fn arm_reaches_explicit_targets_within_speed_limits() {
         let mut worst_speed = 0.0f32;
         for _ in 0..120 {
             let s = env.step(&Action::JointTargets(target)).unwrap();
-            for j in 0..NUM_JOINTS {
-                worst_speed = worst_speed.max(s.observation.joint_velocities[j].abs() / limits[j]);
+            for (v, limit) in s.observation.joint_velocities.iter().zip(limits) {
+                worst_speed = worst_speed.max(v.abs() / limit);
             }
         }
         let q = env.observation().joint_angles;

@@ -1,0 +1,309 @@
+//! The analytic ray caster against rapier's query pipeline: the same labels and distances
+//! (within 1e-4 m) over thousands of frames of random arm motion, random teleported poses,
+//! sensor origins inside the person, and random free rays from inside and outside every shape.
+
+use insideout_env::caster::CasterKind;
+use insideout_env::prelude::*;
+use insideout_env::tof::Return;
+use insideout_env::world::World;
+use insideout_env::{Label, NUM_JOINTS};
+use rand::{RngExt, SeedableRng, rngs::StdRng};
+use rapier3d::prelude::{QueryFilter, Ray, Vector};
+
+/// Agreement required with rapier. Exception: parry casts rays on cylinders with GJK, which ends
+/// up to about a centimetre off the exact surface (and reports hits on rays that pass the rim by
+/// a millimetre), while the analytic caster is exact there. Where the two differ, the analytic
+/// return must match a reference that casts the base cylinder exactly, in f64, and everything
+/// else through rapier; and such cases must be rare.
+const TOL: f32 = 1e-4;
+
+/// Exact (f64) distance from `o` along unit `d` to the default base cylinder (axis z, on the floor).
+fn base_cylinder_distance(o: Vector, d: Vector) -> f64 {
+    let base = insideout_env::RobotConfig::default();
+    let (r, h) = (base.base_radius as f64, base.base_height as f64);
+    let (ox, oy, oz) = (o.x as f64, o.y as f64, o.z as f64);
+    let (dx, dy, dz) = (d.x as f64, d.y as f64, d.z as f64);
+    if ox * ox + oy * oy <= r * r && (0.0..=h).contains(&oz) {
+        return 0.0;
+    }
+    let mut best = f64::INFINITY;
+    let a = dx * dx + dy * dy;
+    if a > 0.0 {
+        let b = ox * dx + oy * dy;
+        let c = ox * ox + oy * oy - r * r;
+        let disc = b * b - a * c;
+        if disc >= 0.0 {
+            let t = (-b - disc.sqrt()) / a;
+            let z = oz + t * dz;
+            if t >= 0.0 && (0.0..=h).contains(&z) {
+                best = t;
+            }
+        }
+    }
+    if dz != 0.0 {
+        for cap in [0.0, h] {
+            let t = (cap - oz) / dz;
+            let (x, y) = (ox + t * dx, oy + t * dy);
+            if t >= 0.0 && x * x + y * y <= r * r {
+                best = best.min(t);
+            }
+        }
+    }
+    best
+}
+
+/// Tallies of the comparison: returns agreeing to 1e-4 m, and rays grazing the base cylinder
+/// where rapier's GJK is off but the analytic return is exact.
+#[derive(Default, Debug)]
+struct Tally {
+    exact: usize,
+    gjk_off: usize,
+}
+
+/// The reference with the base cylinder cast exactly: rapier's query pipeline for every other
+/// collider, [`base_cylinder_distance`] for the base. Nearest over `dirs`.
+fn exact_reference(
+    world: &World,
+    origin: Vector,
+    dirs: &[Vector],
+    exclude_link: usize,
+    max: f32,
+) -> Option<Return> {
+    // A filter holds one excluded body and one excluded collider: the base's cylinder goes by collider.
+    let base = world.physics.bodies[world.links[0]].colliders()[0];
+    let mut filter = QueryFilter::default().exclude_collider(base);
+    if let Some(link) = world.links.get(exclude_link) {
+        filter = filter.exclude_rigid_body(*link);
+    }
+    let qp = world.physics.broad_phase.as_query_pipeline(
+        world.physics.narrow_phase.query_dispatcher(),
+        &world.physics.bodies,
+        &world.physics.colliders,
+        filter,
+    );
+    let mut best: Option<Return> = None;
+    for d in dirs {
+        if let Some((h, t)) = qp.cast_ray(&Ray::new(origin, *d), max, true) {
+            let label = match world.physics.colliders[h].user_data {
+                1 => Label::Robot,
+                2 => Label::Human,
+                _ => Label::Static,
+            };
+            if best.is_none_or(|b| t < b.distance) {
+                best = Some(Return { distance: t, label });
+            }
+        }
+        if exclude_link != 0 {
+            let t = base_cylinder_distance(origin, *d) as f32;
+            if t <= max && best.is_none_or(|b| t < b.distance) {
+                best = Some(Return {
+                    distance: t,
+                    label: Label::Robot,
+                });
+            }
+        }
+    }
+    best
+}
+
+/// Asserts the analytic return `a` of the rays from `origin` along `dirs` equals rapier's `r`,
+/// or, where they differ, the exact reference.
+#[allow(clippy::too_many_arguments)]
+fn agree(
+    world: &World,
+    a: Option<Return>,
+    r: Option<Return>,
+    origin: Vector,
+    dirs: &[Vector],
+    exclude_link: usize,
+    tally: &mut Tally,
+    what: &str,
+) {
+    let same = |x: Option<Return>, y: Option<Return>| match (x, y) {
+        (None, None) => true,
+        (Some(x), Some(y)) => x.label == y.label && (x.distance - y.distance).abs() <= TOL,
+        _ => false,
+    };
+    if same(a, r) {
+        tally.exact += 1;
+        return;
+    }
+    let exact = exact_reference(world, origin, dirs, exclude_link, 2.0);
+    assert!(
+        same(a, exact),
+        "{what}: analytic {a:?} vs rapier {r:?} (exact {exact:?})"
+    );
+    tally.gjk_off += 1;
+}
+
+/// Compares both casters on every sensor of the env's current frame.
+fn compare_frame(
+    env: &mut Env,
+    a: &mut Vec<Option<Return>>,
+    r: &mut Vec<Option<Return>>,
+    tally: &mut Tally,
+    what: &str,
+) {
+    env.scan(CasterKind::Analytic, a);
+    env.scan(CasterKind::Rapier, r);
+    let poses = env.world().link_poses();
+    for (i, (x, y)) in a.iter().zip(r.iter()).enumerate() {
+        let s = &env.sensors()[i];
+        let pose = &poses[s.link];
+        let dirs: Vec<Vector> = s.rays.iter().map(|d| pose.rotation * *d).collect();
+        let origin = pose.transform_point(s.origin);
+        let what = format!("{what}, sensor {i}");
+        agree(env.world(), *x, *y, origin, &dirs, s.link, tally, &what);
+    }
+}
+
+/// Most returns agree with rapier; the GJK exceptions are rare.
+fn assert_mostly_exact(t: &Tally) {
+    eprintln!("{t:?}");
+    assert!(
+        t.gjk_off * 200 < t.exact,
+        "too many base-cylinder disagreements: {t:?}"
+    );
+}
+
+#[test]
+fn casters_agree_over_random_episodes_single_rays_and_cones() {
+    let (mut a, mut r) = (Vec::new(), Vec::new());
+    let mut tally = Tally::default();
+    let mut labels = [0usize; 4];
+    let mut frames = 0;
+    for (rays, seed) in [(1, 11u64), (9, 12), (1, 13)] {
+        let mut cfg = EnvConfig::default();
+        cfg.sensors.rays_per_sensor = rays;
+        let mut env = Env::new(cfg).unwrap();
+        env.reset(Some(seed));
+        for _ in 0..800 {
+            env.step(&Action::Auto).unwrap();
+            let what = format!("rays {rays} seed {seed}");
+            compare_frame(&mut env, &mut a, &mut r, &mut tally, &what);
+            for x in a.iter().flatten() {
+                labels[x.label as usize] += 1;
+            }
+            frames += 1;
+        }
+    }
+    assert_eq!(frames, 2400);
+    assert_mostly_exact(&tally);
+    // The frames exercise every kind of return.
+    let [_, human, robot, stat] = labels;
+    assert!(human > 1000 && robot > 100 && stat > 1000, "{labels:?}");
+}
+
+#[test]
+fn casters_agree_on_teleported_poses_and_origins_inside_the_person() {
+    let mut cfg = EnvConfig::default();
+    cfg.sensors.rays_per_sensor = 9;
+    let robot = cfg.robot.clone();
+    let human = cfg.human.clone();
+    let mut env = Env::new(cfg).unwrap();
+    env.reset(Some(3));
+    let mut rng = StdRng::seed_from_u64(99);
+    let (mut a, mut r) = (Vec::new(), Vec::new());
+    let mut tally = Tally::default();
+    let mut inside = 0;
+    for k in 0..1500 {
+        let q: [f32; NUM_JOINTS] =
+            std::array::from_fn(|j| rng.random_range(robot.joint_low[j]..=robot.joint_high[j]));
+        let obs = env.set_state(q, 1.5, 1.5).unwrap().clone();
+        // Put the person on top of a random sensor when that is a legal spot, else anywhere.
+        let s = &obs.readings[rng.random_range(0..obs.readings.len())];
+        let (mut x, mut y) = (s.origin[0], s.origin[1]);
+        let on_sensor = human.contains(x, y) && s.origin[2] < human.height - human.radius;
+        if !on_sensor {
+            x = rng.random_range(-human.workspace_half..=human.workspace_half);
+            y = rng.random_range(-human.workspace_half..=human.workspace_half);
+            if !human.contains(x, y) {
+                continue;
+            }
+        }
+        env.set_state(q, x, y).unwrap();
+        compare_frame(&mut env, &mut a, &mut r, &mut tally, &format!("pose {k}"));
+        if on_sensor {
+            let zeros = a
+                .iter()
+                .flatten()
+                .filter(|x| x.distance == 0.0 && x.label == Label::Human)
+                .count();
+            assert!(
+                zeros >= 1,
+                "pose {k}: a sensor inside the person must read 0 m Human"
+            );
+            inside += zeros;
+        }
+    }
+    assert!(inside >= 50, "only {inside} sensors inside the person");
+    assert_mostly_exact(&tally);
+}
+
+#[test]
+fn casters_agree_on_free_rays_from_inside_and_outside_every_shape() {
+    let cfg = EnvConfig::default();
+    let max = cfg.sensors.max_range;
+    let mut env = Env::new(cfg).unwrap();
+    env.reset(Some(5));
+    let mut rng = StdRng::seed_from_u64(7);
+    let mut zero = [0usize; 4];
+    let mut tally = Tally::default();
+    let mut hits = 0;
+    for frame in 0..300 {
+        env.step(&Action::Auto).unwrap();
+        let poses = env.world().link_poses();
+        for k in 0..200 {
+            // Half the origins near a random link (often inside it), half anywhere in the cell.
+            let origin = if k % 2 == 0 {
+                let p = poses[rng.random_range(0..=NUM_JOINTS)].translation;
+                p + Vector::new(
+                    rng.random_range(-0.1..0.1),
+                    rng.random_range(-0.1..0.1),
+                    rng.random_range(-0.1..0.1),
+                )
+            } else {
+                Vector::new(
+                    rng.random_range(-2.5..2.5),
+                    rng.random_range(-2.5..2.5),
+                    rng.random_range(-0.05..2.0),
+                )
+            };
+            let dir = Vector::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            if dir.length() < 1e-3 {
+                continue;
+            }
+            let dir = dir.normalize();
+            // Exclude a random link, or (7) nothing.
+            let exclude = rng.random_range(0..=NUM_JOINTS + 1);
+            let reference = env.world().cast_ray(origin, dir, exclude, max);
+            let got = env.analytic_caster().cast_ray(origin, dir, exclude, max);
+            let what = format!("frame {frame} ray {k}");
+            agree(
+                env.world(),
+                got,
+                reference,
+                origin,
+                &[dir],
+                exclude,
+                &mut tally,
+                &what,
+            );
+            if let Some(g) = got {
+                hits += 1;
+                if g.distance == 0.0 {
+                    zero[g.label as usize] += 1;
+                }
+            }
+        }
+    }
+    assert!(hits > 10_000, "{hits}");
+    assert_mostly_exact(&tally);
+    // Origins inside a link, inside the base and below the floor all read 0.
+    assert!(zero[Label::Robot as usize] > 100, "{zero:?}");
+    assert!(zero[Label::Static as usize] > 100, "{zero:?}");
+}
