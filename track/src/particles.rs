@@ -1,0 +1,460 @@
+//! The particle cloud, stored as a structure of arrays (one `Vec<f32>` per state component) so
+//! the per-particle loops vectorise, and the SIR machinery every particle filter here shares:
+//! predict, weigh (log domain, max-shifted, so no weight underflows to zero), effective sample
+//! size, resampling and the weighted moments. Work is split into [`CHUNK`]-sized chunks, each
+//! with its own generator, so results do not depend on the thread count.
+
+use rand::RngExt;
+use rand_distr::StandardNormal;
+
+use crate::chunk::{CHUNK, chunk_rng, map_chunks};
+use crate::error::TrackError;
+use crate::estimate::Estimate;
+use crate::fast_math;
+use crate::motion::Motion;
+use crate::resampling::{Resampling, resample_into};
+use crate::workspace::Workspace;
+
+/// Particle states, structure of arrays, world frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Particles {
+    /// Position x (m).
+    pub x: Vec<f32>,
+    /// Position y (m).
+    pub y: Vec<f32>,
+    /// Velocity x (m/s).
+    pub vx: Vec<f32>,
+    /// Velocity y (m/s).
+    pub vy: Vec<f32>,
+}
+
+impl Particles {
+    fn zeros(n: usize) -> Self {
+        Particles {
+            x: vec![0.0; n],
+            y: vec![0.0; n],
+            vx: vec![0.0; n],
+            vy: vec![0.0; n],
+        }
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+}
+
+/// A log-likelihood the set adds to each particle's log-weight: called once per chunk with the
+/// predicted positions `(x, y)`, it adds `ln p(z | particle)` into `logw` and returns the
+/// chunk's maximum of the statistic the filter gates re-initialisation on.
+pub(crate) trait Likelihood: Sync {
+    fn add(&self, x: &[f32], y: &[f32], logw: &mut [f32]) -> f32;
+}
+
+/// What one predict-and-weigh pass found.
+pub(crate) struct Weighing {
+    /// Largest gate statistic over all particles (`-inf` without a likelihood).
+    pub gate_max: f32,
+    /// Largest log-weight (NaN or `-inf` when the weights are degenerate).
+    pub logw_max: f32,
+}
+
+/// The cloud, its weights and scratch buffers (reused across steps, so a step does not
+/// allocate beyond rayon's per-chunk bookkeeping).
+#[derive(Clone, Debug)]
+pub(crate) struct ParticleSet {
+    pub p: Particles,
+    spare: Particles,
+    /// Log-weights, shifted so the largest is 0 after each correction.
+    pub logw: Vec<f32>,
+    /// Unnormalised weights `exp(logw)`, with sum `wsum`.
+    pub w: Vec<f32>,
+    wsum: f64,
+    idx: Vec<u32>,
+    cum: Vec<f64>,
+    pub ws: Workspace,
+}
+
+struct ChunkMut<'a> {
+    x: &'a mut [f32],
+    y: &'a mut [f32],
+    vx: &'a mut [f32],
+    vy: &'a mut [f32],
+    logw: &'a mut [f32],
+    /// Scratch for the first normal draw (the weights are rewritten after the pass).
+    nx: &'a mut [f32],
+    /// Scratch for the second normal draw.
+    ny: &'a mut [f32],
+}
+
+impl ParticleSet {
+    pub fn new(n: usize, ws: Workspace) -> Self {
+        ParticleSet {
+            p: Particles::zeros(n),
+            spare: Particles::zeros(n),
+            logw: vec![0.0; n],
+            w: vec![1.0; n],
+            wsum: n as f64,
+            idx: vec![0; n],
+            cum: Vec::with_capacity(n),
+            ws,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.p.len()
+    }
+
+    fn chunks(&mut self) -> Vec<ChunkMut<'_>> {
+        let p = &mut self.p;
+        p.x.chunks_mut(CHUNK)
+            .zip(p.y.chunks_mut(CHUNK))
+            .zip(p.vx.chunks_mut(CHUNK))
+            .zip(p.vy.chunks_mut(CHUNK))
+            .zip(self.logw.chunks_mut(CHUNK))
+            .zip(self.w.chunks_mut(CHUNK))
+            .zip(self.spare.x.chunks_mut(CHUNK))
+            .map(|((((((x, y), vx), vy), logw), nx), ny)| ChunkMut {
+                x,
+                y,
+                vx,
+                vy,
+                logw,
+                nx,
+                ny,
+            })
+            .collect()
+    }
+
+    fn reset_weights(&mut self) {
+        self.logw.fill(0.0);
+        self.w.fill(1.0);
+        self.wsum = self.len() as f64;
+    }
+
+    /// Gaussian cloud around `centre` (m) with velocities around `vel` (m/s), folded into the
+    /// workspace.
+    pub fn init_gaussian(
+        &mut self,
+        centre: [f32; 2],
+        pos_sigma: f32,
+        vel: [f32; 2],
+        vel_sigma: f32,
+        seed: u64,
+    ) {
+        let ws = self.ws;
+        map_chunks(self.chunks(), |c, ch| {
+            let mut rng = chunk_rng(seed, c);
+            for i in 0..ch.x.len() {
+                ch.x[i] = centre[0] + pos_sigma * rng.sample::<f32, _>(StandardNormal);
+                ch.y[i] = centre[1] + pos_sigma * rng.sample::<f32, _>(StandardNormal);
+                ch.vx[i] = vel[0] + vel_sigma * rng.sample::<f32, _>(StandardNormal);
+                ch.vy[i] = vel[1] + vel_sigma * rng.sample::<f32, _>(StandardNormal);
+            }
+            ws.reflect(ch.x, ch.y, ch.vx, ch.vy);
+        });
+        self.reset_weights();
+    }
+
+    /// The prior: uniform over the workspace, zero-mean Gaussian velocities.
+    pub fn init_uniform(&mut self, vel_sigma: f32, seed: u64) {
+        let ws = self.ws;
+        map_chunks(self.chunks(), |c, ch| {
+            let mut rng = chunk_rng(seed, c);
+            for i in 0..ch.x.len() {
+                let mut p = [0.0f32; 2];
+                // Rejection from the square; the disc covers under 10% of it by default.
+                for _ in 0..64 {
+                    p = [
+                        rng.random_range(-ws.half..=ws.half),
+                        rng.random_range(-ws.half..=ws.half),
+                    ];
+                    if ws.contains(p) {
+                        break;
+                    }
+                }
+                let p = ws.project(p);
+                ch.x[i] = p[0];
+                ch.y[i] = p[1];
+                ch.vx[i] = vel_sigma * rng.sample::<f32, _>(StandardNormal);
+                ch.vy[i] = vel_sigma * rng.sample::<f32, _>(StandardNormal);
+            }
+        });
+        self.reset_weights();
+    }
+
+    /// Moves every particle by the motion model, reflects it at the workspace edges, and adds
+    /// the log-likelihood (if any) to its log-weight.
+    pub fn predict_weigh<L: Likelihood>(
+        &mut self,
+        m: &Motion,
+        seed: u64,
+        ll: Option<&L>,
+    ) -> Weighing {
+        let ws = self.ws;
+        let (cx, cv, sv, k) = (m.cx, m.cv, m.sv(), m.k());
+        let parts = map_chunks(self.chunks(), |c, ch| {
+            let mut rng = chunk_rng(seed, c);
+            if sv > 0.0 {
+                for v in ch.nx.iter_mut() {
+                    *v = rng.sample(StandardNormal);
+                }
+                for v in ch.ny.iter_mut() {
+                    *v = rng.sample(StandardNormal);
+                }
+            } else {
+                ch.nx.fill(0.0);
+                ch.ny.fill(0.0);
+            }
+            for i in 0..ch.x.len() {
+                let dvx = sv * ch.nx[i];
+                let dvy = sv * ch.ny[i];
+                ch.x[i] += cx * ch.vx[i] + k * dvx;
+                ch.y[i] += cx * ch.vy[i] + k * dvy;
+                ch.vx[i] = cv * ch.vx[i] + dvx;
+                ch.vy[i] = cv * ch.vy[i] + dvy;
+            }
+            ws.reflect(ch.x, ch.y, ch.vx, ch.vy);
+            let gate = match ll {
+                Some(l) => l.add(ch.x, ch.y, ch.logw),
+                None => f32::NEG_INFINITY,
+            };
+            let mut lmax = f32::NEG_INFINITY;
+            for &l in ch.logw.iter() {
+                lmax = if l > lmax { l } else { lmax };
+            }
+            // NaN is not ordered, so look for it explicitly: one NaN particle poisons the sum.
+            let nan = ch.logw.iter().any(|l| l.is_nan());
+            (gate, if nan { f32::NAN } else { lmax })
+        });
+        parts.into_iter().fold(
+            Weighing {
+                gate_max: f32::NEG_INFINITY,
+                logw_max: f32::NEG_INFINITY,
+            },
+            |a, (g, l)| Weighing {
+                gate_max: a.gate_max.max(g),
+                logw_max: if l.is_nan() || a.logw_max.is_nan() {
+                    f32::NAN
+                } else {
+                    a.logw_max.max(l)
+                },
+            },
+        )
+    }
+
+    /// Turns log-weights into weights shifted by `logw_max`; returns the effective sample size
+    /// `1 / sum(w_n^2)` of the normalised weights, or `None` when the weights are degenerate.
+    pub fn normalise(&mut self, logw_max: f32) -> Option<f32> {
+        if !logw_max.is_finite() {
+            return None;
+        }
+        let items: Vec<_> = self
+            .logw
+            .chunks_mut(CHUNK)
+            .zip(self.w.chunks_mut(CHUNK))
+            .collect();
+        let sums = map_chunks(items, |_, (lw, w)| {
+            let (mut s1, mut s2) = (0.0f32, 0.0f32);
+            for (l, wi) in lw.iter_mut().zip(w.iter_mut()) {
+                *l -= logw_max;
+                let e = fast_math::exp(*l);
+                *wi = e;
+                s1 += e;
+                s2 += e * e;
+            }
+            (s1 as f64, s2 as f64)
+        });
+        let (s1, s2) = sums.iter().fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+        if !(s1.is_finite() && s1 > 0.0 && s2 > 0.0) {
+            return None;
+        }
+        self.wsum = s1;
+        Some((s1 * s1 / s2) as f32)
+    }
+
+    /// Draws a new equally weighted cloud by `scheme`.
+    pub fn resample(&mut self, scheme: Resampling, seed: u64) -> Result<(), TrackError> {
+        resample_into(scheme, &self.w, seed, &mut self.cum, &mut self.idx)?;
+        let src = &self.p;
+        let s = &mut self.spare;
+        let items: Vec<_> =
+            s.x.chunks_mut(CHUNK)
+                .zip(s.y.chunks_mut(CHUNK))
+                .zip(s.vx.chunks_mut(CHUNK))
+                .zip(s.vy.chunks_mut(CHUNK))
+                .zip(self.idx.chunks(CHUNK))
+                .collect();
+        map_chunks(items, |_, ((((x, y), vx), vy), idx)| {
+            for (j, &i) in idx.iter().enumerate() {
+                let i = i as usize;
+                x[j] = src.x[i];
+                y[j] = src.y[i];
+                vx[j] = src.vx[i];
+                vy[j] = src.vy[i];
+            }
+        });
+        std::mem::swap(&mut self.p, &mut self.spare);
+        self.reset_weights();
+        Ok(())
+    }
+
+    /// Weighted mean and covariance of the cloud.
+    pub fn estimate(&self) -> Estimate {
+        let p = &self.p;
+        // Moments about the first particle keep the f32 sums inside a chunk accurate.
+        let r = [p.x[0], p.y[0], p.vx[0], p.vy[0]];
+        let items: Vec<_> =
+            p.x.chunks(CHUNK)
+                .zip(p.y.chunks(CHUNK))
+                .zip(p.vx.chunks(CHUNK))
+                .zip(p.vy.chunks(CHUNK))
+                .zip(self.w.chunks(CHUNK))
+                .collect();
+        let parts = map_chunks(items, |_, ((((x, y), vx), vy), w)| {
+            let mut m = [0.0f32; 4];
+            let mut s = [0.0f32; 10];
+            for i in 0..x.len() {
+                let d = [x[i] - r[0], y[i] - r[1], vx[i] - r[2], vy[i] - r[3]];
+                let wi = w[i];
+                for a in 0..4 {
+                    m[a] += wi * d[a];
+                }
+                s[0] += wi * d[0] * d[0];
+                s[1] += wi * d[0] * d[1];
+                s[2] += wi * d[0] * d[2];
+                s[3] += wi * d[0] * d[3];
+                s[4] += wi * d[1] * d[1];
+                s[5] += wi * d[1] * d[2];
+                s[6] += wi * d[1] * d[3];
+                s[7] += wi * d[2] * d[2];
+                s[8] += wi * d[2] * d[3];
+                s[9] += wi * d[3] * d[3];
+            }
+            (m, s)
+        });
+        let mut m = [0.0f64; 4];
+        let mut s = [0.0f64; 10];
+        for (pm, ps) in &parts {
+            for a in 0..4 {
+                m[a] += pm[a] as f64;
+            }
+            for a in 0..10 {
+                s[a] += ps[a] as f64;
+            }
+        }
+        let wsum = self.wsum;
+        let mean: [f64; 4] = std::array::from_fn(|a| m[a] / wsum);
+        let pairs = [
+            (0, 0),
+            (0, 1),
+            (0, 2),
+            (0, 3),
+            (1, 1),
+            (1, 2),
+            (1, 3),
+            (2, 2),
+            (2, 3),
+            (3, 3),
+        ];
+        let mut cov = [[0.0f32; 4]; 4];
+        for (n, &(a, b)) in pairs.iter().enumerate() {
+            let mut c = s[n] / wsum - mean[a] * mean[b];
+            if a == b {
+                c = c.max(0.0);
+            }
+            cov[a][b] = c as f32;
+            cov[b][a] = c as f32;
+        }
+        Estimate {
+            mean: std::array::from_fn(|a| (mean[a] + r[a] as f64) as f32),
+            cov,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Near([f32; 2], f32);
+    impl Likelihood for Near {
+        fn add(&self, x: &[f32], y: &[f32], logw: &mut [f32]) -> f32 {
+            let mut g = f32::NEG_INFINITY;
+            for i in 0..x.len() {
+                let (dx, dy) = (x[i] - self.0[0], y[i] - self.0[1]);
+                let l = -0.5 * (dx * dx + dy * dy) / (self.1 * self.1);
+                logw[i] += l;
+                g = g.max(l);
+            }
+            g
+        }
+    }
+
+    fn run(threads: usize, n: usize) -> (Particles, Estimate) {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut s = ParticleSet::new(n, Workspace::default());
+            s.init_uniform(0.7, 1);
+            let m = Motion::new(0.03, 0.7, Some(2.0));
+            for step in 0..5u64 {
+                let w = s.predict_weigh(&m, 100 + step, Some(&Near([1.0, 1.0], 0.1)));
+                s.normalise(w.logw_max).unwrap();
+                s.resample(Resampling::Systematic, 200 + step).unwrap();
+            }
+            (s.p.clone(), s.estimate())
+        })
+    }
+
+    #[test]
+    fn results_do_not_depend_on_thread_count() {
+        let (a, ea) = run(1, 3 * CHUNK + 17);
+        let (b, eb) = run(2, 3 * CHUNK + 17);
+        assert_eq!(a, b);
+        assert_eq!(ea, eb);
+        assert!(
+            (ea.mean[0] - 1.0).abs() < 0.05 && (ea.mean[1] - 1.0).abs() < 0.05,
+            "{ea:?}"
+        );
+    }
+
+    #[test]
+    fn weighted_moments_are_right() {
+        let mut s = ParticleSet::new(4, Workspace::default());
+        s.p.x = vec![1.0, 1.0, 1.5, 1.5];
+        s.p.y = vec![-1.0, -1.2, -1.0, -1.2];
+        s.p.vx = vec![0.0; 4];
+        s.p.vy = vec![0.0; 4];
+        s.logw = vec![0.0, 0.0, 3f32.ln(), 3f32.ln()];
+        let ess = s.normalise(3f32.ln()).unwrap();
+        // Weights [1,1,3,3]/8: ESS = 1 / (2/64 + 18/64) = 3.2.
+        assert!((ess - 3.2).abs() < 1e-4, "{ess}");
+        let e = s.estimate();
+        assert!(
+            (e.mean[0] - 1.375).abs() < 1e-5 && (e.mean[1] + 1.1).abs() < 1e-5,
+            "{e:?}"
+        );
+        // var x = E[x²] - E[x]² = 0.0469 (two-point 1 / 1.5 with p = 0.25 / 0.75).
+        assert!((e.cov[0][0] - 0.046875).abs() < 1e-5 && (e.cov[1][1] - 0.01).abs() < 1e-5);
+        assert!(e.cov[0][1].abs() < 1e-6);
+    }
+
+    #[test]
+    fn nan_log_weights_are_reported_degenerate() {
+        let mut s = ParticleSet::new(10, Workspace::default());
+        s.init_uniform(0.5, 3);
+        s.logw[4] = f32::NAN;
+        let w = s.predict_weigh::<Near>(&Motion::new(0.03, 0.7, None), 1, None);
+        assert!(w.logw_max.is_nan());
+        assert!(s.normalise(w.logw_max).is_none());
+        assert!(s.normalise(f32::NEG_INFINITY).is_none());
+    }
+}
