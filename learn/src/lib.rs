@@ -1,1 +1,58 @@
-//! placeholder
+//! # insideout-learn
+//!
+//! From the env's labelled sensor readings to the person's floor position. The crate holds the
+//! dataset (every reading of every frame, generated with the vectorised env and stored as
+//! `.npy` + `meta.json`), the feature layouts (the paper's 54 values, world or floor hit
+//! points, and hit points relative to a circle fit), geometric detectors (pushed-out mean,
+//! known-radius circle fit), the paper's burn network trained by hand with Nesterov SGD, the
+//! [`Detector`] that wraps them all behind `predict(&Observation)`, and the evaluation.
+//!
+//! The key choice: the default detector is not the paper's. The simulator knows every sensor's
+//! pose, so each human return is a world point on the person's surface; a circle of the known
+//! body radius through those points is already a strong estimate, and a small network only
+//! corrects its residual ([`DetectorKind::BEST`]). The paper's network, which has to learn the
+//! arm's forward kinematics from joint angles, is [`DetectorKind::PAPER`].
+//!
+//! Layout: `dataset.rs` (frames, generation, splits, .npy I/O), `npy.rs`, `checksum.rs`,
+//! `features.rs` (layouts, standardisation), `circle_fit.rs` (geometric detectors),
+//! `model.rs` (the MLP), `train.rs` (the training loop), `detector.rs`, `eval.rs`.
+//!
+//! ```no_run
+//! use insideout_learn::prelude::*;
+//! let env = insideout_env::EnvConfig::default();
+//! let data = Dataset::generate(&env, 20, 1, 0, |_, _| {})?;
+//! let s = data.split(&SplitConfig::default())?;
+//! let det = Detector::train(DetectorKind::BEST, &s.train, &s.val, &TrainConfig::default(), 7)?;
+//! let e = evaluate(&det, &s.test)?;
+//! println!("RMSE {:.3} m on {} frames", e.overall.rmse, e.overall.frames);
+//! # Ok::<(), insideout_learn::LearnError>(())
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod checksum;
+pub mod circle_fit;
+pub mod dataset;
+pub mod detector;
+pub mod error;
+pub mod eval;
+pub mod features;
+pub mod model;
+pub mod npy;
+pub mod train;
+
+pub use circle_fit::CircleFitConfig;
+pub use dataset::{Dataset, DatasetMeta, SplitConfig, Splits};
+pub use detector::{Detector, DetectorKind, Network};
+pub use error::LearnError;
+pub use eval::{Evaluation, Rmse, evaluate, mean_baseline, score};
+pub use features::{FeatureSpec, FeatureTable, Layout, Standardiser};
+pub use model::{Activation, Mlp, MlpConfig};
+pub use train::{EpochStats, TrainConfig};
+
+/// The names a training script needs.
+pub mod prelude {
+    pub use crate::{
+        Dataset, Detector, DetectorKind, Evaluation, Layout, SplitConfig, TrainConfig, evaluate,
+    };
+}

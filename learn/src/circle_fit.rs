@@ -1,0 +1,316 @@
+//! Geometric detectors of the person's floor position from the human-labelled hit points.
+//!
+//! The person is a vertical capsule of known radius r, so the floor projections of points on
+//! its side lie on a circle of radius r around the answer. Two estimators:
+//! - [`pushed_out_mean`]: the mean hit point, pushed r along the mean ray direction (the paper's
+//!   figure shows the bias this removes: the truth lies beyond the observed surface);
+//! - [`circle_fit`]: least squares of `|p_i - c| - r_i` over the centre c (Gauss-Newton with a
+//!   Levenberg damping, started from the pushed-out mean), where `r_i` shrinks for hits on the
+//!   head's hemisphere. With one point (or collinear ones) the problem is underdetermined; a weak
+//!   prior toward the start picks the solution on the far side of the points from the sensors.
+
+use insideout_env::{HumanConfig, Observation};
+use serde::{Deserialize, Serialize};
+
+use crate::error::LearnError;
+
+/// The person's shape as the geometric detectors assume it, and the fit's iteration limits.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CircleFitConfig {
+    /// Body radius r (m). Default 0.2 (the env's default person).
+    pub radius: f32,
+    /// Body height (m); hits above `height - radius` lie on the head's hemisphere. Default 1.75.
+    pub height: f32,
+    /// Maximum Gauss-Newton iterations. Default 20.
+    pub iterations: usize,
+    /// Weight of the prior pulling the centre toward the pushed-out start, relative to one
+    /// point's residual. Small: it only decides the underdetermined directions. Default 0.01.
+    pub prior_weight: f32,
+}
+
+impl Default for CircleFitConfig {
+    fn default() -> Self {
+        CircleFitConfig {
+            radius: 0.2,
+            height: 1.75,
+            iterations: 20,
+            prior_weight: 0.01,
+        }
+    }
+}
+
+impl CircleFitConfig {
+    /// The person of an env config.
+    pub fn for_human(h: &HumanConfig) -> Self {
+        CircleFitConfig {
+            radius: h.radius,
+            height: h.height,
+            ..CircleFitConfig::default()
+        }
+    }
+
+    /// Checks that the values describe a capsule and a finite iteration count.
+    pub fn validate(&self) -> Result<(), LearnError> {
+        if !(self.radius.is_finite() && self.radius > 0.0) {
+            return Err(LearnError::config(
+                "circle_fit.radius",
+                self.radius,
+                "must be positive",
+            ));
+        }
+        if !(self.height.is_finite() && self.height >= 2.0 * self.radius) {
+            return Err(LearnError::config(
+                "circle_fit.height",
+                self.height,
+                "must be at least twice the radius",
+            ));
+        }
+        if self.iterations == 0 || self.iterations > 1000 {
+            return Err(LearnError::config(
+                "circle_fit.iterations",
+                self.iterations,
+                "must be in 1..=1000",
+            ));
+        }
+        if !(self.prior_weight.is_finite() && self.prior_weight >= 0.0) {
+            return Err(LearnError::config(
+                "circle_fit.prior_weight",
+                self.prior_weight,
+                "must be non-negative",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The horizontal radius of the capsule at height `z` (m): r on the side, less on the caps.
+    pub fn radius_at(&self, z: f32) -> f32 {
+        let (z0, z1) = (self.radius, self.height - self.radius);
+        let dz = (z - z1).max(z0 - z).max(0.0).min(self.radius);
+        (self.radius * self.radius - dz * dz).max(0.0).sqrt()
+    }
+}
+
+/// A human-labelled hit, floor-projected: where it is, the horizontal radius of the body at its
+/// height, and the horizontal direction the ray travelled.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FloorHit {
+    /// Floor position of the hit point (m, world).
+    pub point: [f32; 2],
+    /// Body radius at the hit's height (m).
+    pub radius: f32,
+    /// Horizontal part of the ray's unit direction (not normalised; zero for a vertical ray).
+    pub direction: [f32; 2],
+}
+
+/// The human-labelled hits of `obs`, floor-projected.
+pub fn floor_hits(obs: &Observation, cfg: &CircleFitConfig, out: &mut Vec<FloorHit>) {
+    out.clear();
+    out.extend(obs.readings.iter().filter(|r| r.is_human()).map(|r| FloorHit {
+        point: [r.point[0], r.point[1]],
+        radius: cfg.radius_at(r.point[2]),
+        direction: [r.direction[0], r.direction[1]],
+    }));
+}
+
+/// The mean hit point pushed out by the body radius along the mean horizontal ray direction;
+/// `None` without hits.
+pub fn pushed_out(hits: &[FloorHit]) -> Option<[f32; 2]> {
+    if hits.is_empty() {
+        return None;
+    }
+    let n = hits.len() as f32;
+    let (mut m, mut d, mut r) = ([0.0f32; 2], [0.0f32; 2], 0.0);
+    for h in hits {
+        for k in 0..2 {
+            m[k] += h.point[k] / n;
+            d[k] += h.direction[k] / n;
+        }
+        r += h.radius / n;
+    }
+    let norm = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    if norm < 1e-6 {
+        return Some(m);
+    }
+    Some([m[0] + r * d[0] / norm, m[1] + r * d[1] / norm])
+}
+
+/// Least-squares centre of circles of radius `hit.radius` through the hits, from `start`, with a
+/// prior of weight `prior_weight` toward `start`. Returns `start` when the iteration cannot
+/// improve on it (one hit exactly r from the start, or a singular system).
+pub fn fit_circle(hits: &[FloorHit], start: [f32; 2], cfg: &CircleFitConfig) -> [f32; 2] {
+    let (mut cx, mut cy) = (start[0] as f64, start[1] as f64);
+    let w = cfg.prior_weight as f64;
+    let cost = |cx: f64, cy: f64| {
+        let mut c = w * ((cx - start[0] as f64).powi(2) + (cy - start[1] as f64).powi(2));
+        for h in hits {
+            let d = ((h.point[0] as f64 - cx).hypot(h.point[1] as f64 - cy)) - h.radius as f64;
+            c += d * d;
+        }
+        c
+    };
+    let mut lambda = 1e-3;
+    let mut current = cost(cx, cy);
+    for _ in 0..cfg.iterations {
+        // Normal equations of the residuals |p - c| - r (Jacobian -(p - c)/|p - c|) plus the prior.
+        let (mut a11, mut a12, mut a22, mut b1, mut b2) = (w, 0.0, w, 0.0, 0.0);
+        b1 -= w * (cx - start[0] as f64);
+        b2 -= w * (cy - start[1] as f64);
+        for h in hits {
+            let (dx, dy) = (cx - h.point[0] as f64, cy - h.point[1] as f64);
+            let dist = dx.hypot(dy).max(1e-9);
+            let (jx, jy) = (dx / dist, dy / dist);
+            let res = dist - h.radius as f64;
+            a11 += jx * jx;
+            a12 += jx * jy;
+            a22 += jy * jy;
+            b1 -= jx * res;
+            b2 -= jy * res;
+        }
+        let mut improved = false;
+        for _ in 0..8 {
+            let (m11, m22) = (a11 + lambda * (a11 + 1e-9), a22 + lambda * (a22 + 1e-9));
+            let det = m11 * m22 - a12 * a12;
+            if det.abs() < 1e-18 {
+                break;
+            }
+            let sx = (b1 * m22 - b2 * a12) / det;
+            let sy = (m11 * b2 - a12 * b1) / det;
+            let c = cost(cx + sx, cy + sy);
+            if c <= current {
+                cx += sx;
+                cy += sy;
+                let step = sx.hypot(sy);
+                current = c;
+                lambda = (lambda * 0.3).max(1e-9);
+                improved = step > 1e-7;
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    [cx as f32, cy as f32]
+}
+
+/// The circle-fit detector on an observation: `None` without human returns.
+pub fn circle_fit(obs: &Observation, cfg: &CircleFitConfig) -> Option<[f32; 2]> {
+    let mut hits = Vec::new();
+    floor_hits(obs, cfg, &mut hits);
+    let start = pushed_out(&hits)?;
+    Some(fit_circle(&hits, start, cfg))
+}
+
+/// The pushed-out-mean detector on an observation: `None` without human returns.
+pub fn pushed_out_mean(obs: &Observation, cfg: &CircleFitConfig) -> Option<[f32; 2]> {
+    let mut hits = Vec::new();
+    floor_hits(obs, cfg, &mut hits);
+    pushed_out(&hits)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng, rngs::StdRng};
+    use rand_distr::{Distribution, Normal};
+
+    /// Hits on the side of a circle of radius 0.2 around `c`, seen from `eye` (points on the
+    /// near half only, as rays from one side see them).
+    fn arc(c: [f32; 2], eye: [f32; 2], n: usize, spread: f32) -> Vec<FloorHit> {
+        let to_eye = (eye[1] - c[1]).atan2(eye[0] - c[0]);
+        (0..n)
+            .map(|k| {
+                let a = to_eye + spread * (k as f32 / (n.max(2) - 1) as f32 - 0.5);
+                let p = [c[0] + 0.2 * a.cos(), c[1] + 0.2 * a.sin()];
+                let (dx, dy) = (p[0] - eye[0], p[1] - eye[1]);
+                let l = dx.hypot(dy);
+                FloorHit {
+                    point: p,
+                    radius: 0.2,
+                    direction: [dx / l, dy / l],
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn recovers_a_known_circle_exactly_without_noise() {
+        let cfg = CircleFitConfig::default();
+        for (c, eye) in [([1.3, -0.4], [0.0, 0.0]), ([-0.8, 1.7], [0.3, 0.2])] {
+            let hits = arc(c, eye, 5, 1.6);
+            let start = pushed_out(&hits).unwrap();
+            // The pushed-out mean is biased outward-inward by the arc's curvature...
+            let e0 = (start[0] - c[0]).hypot(start[1] - c[1]);
+            assert!(e0 > 0.005, "start error {e0}");
+            // ...which the fit removes.
+            let fit = fit_circle(&hits, start, &cfg);
+            let e = (fit[0] - c[0]).hypot(fit[1] - c[1]);
+            assert!(e < 1e-4, "fit error {e} m from {start:?}");
+        }
+    }
+
+    #[test]
+    fn stays_within_tolerance_under_range_noise() {
+        let cfg = CircleFitConfig::default();
+        let mut rng = StdRng::seed_from_u64(7);
+        let noise = Normal::new(0.0f32, 0.01).unwrap();
+        let mut sq = 0.0;
+        let trials = 200;
+        for _ in 0..trials {
+            let c = [rng.random_range(0.8..1.8f32), rng.random_range(-1.0..1.0f32)];
+            let mut hits = arc(c, [0.0, 0.0], 4, 1.4);
+            for h in &mut hits {
+                let e = noise.sample(&mut rng);
+                h.point[0] += e * h.direction[0];
+                h.point[1] += e * h.direction[1];
+            }
+            let fit = fit_circle(&hits, pushed_out(&hits).unwrap(), &cfg);
+            sq += (fit[0] - c[0]).powi(2) + (fit[1] - c[1]).powi(2);
+        }
+        let rmse = (sq / trials as f32).sqrt();
+        // 1 cm range noise on 4 points spanning 80 degrees: the centre moves by a few cm.
+        assert!(rmse < 0.03, "rmse {rmse}");
+        assert!(rmse > 0.001, "noise had no effect: {rmse}");
+    }
+
+    #[test]
+    fn one_point_and_degenerate_inputs_stay_finite() {
+        let cfg = CircleFitConfig::default();
+        let one = arc([1.0, 0.0], [0.0, 0.0], 1, 0.0);
+        let start = pushed_out(&one).unwrap();
+        // One point: the centre is r beyond it along the ray.
+        assert!((start[0] - 1.0).abs() < 1e-5 && start[1].abs() < 1e-5);
+        assert_eq!(fit_circle(&one, start, &cfg), start);
+        // Two coincident points and a vertical ray: no direction, no push, still finite.
+        let h = FloorHit {
+            point: [0.5, 0.5],
+            radius: 0.2,
+            direction: [0.0, 0.0],
+        };
+        let p = pushed_out(&[h, h]).unwrap();
+        assert_eq!(p, [0.5, 0.5]);
+        let f = fit_circle(&[h, h], p, &cfg);
+        assert!(f[0].is_finite() && f[1].is_finite());
+        assert!(((f[0] - 0.5).hypot(f[1] - 0.5) - 0.2).abs() < 1e-3 || f == p);
+        assert!(pushed_out(&[]).is_none());
+    }
+
+    #[test]
+    fn head_hits_use_a_smaller_radius() {
+        let cfg = CircleFitConfig::default();
+        assert_eq!(cfg.radius_at(1.0), 0.2);
+        assert!(cfg.radius_at(1.75) < 1e-3);
+        assert!((cfg.radius_at(1.55 + 0.12) - (0.04f32 - 0.0144).sqrt()).abs() < 1e-5);
+        assert!(
+            CircleFitConfig {
+                radius: -1.0,
+                ..cfg
+            }
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("circle_fit.radius")
+        );
+    }
+}

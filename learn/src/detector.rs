@@ -1,0 +1,461 @@
+//! [`Detector`]: observation in, the person's floor position out — a geometric estimator or a
+//! trained network — with save/load.
+//!
+//! A saved network is a directory: `detector.json` (kind, feature spec, standardisation,
+//! training config, and the weight file's length and FNV-1a checksum) and `model.bpk` (burn's
+//! burnpack record). burn's reader may panic on malformed bytes, so loading first compares the
+//! file with the recorded length and checksum (a truncated or bit-flipped file is a
+//! [`LearnError::Corrupt`] before burn sees it) and, as a last resort for files that pass the
+//! checksum yet are not valid burnpack, runs burn's parser under `catch_unwind`.
+
+use std::fmt;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
+use std::str::FromStr;
+
+use burn::module::Module;
+use burn::store::ModuleRecord;
+use burn::tensor::{Bytes, Tensor, TensorData};
+use insideout_env::Observation;
+use serde::{Deserialize, Serialize};
+
+use crate::checksum::fnv1a64_hex;
+use crate::circle_fit::{CircleFitConfig, fit_circle, floor_hits, pushed_out};
+use crate::dataset::Dataset;
+use crate::error::LearnError;
+use crate::features::{FeatureSpec, FeatureTable, Layout, Standardiser};
+use crate::model::Mlp;
+use crate::train::{EpochStats, TrainConfig, default_device, infer, train};
+
+/// Version of `detector.json`'s layout.
+pub const DETECTOR_FORMAT_VERSION: u32 = 1;
+
+/// What kind of detector to build.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DetectorKind {
+    /// The mean human hit point pushed out by the body radius along the mean ray.
+    PushedOut,
+    /// The least-squares circle of the body radius through the floor-projected hits.
+    CircleFit,
+    /// A trained network on a feature layout, with or without the joint angles.
+    Network {
+        /// Its input.
+        layout: Layout,
+        /// Whether the six joint angles are part of the input.
+        joints: bool,
+    },
+}
+
+impl DetectorKind {
+    /// The paper's detector: the network on 48 distances and 6 joint angles.
+    pub const PAPER: DetectorKind = DetectorKind::Network {
+        layout: Layout::Paper,
+        joints: true,
+    };
+    /// The default (most accurate measured): a network predicting the circle fit's residual.
+    pub const BEST: DetectorKind = DetectorKind::Network {
+        layout: Layout::Residual,
+        joints: true,
+    };
+
+    /// Whether this kind needs training data.
+    pub fn is_network(self) -> bool {
+        matches!(self, DetectorKind::Network { .. })
+    }
+
+    /// The same kind with the joint angles on or off (no effect on geometric kinds).
+    pub fn with_joints(self, joints: bool) -> DetectorKind {
+        match self {
+            DetectorKind::Network { layout, .. } => DetectorKind::Network { layout, joints },
+            k => k,
+        }
+    }
+}
+
+impl Default for DetectorKind {
+    fn default() -> Self {
+        DetectorKind::BEST
+    }
+}
+
+impl fmt::Display for DetectorKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DetectorKind::PushedOut => f.write_str("pushed-out"),
+            DetectorKind::CircleFit => f.write_str("circle-fit"),
+            DetectorKind::Network { layout, joints } => {
+                write!(f, "{layout}{}", if *joints { "" } else { "-no-joints" })
+            }
+        }
+    }
+}
+
+impl FromStr for DetectorKind {
+    type Err = LearnError;
+    /// `pushed-out`, `circle-fit`, or a layout name (`paper`, `hit-points`, `floor-hits`,
+    /// `residual`) optionally suffixed `-no-joints`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "pushed-out" => Ok(DetectorKind::PushedOut),
+            "circle-fit" => Ok(DetectorKind::CircleFit),
+            _ => {
+                let (name, joints) = match s.strip_suffix("-no-joints") {
+                    Some(n) => (n, false),
+                    None => (s, true),
+                };
+                let layout = name.parse::<Layout>().map_err(|_| {
+                    LearnError::config(
+                        "kind",
+                        s,
+                        "expected pushed-out, circle-fit, paper, hit-points, floor-hits or \
+                         residual (a network kind may end in -no-joints)",
+                    )
+                })?;
+                Ok(DetectorKind::Network { layout, joints })
+            }
+        }
+    }
+}
+
+/// A trained network with what it needs to run: feature spec and standardisation.
+#[derive(Debug)]
+pub struct Network {
+    /// The input layout.
+    pub spec: FeatureSpec,
+    /// Standardisation from the training split.
+    pub standardiser: Standardiser,
+    /// How it was trained.
+    pub config: TrainConfig,
+    /// Per-epoch statistics of its training (empty when loaded from a file without them).
+    pub history: Vec<EpochStats>,
+    /// Training rows per second measured while it trained (0 when loaded).
+    pub samples_per_second: f64,
+    model: Mlp,
+}
+
+/// A detector of the person's floor position.
+#[derive(Debug)]
+pub enum Detector {
+    /// [`DetectorKind::PushedOut`].
+    PushedOut(CircleFitConfig),
+    /// [`DetectorKind::CircleFit`].
+    CircleFit(CircleFitConfig),
+    /// [`DetectorKind::Network`].
+    Network(Box<Network>),
+}
+
+/// `detector.json`.
+#[derive(Serialize, Deserialize)]
+struct DetectorFile {
+    format_version: u32,
+    crate_version: String,
+    kind: DetectorKind,
+    fit: CircleFitConfig,
+    network: Option<NetworkFile>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct NetworkFile {
+    spec: FeatureSpec,
+    standardiser: Standardiser,
+    config: TrainConfig,
+    history: Vec<EpochStats>,
+    weights: String,
+    weights_bytes: u64,
+    weights_fnv1a64: String,
+}
+
+impl Detector {
+    /// Builds a detector of `kind` for the data's env (sensor count, range, person's shape):
+    /// geometric kinds need no training; network kinds train on `train`, keeping the epoch with
+    /// the best RMSE on `val`.
+    pub fn train(
+        kind: DetectorKind,
+        train_data: &Dataset,
+        val_data: &Dataset,
+        cfg: &TrainConfig,
+        seed: u64,
+    ) -> Result<Detector, LearnError> {
+        let env = &train_data.meta.env;
+        let fit = CircleFitConfig::for_human(&env.human);
+        fit.validate()?;
+        match kind {
+            DetectorKind::PushedOut => Ok(Detector::PushedOut(fit)),
+            DetectorKind::CircleFit => Ok(Detector::CircleFit(fit)),
+            DetectorKind::Network { layout, joints } => {
+                let spec = FeatureSpec::new(layout, joints, env);
+                let tt = FeatureTable::build(&spec, train_data)?;
+                let vt = FeatureTable::build(&spec, val_data)?;
+                let t = train(&tt, &vt, cfg, seed)?;
+                Ok(Detector::Network(Box::new(Network {
+                    spec,
+                    standardiser: t.standardiser,
+                    config: cfg.clone(),
+                    history: t.history,
+                    samples_per_second: t.samples_per_second,
+                    model: t.model,
+                })))
+            }
+        }
+    }
+
+    /// What kind it is.
+    pub fn kind(&self) -> DetectorKind {
+        match self {
+            Detector::PushedOut(_) => DetectorKind::PushedOut,
+            Detector::CircleFit(_) => DetectorKind::CircleFit,
+            Detector::Network(n) => DetectorKind::Network {
+                layout: n.spec.layout,
+                joints: n.spec.joints,
+            },
+        }
+    }
+
+    fn fit_config(&self) -> &CircleFitConfig {
+        match self {
+            Detector::PushedOut(c) | Detector::CircleFit(c) => c,
+            Detector::Network(n) => &n.spec.fit,
+        }
+    }
+
+    /// The person's floor position (x, y) in metres, world frame; `None` when the observation
+    /// has no human return, and also when it does not fit the detector's layout (use
+    /// [`Detector::try_predict`] to tell the two apart).
+    pub fn predict(&self, obs: &Observation) -> Option<[f32; 2]> {
+        self.try_predict(obs).ok().flatten()
+    }
+
+    /// [`Detector::predict`], with a [`LearnError::Layout`] for an observation whose sensor count
+    /// differs from the one the network was trained on.
+    pub fn try_predict(&self, obs: &Observation) -> Result<Option<[f32; 2]>, LearnError> {
+        let mut hits = Vec::new();
+        match self {
+            Detector::PushedOut(c) => {
+                floor_hits(obs, c, &mut hits);
+                Ok(pushed_out(&hits))
+            }
+            Detector::CircleFit(c) => {
+                floor_hits(obs, c, &mut hits);
+                Ok(pushed_out(&hits).map(|s| fit_circle(&hits, s, c)))
+            }
+            Detector::Network(n) => {
+                let mut x = Vec::with_capacity(n.spec.dim());
+                let Some(base) = n.spec.extract(obs, &mut x, &mut hits)? else {
+                    return Ok(None);
+                };
+                n.standardiser.apply(&mut x);
+                let t = Tensor::<2>::from_data(
+                    TensorData::new(x, [1, n.spec.dim()]),
+                    &default_device(),
+                );
+                let y: Vec<f32> = n
+                    .model
+                    .forward(t)
+                    .into_data()
+                    .try_to_vec::<f32>()
+                    .map_err(|e| LearnError::Training {
+                        reason: format!("cannot read the network's output: {e:?}"),
+                    })?;
+                let d = n.standardiser.unapply_target([y[0], y[1]]);
+                Ok(Some([base[0] + d[0], base[1] + d[1]]))
+            }
+        }
+    }
+
+    /// Checks that `data` comes from sensors and a person this detector was built for.
+    pub fn check_data(&self, data: &Dataset) -> Result<(), LearnError> {
+        let env = &data.meta.env;
+        if let Detector::Network(n) = self {
+            if data.sensors() != n.spec.sensors {
+                return Err(LearnError::Layout {
+                    reason: format!(
+                        "the data have {} sensors per frame, the {} network was trained on {}",
+                        data.sensors(),
+                        n.spec.layout,
+                        n.spec.sensors
+                    ),
+                });
+            }
+            if env.sensors.max_range != n.spec.max_range {
+                return Err(LearnError::Layout {
+                    reason: format!(
+                        "the data's sensors reach {} m, the network was trained for {} m",
+                        env.sensors.max_range, n.spec.max_range
+                    ),
+                });
+            }
+        }
+        let fit = self.fit_config();
+        if env.human.radius != fit.radius || env.human.height != fit.height {
+            return Err(LearnError::Layout {
+                reason: format!(
+                    "the data's person is r = {} m, h = {} m; the detector assumes r = {} m, h = {} m",
+                    env.human.radius, env.human.height, fit.radius, fit.height
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Predictions for every frame of `data` (`None` where a frame has no human return),
+    /// batched through the network 1024 frames at a time.
+    pub fn predict_dataset(&self, data: &Dataset) -> Result<Vec<Option<[f32; 2]>>, LearnError> {
+        self.check_data(data)?;
+        let mut out = vec![None; data.len()];
+        match self {
+            Detector::Network(n) => {
+                let mut t = FeatureTable::build(&n.spec, data)?;
+                n.standardiser.apply(&mut t.x);
+                let y = infer(&n.model, &t.x, t.dim, &n.standardiser);
+                for ((&i, b), d) in t.frame.iter().zip(&t.base).zip(y) {
+                    out[i] = Some([b[0] + d[0], b[1] + d[1]]);
+                }
+            }
+            _ => {
+                let mut obs = Observation::default();
+                for (i, o) in out.iter_mut().enumerate() {
+                    if data.human_returns[i] > 0 {
+                        data.observation_into(i, &mut obs);
+                        *o = self.try_predict(&obs)?;
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Writes `detector.json` (and `model.bpk` for a network) into `dir`, creating it.
+    pub fn save(&self, dir: impl AsRef<Path>) -> Result<(), LearnError> {
+        let dir = dir.as_ref();
+        std::fs::create_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
+        let network = match self {
+            Detector::Network(n) => {
+                let bytes = n
+                    .model
+                    .clone()
+                    .into_record()
+                    .into_bytes()
+                    .map_err(|e| LearnError::Corrupt {
+                        path: dir.join("model.bpk"),
+                        reason: format!("burn cannot serialise the network: {e:?}"),
+                    })?;
+                let path = dir.join("model.bpk");
+                std::fs::write(&path, &bytes[..]).map_err(|e| LearnError::io(&path, e))?;
+                Some(NetworkFile {
+                    spec: n.spec,
+                    standardiser: n.standardiser.clone(),
+                    config: n.config.clone(),
+                    history: n.history.clone(),
+                    weights: "model.bpk".into(),
+                    weights_bytes: bytes.len() as u64,
+                    weights_fnv1a64: fnv1a64_hex(&bytes),
+                })
+            }
+            _ => None,
+        };
+        let file = DetectorFile {
+            format_version: DETECTOR_FORMAT_VERSION,
+            crate_version: env!("CARGO_PKG_VERSION").into(),
+            kind: self.kind(),
+            fit: *self.fit_config(),
+            network,
+        };
+        let path = dir.join("detector.json");
+        let text = serde_json::to_string_pretty(&file).map_err(|e| LearnError::Json {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        std::fs::write(&path, text).map_err(|e| LearnError::io(&path, e))
+    }
+
+    /// Reads a detector written by [`Detector::save`]. Missing, malformed, truncated or
+    /// corrupted files are errors naming the file, never panics.
+    pub fn load(dir: impl AsRef<Path>) -> Result<Detector, LearnError> {
+        let dir = dir.as_ref();
+        let path = dir.join("detector.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| LearnError::io(&path, e))?;
+        let json_err = |message: String| LearnError::Json {
+            path: path.clone(),
+            message,
+        };
+        let file: DetectorFile =
+            serde_json::from_str(&text).map_err(|e| json_err(e.to_string()))?;
+        if file.format_version != DETECTOR_FORMAT_VERSION {
+            return Err(json_err(format!(
+                "format version {} (this build reads {DETECTOR_FORMAT_VERSION})",
+                file.format_version
+            )));
+        }
+        file.fit.validate()?;
+        match (file.kind, file.network) {
+            (DetectorKind::PushedOut, None) => Ok(Detector::PushedOut(file.fit)),
+            (DetectorKind::CircleFit, None) => Ok(Detector::CircleFit(file.fit)),
+            (DetectorKind::Network { layout, joints }, Some(nf)) => {
+                if nf.spec.layout != layout || nf.spec.joints != joints {
+                    return Err(json_err(format!(
+                        "kind {} disagrees with the feature spec ({}, joints {})",
+                        file.kind, nf.spec.layout, nf.spec.joints
+                    )));
+                }
+                nf.config.validate()?;
+                let dim = nf.spec.dim();
+                if nf.standardiser.mean.len() != dim
+                    || nf.standardiser.std.len() != dim
+                    || nf.standardiser.std.iter().any(|s| !(s.is_finite() && *s > 0.0))
+                    || !nf.standardiser.target_scale.is_finite()
+                    || nf.standardiser.target_scale <= 0.0
+                {
+                    return Err(json_err(format!(
+                        "standardiser does not fit the {dim} inputs of the {layout} layout"
+                    )));
+                }
+                let model = load_weights(&dir.join(&nf.weights), &nf, dim)?;
+                Ok(Detector::Network(Box::new(Network {
+                    spec: nf.spec,
+                    standardiser: nf.standardiser,
+                    config: nf.config,
+                    history: nf.history,
+                    samples_per_second: 0.0,
+                    model,
+                })))
+            }
+            (k, _) => Err(json_err(format!(
+                "kind {k} {} network section",
+                if k.is_network() { "lacks its" } else { "has a stray" }
+            ))),
+        }
+    }
+}
+
+fn load_weights(path: &Path, nf: &NetworkFile, dim: usize) -> Result<Mlp, LearnError> {
+    let corrupt = |reason: String| LearnError::Corrupt {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let bytes = std::fs::read(path).map_err(|e| LearnError::io(path, e))?;
+    if bytes.len() as u64 != nf.weights_bytes {
+        return Err(corrupt(format!(
+            "{} bytes, detector.json records {} (truncated or overwritten)",
+            bytes.len(),
+            nf.weights_bytes
+        )));
+    }
+    if fnv1a64_hex(&bytes) != nf.weights_fnv1a64 {
+        return Err(corrupt("checksum differs from detector.json".into()));
+    }
+    let device = default_device();
+    let skeleton = nf.config.mlp.init(dim, &device);
+    // The checksum passed, so the bytes are what `save` wrote; burn could still reject (or, on
+    // malformed input, panic on) a file written by another build, hence the unwind guard.
+    let loaded = catch_unwind(AssertUnwindSafe(|| {
+        ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes))
+            .map_err(|e| format!("{e:?}"))
+            .and_then(|r| skeleton.try_load_record(r).map_err(|e| format!("{e:?}")))
+    }));
+    match loaded {
+        Ok(Ok(m)) => Ok(m),
+        Ok(Err(e)) => Err(corrupt(format!("burn rejected the weights: {e}"))),
+        Err(_) => Err(corrupt("burn panicked while parsing the weights".into())),
+    }
+}

@@ -1,0 +1,447 @@
+//! Feature layouts: how an [`Observation`] becomes the network's input vector, and the
+//! standardisation statistics (from the training split) that travel with a model.
+//!
+//! | layout | per sensor | extra | dim (48 sensors, with joints) |
+//! |---|---|---|---|
+//! | [`Layout::Paper`] | distance if the return is human, else `max_range` | — | 48 + 6 = 54 |
+//! | [`Layout::HitPoints`] | world hit point x, y, z and a valid flag (human return) | — | 192 + 6 = 198 |
+//! | [`Layout::FloorHits`] | floor hit point x, y and a valid flag | — | 144 + 6 = 150 |
+//! | [`Layout::Residual`] | hit x, y relative to the circle fit, z, ray x, y, valid flag | fit x, y; fit − pushed-out mean; count | 288 + 5 + 6 = 299 |
+//!
+//! Non-human returns are masked out in every layout (the physics labels tell which returns are
+//! the person: the paper's data association). With `joints` the six joint angles (rad) follow.
+//! For [`Layout::Residual`] the network predicts the fit's error, so the detector's output is
+//! the fit plus the network's output; the other layouts predict the position itself.
+
+use std::fmt;
+use std::str::FromStr;
+
+use insideout_env::{NUM_JOINTS, Observation};
+use serde::{Deserialize, Serialize};
+
+use crate::circle_fit::{CircleFitConfig, FloorHit, fit_circle, floor_hits, pushed_out};
+use crate::error::LearnError;
+
+/// Which input vector the network sees; see the module docs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Layout {
+    /// The paper's: one value per sensor (48 + 6 = 54).
+    Paper,
+    /// World hit points with a valid mask.
+    HitPoints,
+    /// Floor-projected hit points with a valid mask.
+    FloorHits,
+    /// Hit points relative to the circle fit; the network predicts the fit's residual.
+    Residual,
+}
+
+impl Layout {
+    /// Every layout, in table order.
+    pub const ALL: [Layout; 4] = [
+        Layout::Paper,
+        Layout::HitPoints,
+        Layout::FloorHits,
+        Layout::Residual,
+    ];
+
+    /// The kebab-case name used in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Layout::Paper => "paper",
+            Layout::HitPoints => "hit-points",
+            Layout::FloorHits => "floor-hits",
+            Layout::Residual => "residual",
+        }
+    }
+
+    fn per_sensor(self) -> usize {
+        match self {
+            Layout::Paper => 1,
+            Layout::HitPoints => 4,
+            Layout::FloorHits => 3,
+            Layout::Residual => 6,
+        }
+    }
+
+    fn extra(self) -> usize {
+        match self {
+            Layout::Residual => 5,
+            _ => 0,
+        }
+    }
+}
+
+impl fmt::Display for Layout {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Layout {
+    type Err = LearnError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Layout::ALL
+            .into_iter()
+            .find(|l| l.name() == s)
+            .ok_or_else(|| {
+                LearnError::config(
+                    "layout",
+                    s,
+                    "expected paper, hit-points, floor-hits or residual",
+                )
+            })
+    }
+}
+
+/// Everything needed to turn an observation into features: the layout and the sensor setup it
+/// assumes (checked against the data on use).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FeatureSpec {
+    /// The layout.
+    pub layout: Layout,
+    /// Append the six joint angles. Default true (the paper's input).
+    pub joints: bool,
+    /// Number of sensors S the layout was built for.
+    pub sensors: usize,
+    /// The sensors' maximum range (m): the "no human return" value of [`Layout::Paper`].
+    pub max_range: f32,
+    /// The person's shape, for the circle fit of [`Layout::Residual`].
+    pub fit: CircleFitConfig,
+}
+
+impl FeatureSpec {
+    /// The spec of `layout` for the sensors and person of an env config.
+    pub fn new(layout: Layout, joints: bool, env: &insideout_env::EnvConfig) -> FeatureSpec {
+        FeatureSpec {
+            layout,
+            joints,
+            sensors: env.sensors.num_sensors(),
+            max_range: env.sensors.max_range,
+            fit: CircleFitConfig::for_human(&env.human),
+        }
+    }
+
+    /// Length of the feature vector.
+    pub fn dim(&self) -> usize {
+        self.sensors * self.layout.per_sensor()
+            + self.layout.extra()
+            + if self.joints { NUM_JOINTS } else { 0 }
+    }
+
+    /// Checks that `obs` has the sensor count this spec was built for.
+    pub fn check(&self, obs: &Observation) -> Result<(), LearnError> {
+        if obs.readings.len() != self.sensors {
+            return Err(LearnError::Layout {
+                reason: format!(
+                    "the observation has {} readings, the {} layout was built for {}",
+                    obs.readings.len(),
+                    self.layout,
+                    self.sensors
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Appends the features of `obs` to `out` and returns the base the network's output is
+    /// added to ([0, 0] except for [`Layout::Residual`], where it is the circle fit). `None`
+    /// (and nothing appended) when `obs` has no human return. `hits` is scratch space.
+    pub fn extract(
+        &self,
+        obs: &Observation,
+        out: &mut Vec<f32>,
+        hits: &mut Vec<FloorHit>,
+    ) -> Result<Option<[f32; 2]>, LearnError> {
+        self.check(obs)?;
+        floor_hits(obs, &self.fit, hits);
+        let Some(start) = pushed_out(hits) else {
+            return Ok(None);
+        };
+        let mut base = [0.0; 2];
+        match self.layout {
+            Layout::Paper => out.extend(obs.readings.iter().map(|r| {
+                if r.is_human() {
+                    r.distance
+                } else {
+                    self.max_range
+                }
+            })),
+            Layout::HitPoints => {
+                for r in &obs.readings {
+                    if r.is_human() {
+                        out.extend_from_slice(&[r.point[0], r.point[1], r.point[2], 1.0]);
+                    } else {
+                        out.extend_from_slice(&[0.0; 4]);
+                    }
+                }
+            }
+            Layout::FloorHits => {
+                for r in &obs.readings {
+                    if r.is_human() {
+                        out.extend_from_slice(&[r.point[0], r.point[1], 1.0]);
+                    } else {
+                        out.extend_from_slice(&[0.0; 3]);
+                    }
+                }
+            }
+            Layout::Residual => {
+                let fit = fit_circle(hits, start, &self.fit);
+                base = fit;
+                for r in &obs.readings {
+                    if r.is_human() {
+                        out.extend_from_slice(&[
+                            r.point[0] - fit[0],
+                            r.point[1] - fit[1],
+                            r.point[2],
+                            r.direction[0],
+                            r.direction[1],
+                            1.0,
+                        ]);
+                    } else {
+                        out.extend_from_slice(&[0.0; 6]);
+                    }
+                }
+                out.extend_from_slice(&[
+                    fit[0],
+                    fit[1],
+                    fit[0] - start[0],
+                    fit[1] - start[1],
+                    hits.len() as f32,
+                ]);
+            }
+        }
+        if self.joints {
+            out.extend_from_slice(&obs.joint_angles);
+        }
+        Ok(Some(base))
+    }
+}
+
+/// Per-column mean and standard deviation of the inputs, and the targets' mean and one common
+/// scale (one scale for both axes keeps the loss proportional to the Euclidean error).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Standardiser {
+    /// Input column means.
+    pub mean: Vec<f32>,
+    /// Input column standard deviations (1 for constant columns).
+    pub std: Vec<f32>,
+    /// Target mean (m).
+    pub target_mean: [f32; 2],
+    /// Target scale (m).
+    pub target_scale: f32,
+}
+
+impl Standardiser {
+    /// Statistics of `x` (rows of `dim` values) and targets `y` (rows of 2).
+    pub fn fit(x: &[f32], y: &[f32], dim: usize) -> Standardiser {
+        let n = (x.len() / dim.max(1)).max(1) as f64;
+        let mut mean = vec![0.0f64; dim];
+        let mut sq = vec![0.0f64; dim];
+        for row in x.chunks_exact(dim) {
+            for (k, &v) in row.iter().enumerate() {
+                mean[k] += v as f64;
+                sq[k] += (v as f64) * (v as f64);
+            }
+        }
+        let std = (0..dim)
+            .map(|k| {
+                let m = mean[k] / n;
+                let var = (sq[k] / n - m * m).max(0.0);
+                if var > 1e-12 { var.sqrt() as f32 } else { 1.0 }
+            })
+            .collect();
+        let rows = (y.len() / 2).max(1) as f64;
+        let (mut mx, mut my) = (0.0f64, 0.0f64);
+        for t in y.chunks_exact(2) {
+            mx += t[0] as f64;
+            my += t[1] as f64;
+        }
+        let (mx, my) = (mx / rows, my / rows);
+        let mut var = 0.0f64;
+        for t in y.chunks_exact(2) {
+            var += (t[0] as f64 - mx).powi(2) + (t[1] as f64 - my).powi(2);
+        }
+        let scale = (var / (2.0 * rows)).sqrt();
+        Standardiser {
+            mean: mean.iter().map(|m| (m / n) as f32).collect(),
+            std,
+            target_mean: [mx as f32, my as f32],
+            target_scale: if scale > 1e-9 { scale as f32 } else { 1.0 },
+        }
+    }
+
+    /// Standardises rows of inputs in place.
+    pub fn apply(&self, x: &mut [f32]) {
+        let d = self.mean.len();
+        for row in x.chunks_exact_mut(d) {
+            for (k, v) in row.iter_mut().enumerate() {
+                *v = (*v - self.mean[k]) / self.std[k];
+            }
+        }
+    }
+
+    /// Standardises rows of targets in place.
+    pub fn apply_targets(&self, y: &mut [f32]) {
+        for t in y.chunks_exact_mut(2) {
+            t[0] = (t[0] - self.target_mean[0]) / self.target_scale;
+            t[1] = (t[1] - self.target_mean[1]) / self.target_scale;
+        }
+    }
+
+    /// Maps one standardised output back to metres.
+    pub fn unapply_target(&self, t: [f32; 2]) -> [f32; 2] {
+        [
+            t[0] * self.target_scale + self.target_mean[0],
+            t[1] * self.target_scale + self.target_mean[1],
+        ]
+    }
+}
+
+/// A dataset turned into features: rows for the frames with at least one human return.
+#[derive(Clone, Debug, Default)]
+pub struct FeatureTable {
+    /// Feature rows, `dim` values each (not standardised).
+    pub x: Vec<f32>,
+    /// Targets: the true position minus the base (m), 2 per row.
+    pub y: Vec<f32>,
+    /// The base each row's output is added to.
+    pub base: Vec<[f32; 2]>,
+    /// The dataset frame of each row.
+    pub frame: Vec<usize>,
+    /// Row length.
+    pub dim: usize,
+}
+
+impl FeatureTable {
+    /// Extracts the frames of `data` that have a human return.
+    pub fn build(spec: &FeatureSpec, data: &crate::Dataset) -> Result<FeatureTable, LearnError> {
+        let mut t = FeatureTable {
+            dim: spec.dim(),
+            ..FeatureTable::default()
+        };
+        if data.sensors() != spec.sensors {
+            return Err(LearnError::Layout {
+                reason: format!(
+                    "the dataset has {} sensors, the {} layout was built for {}",
+                    data.sensors(),
+                    spec.layout,
+                    spec.sensors
+                ),
+            });
+        }
+        let mut obs = Observation::default();
+        let mut hits = Vec::new();
+        for i in 0..data.len() {
+            if data.human_returns[i] == 0 {
+                continue;
+            }
+            data.observation_into(i, &mut obs);
+            if let Some(base) = spec.extract(&obs, &mut t.x, &mut hits)? {
+                let truth = data.truth(i);
+                t.y.extend_from_slice(&[truth[0] - base[0], truth[1] - base[1]]);
+                t.base.push(base);
+                t.frame.push(i);
+            }
+        }
+        Ok(t)
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.frame.len()
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.frame.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use insideout_env::{EnvConfig, Label, Reading};
+
+    fn obs(human: &[usize]) -> Observation {
+        let mut o = Observation {
+            readings: vec![
+                Reading {
+                    distance: 2.0,
+                    ..Reading::default()
+                };
+                48
+            ],
+            joint_angles: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6],
+            ..Observation::default()
+        };
+        for (k, &i) in human.iter().enumerate() {
+            o.readings[i] = Reading {
+                distance: 0.5 + k as f32 * 0.1,
+                label: Label::Human,
+                origin: [0.0, 0.0, 1.0],
+                direction: [1.0, 0.0, 0.0],
+                point: [0.5 + k as f32 * 0.1, 0.05 * k as f32, 1.0],
+            };
+        }
+        o
+    }
+
+    #[test]
+    fn dims_match_the_table_and_extract_fills_them() {
+        let env = EnvConfig::default();
+        let want = [54, 198, 150, 299];
+        let mut hits = Vec::new();
+        for (layout, &d) in Layout::ALL.iter().zip(&want) {
+            let spec = FeatureSpec::new(*layout, true, &env);
+            assert_eq!(spec.dim(), d, "{layout}");
+            let mut out = Vec::new();
+            let base = spec.extract(&obs(&[3, 4]), &mut out, &mut hits).unwrap();
+            assert_eq!(out.len(), d);
+            assert_eq!(&out[d - 6..], &[0.1, 0.2, 0.3, 0.4, 0.5, 0.6]);
+            assert_eq!(base.is_some_and(|b| b != [0.0; 2]), *layout == Layout::Residual);
+            let no = FeatureSpec::new(*layout, false, &env);
+            assert_eq!(no.dim(), d - 6);
+            // No human return: no features.
+            out.clear();
+            assert_eq!(no.extract(&obs(&[]), &mut out, &mut hits).unwrap(), None);
+            assert!(out.is_empty());
+        }
+        // The paper layout masks the non-human readings to max_range.
+        let spec = FeatureSpec::new(Layout::Paper, true, &env);
+        let mut out = Vec::new();
+        spec.extract(&obs(&[3]), &mut out, &mut hits).unwrap();
+        assert_eq!(out[3], 0.5);
+        assert_eq!(out[0], 2.0);
+        assert_eq!("floor-hits".parse::<Layout>().unwrap(), Layout::FloorHits);
+        assert!("cubes".parse::<Layout>().is_err());
+    }
+
+    #[test]
+    fn wrong_sensor_count_is_a_layout_error() {
+        let spec = FeatureSpec::new(Layout::Paper, true, &EnvConfig::default());
+        let mut o = obs(&[1]);
+        o.readings.truncate(16);
+        let err = spec.extract(&o, &mut Vec::new(), &mut Vec::new()).unwrap_err();
+        assert!(matches!(err, LearnError::Layout { .. }), "{err}");
+        assert!(err.to_string().contains("16 readings"));
+    }
+
+    #[test]
+    fn standardiser_centres_and_scales() {
+        let x = [1.0, 5.0, 3.0, 5.0];
+        let y = [1.0, 0.0, 3.0, 0.0];
+        let s = Standardiser::fit(&x, &y, 2);
+        assert_eq!(s.mean, vec![2.0, 5.0]);
+        assert_eq!(s.std, vec![1.0, 1.0]);
+        let mut z = x;
+        s.apply(&mut z);
+        assert_eq!(z, [-1.0, 0.0, 1.0, 0.0]);
+        assert_eq!(s.target_mean, [2.0, 0.0]);
+        // Variance 1 in x, 0 in y: the common scale is sqrt(1/2).
+        assert!((s.target_scale - 0.5f32.sqrt()).abs() < 1e-6);
+        let mut t = y;
+        s.apply_targets(&mut t);
+        assert!((s.unapply_target([t[0], t[1]])[0] - 1.0).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,120 @@
+//! The regressor: a burn multilayer perceptron as in the paper — hidden layers with ReLU and
+//! tanh activations, dropout before a linear (identity) output of size 2.
+
+use burn::module::Module;
+use burn::nn::{Dropout, DropoutConfig, Linear, LinearConfig};
+use burn::tensor::{Device, Tensor, activation};
+use serde::{Deserialize, Serialize};
+
+use crate::error::LearnError;
+
+/// A hidden layer's non-linearity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Activation {
+    /// max(0, x).
+    Relu,
+    /// tanh(x).
+    Tanh,
+}
+
+/// The network's shape.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MlpConfig {
+    /// Hidden layer widths. Default [256, 128, 64]: on the residual layout, [128, 64, 32] was
+    /// 2–3 mm worse and [512, 256, 128] no better at twice the training time.
+    pub hidden: Vec<usize>,
+    /// One activation per hidden layer. Default ReLU, ReLU, tanh (the paper's "ReLU and tanh").
+    pub activations: Vec<Activation>,
+    /// Dropout probability before the output layer. Default 0.1.
+    pub dropout: f64,
+}
+
+impl Default for MlpConfig {
+    fn default() -> Self {
+        MlpConfig {
+            hidden: vec![256, 128, 64],
+            activations: vec![Activation::Relu, Activation::Relu, Activation::Tanh],
+            dropout: 0.1,
+        }
+    }
+}
+
+impl MlpConfig {
+    /// Checks widths, activations and dropout.
+    pub fn validate(&self) -> Result<(), LearnError> {
+        if self.hidden.is_empty() || self.hidden.iter().any(|&w| w == 0 || w > 65_536) {
+            return Err(LearnError::config(
+                "mlp.hidden",
+                &self.hidden,
+                "needs at least one layer, each 1..=65536 wide",
+            ));
+        }
+        if self.activations.len() != self.hidden.len() {
+            return Err(LearnError::config(
+                "mlp.activations",
+                &self.activations,
+                format!("needs one activation per hidden layer ({})", self.hidden.len()),
+            ));
+        }
+        if !(0.0..1.0).contains(&self.dropout) {
+            return Err(LearnError::config(
+                "mlp.dropout",
+                self.dropout,
+                "must be in [0, 1)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// A freshly initialised network with `inputs` inputs on `device`.
+    pub fn init(&self, inputs: usize, device: &Device) -> Mlp {
+        let mut width = inputs;
+        let hidden = self
+            .hidden
+            .iter()
+            .map(|&w| {
+                let l = LinearConfig::new(width, w).init(device);
+                width = w;
+                l
+            })
+            .collect();
+        Mlp {
+            hidden,
+            out: LinearConfig::new(width, 2).init(device),
+            dropout: DropoutConfig::new(self.dropout).init(),
+            activations: self.activations.clone(),
+        }
+    }
+}
+
+/// The network. Inputs are standardised features, outputs standardised targets.
+#[derive(Module, Debug)]
+pub struct Mlp {
+    hidden: Vec<Linear>,
+    out: Linear,
+    dropout: Dropout,
+    #[module(skip)]
+    activations: Vec<Activation>,
+}
+
+impl Mlp {
+    /// [batch, inputs] -> [batch, 2].
+    pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
+        let mut x = x;
+        for (layer, act) in self.hidden.iter().zip(&self.activations) {
+            x = layer.forward(x);
+            x = match act {
+                Activation::Relu => activation::relu(x),
+                Activation::Tanh => activation::tanh(x),
+            };
+        }
+        self.out.forward(self.dropout.forward(x))
+    }
+}
+
+/// RMSE loss: sqrt of the mean squared error over both outputs (the paper's loss; the epsilon
+/// keeps the gradient finite at zero error).
+pub fn rmse_loss(pred: Tensor<2>, target: Tensor<2>) -> Tensor<1> {
+    (pred - target).powi_scalar(2).mean().add_scalar(1e-8).sqrt()
+}
