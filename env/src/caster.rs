@@ -16,6 +16,7 @@
 use rapier3d::prelude::{Pose, Vector};
 use serde::{Deserialize, Serialize};
 
+use crate::robot::NUM_JOINTS;
 use crate::tof::{Label, Return, Sensor};
 use crate::world::World;
 
@@ -31,54 +32,43 @@ pub enum CasterKind {
     Rapier,
 }
 
-/// Index of a collider that belongs to no arm link (floor, person): never excluded.
-const NO_LINK: u8 = u8::MAX;
+/// At most this many colliders (the scene has nine): the sphere test runs over this many lanes
+/// (three SSE registers) and a candidate set is one bit each. A bigger scene falls back to rapier.
+const MAX_SHAPES: usize = 12;
 
-/// Capsules in structure-of-arrays layout: segment `a`→`b` (world frame) and radius.
-#[derive(Clone, Debug, Default)]
-struct Capsules {
-    ax: Vec<f32>,
-    ay: Vec<f32>,
-    az: Vec<f32>,
-    bx: Vec<f32>,
-    by: Vec<f32>,
-    bz: Vec<f32>,
-    radius: Vec<f32>,
-    label: Vec<Label>,
-    link: Vec<u8>,
+/// What a gathered shape is, and where its parameters live.
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    /// Index into [`AnalyticCaster::capsules`].
+    Capsule(u8),
+    /// Index into [`AnalyticCaster::cylinders`].
+    Cylinder(u8),
+    /// Index into [`AnalyticCaster::cuboids`].
+    Cuboid(u8),
 }
 
-impl Capsules {
-    fn clear(&mut self) {
-        for v in [
-            &mut self.ax,
-            &mut self.ay,
-            &mut self.az,
-            &mut self.bx,
-            &mut self.by,
-            &mut self.bz,
-            &mut self.radius,
-        ] {
-            v.clear();
+/// A capsule, world frame: segment start `a`, axis `ba = b − a`, `ba·ba` and its inverse
+/// (0 for a point segment), squared radius.
+#[derive(Clone, Copy, Debug)]
+struct Capsule {
+    a: Vector,
+    ba: Vector,
+    baba: f32,
+    inv_baba: f32,
+    rr: f32,
+}
+
+impl Capsule {
+    fn new(a: Vector, b: Vector, radius: f32) -> Self {
+        let ba = b - a;
+        let baba = ba.dot(ba);
+        Capsule {
+            a,
+            ba,
+            baba,
+            inv_baba: if baba > 0.0 { 1.0 / baba } else { 0.0 },
+            rr: radius * radius,
         }
-        self.label.clear();
-        self.link.clear();
-    }
-
-    fn push(&mut self, a: Vector, b: Vector, radius: f32, label: Label, link: u8) {
-        self.ax.push(a.x);
-        self.ay.push(a.y);
-        self.az.push(a.z);
-        self.bx.push(b.x);
-        self.by.push(b.y);
-        self.bz.push(b.z);
-        self.radius.push(radius);
-        self.label.push(label);
-        self.link.push(link);
-    }
-
-    fn len(&self) -> usize {
-        self.radius.len()
     }
 }
 
@@ -89,24 +79,84 @@ struct Cylinder {
     axis: Vector,
     half_height: f32,
     radius: f32,
-    label: Label,
-    link: u8,
 }
 
-/// An oriented box (world pose) with half extents.
+/// An oriented box (world frame): centre, the rows of the world-to-box rotation, half extents.
 #[derive(Clone, Copy, Debug)]
 struct Cuboid {
-    pose: Pose,
+    centre: Vector,
+    rows: [Vector; 3],
     half: Vector,
-    label: Label,
-    link: u8,
 }
 
-/// A shape's bounding sphere, for the per-sensor cull.
-#[derive(Clone, Copy, Debug)]
-struct Sphere {
-    centre: Vector,
-    radius: f32,
+/// The bounding spheres of every gathered shape, structure-of-arrays with a fixed lane count
+/// so that the per-ray sphere test over all shapes is one branch-free loop that vectorises
+/// into a bit mask. Unused lanes hold a point far beyond any range.
+#[derive(Clone, Debug)]
+struct Spheres {
+    x: [f32; MAX_SHAPES],
+    y: [f32; MAX_SHAPES],
+    z: [f32; MAX_SHAPES],
+    /// Radius, padded by [`MARGIN`] so grazing hits are never culled.
+    rho: [f32; MAX_SHAPES],
+    len: usize,
+}
+
+/// Where unused sphere lanes sit (m): no ray of a sane range reaches them.
+const FAR: f32 = 1.0e9;
+
+impl Default for Spheres {
+    fn default() -> Self {
+        Spheres {
+            x: [FAR; MAX_SHAPES],
+            y: [FAR; MAX_SHAPES],
+            z: [FAR; MAX_SHAPES],
+            rho: [0.0; MAX_SHAPES],
+            len: 0,
+        }
+    }
+}
+
+/// Padding of the bounding spheres (m).
+const MARGIN: f32 = 1e-3;
+
+impl Spheres {
+    fn push(&mut self, c: Vector, radius: f32) {
+        let i = self.len;
+        self.x[i] = c.x;
+        self.y[i] = c.y;
+        self.z[i] = c.z;
+        self.rho[i] = radius + MARGIN;
+        self.len += 1;
+    }
+
+    /// Bit `i` set when the ray (unit `d`, length `range`) can meet sphere `i`: the origin is
+    /// inside it, or it lies ahead within `range + ρ` with the ray passing within `ρ` of its
+    /// centre. No square root, no branch.
+    #[inline]
+    fn ray_mask(&self, o: Vector, d: Vector, range: f32) -> u32 {
+        let mut hits = [0u32; MAX_SHAPES];
+        for (i, hit) in hits.iter_mut().enumerate() {
+            let (vx, vy, vz) = (self.x[i] - o.x, self.y[i] - o.y, self.z[i] - o.z);
+            let p = vx * d.x + vy * d.y + vz * d.z;
+            let l2 = vx * vx + vy * vy + vz * vz;
+            let rho = self.rho[i];
+            let rr = rho * rho;
+            let ahead = (p >= 0.0) & (l2 - p * p <= rr) & (p <= range + rho);
+            *hit = ((l2 <= rr) | ahead) as u32;
+        }
+        hits.iter().enumerate().fold(0, |m, (i, &h)| m | (h << i))
+    }
+
+    /// Bit `i` set when some ray of `cone` can meet sphere `i`.
+    fn cone_mask(&self, cone: &Cone) -> u32 {
+        let mut mask = 0u32;
+        for i in 0..self.len {
+            let c = Vector::new(self.x[i], self.y[i], self.z[i]);
+            mask |= (cone.reaches(c, self.rho[i]) as u32) << i;
+        }
+        mask
+    }
 }
 
 /// The analytic ray caster: the scene's shapes in world coordinates, refreshed by
@@ -114,16 +164,17 @@ struct Sphere {
 /// scan allocates nothing once the first gather has sized them.
 #[derive(Clone, Debug, Default)]
 pub struct AnalyticCaster {
-    capsules: Capsules,
-    capsule_bounds: Vec<Sphere>,
-    cylinders: Vec<(Cylinder, Sphere)>,
-    cuboids: Vec<(Cuboid, Sphere)>,
-    /// Some collider has a shape this caster cannot test: every cast goes to rapier.
+    kinds: Vec<Kind>,
+    labels: Vec<Label>,
+    spheres: Spheres,
+    capsules: Vec<Capsule>,
+    cylinders: Vec<Cylinder>,
+    cuboids: Vec<Cuboid>,
+    /// `not_on_link[l]`: the shapes not on link `l` (0..=6); `[7]`: all of them.
+    not_on_link: [u32; NUM_JOINTS + 2],
+    /// Some collider has a shape this caster cannot test, or there are too many: every cast
+    /// goes to rapier.
     unsupported: bool,
-    /// Scratch: indices of the capsules, cylinders and cuboids that survive a sensor's cull.
-    candidates: Vec<u8>,
-    live_cylinders: Vec<u8>,
-    live_cuboids: Vec<u8>,
 }
 
 impl AnalyticCaster {
@@ -134,64 +185,70 @@ impl AnalyticCaster {
 
     /// Copies the world poses of every collider of `world`, as of its last physics step.
     pub fn gather(&mut self, world: &World) {
+        self.kinds.clear();
+        self.labels.clear();
+        self.spheres = Spheres::default();
         self.capsules.clear();
-        self.capsule_bounds.clear();
         self.cylinders.clear();
         self.cuboids.clear();
-        self.unsupported = false;
+        self.not_on_link = [0; NUM_JOINTS + 2];
+        self.unsupported = world.physics.colliders.len() > MAX_SHAPES;
+        if self.unsupported {
+            return;
+        }
         for (_, co) in world.physics.colliders.iter() {
             let pose = co.position();
-            let label = crate::world::label_of_user_data(co.user_data);
             let link = co
                 .parent()
-                .and_then(|b| world.links.iter().position(|l| *l == b))
-                .map_or(NO_LINK, |i| i as u8);
+                .and_then(|b| world.links.iter().position(|l| *l == b));
             let shape = co.shape();
-            if let Some(c) = shape.as_capsule() {
+            let (kind, centre, radius) = if let Some(c) = shape.as_capsule() {
                 let a = pose.transform_point(c.segment.a);
                 let b = pose.transform_point(c.segment.b);
-                self.capsules.push(a, b, c.radius, label, link);
-                self.capsule_bounds.push(Sphere {
-                    centre: (a + b) * 0.5,
-                    radius: (b - a).length() * 0.5 + c.radius,
-                });
+                self.capsules.push(Capsule::new(a, b, c.radius));
+                let kind = Kind::Capsule((self.capsules.len() - 1) as u8);
+                (kind, (a + b) * 0.5, (b - a).length() * 0.5 + c.radius)
             } else if let Some(c) = shape.as_cylinder() {
-                let cyl = Cylinder {
+                self.cylinders.push(Cylinder {
                     centre: pose.translation,
                     axis: pose.rotation * Vector::Y,
                     half_height: c.half_height,
                     radius: c.radius,
-                    label,
-                    link,
-                };
-                let bound = Sphere {
-                    centre: cyl.centre,
-                    radius: c.half_height.hypot(c.radius),
-                };
-                self.cylinders.push((cyl, bound));
+                });
+                let kind = Kind::Cylinder((self.cylinders.len() - 1) as u8);
+                (kind, pose.translation, c.half_height.hypot(c.radius))
             } else if let Some(c) = shape.as_cuboid() {
-                let cub = Cuboid {
-                    pose: *pose,
-                    half: c.half_extents,
-                    label,
-                    link,
-                };
-                let bound = Sphere {
+                // Row k of the world-to-box rotation is the box's axis k in the world frame.
+                self.cuboids.push(Cuboid {
                     centre: pose.translation,
-                    radius: c.half_extents.length(),
-                };
-                self.cuboids.push((cub, bound));
+                    rows: [
+                        pose.rotation * Vector::X,
+                        pose.rotation * Vector::Y,
+                        pose.rotation * Vector::Z,
+                    ],
+                    half: c.half_extents,
+                });
+                let kind = Kind::Cuboid((self.cuboids.len() - 1) as u8);
+                (kind, pose.translation, c.half_extents.length())
             } else {
                 self.unsupported = true;
+                return;
+            };
+            let bit = 1u32 << self.kinds.len();
+            for (l, m) in self.not_on_link.iter_mut().enumerate() {
+                if link != Some(l) {
+                    *m |= bit;
+                }
             }
+            self.kinds.push(kind);
+            self.labels
+                .push(crate::world::label_of_user_data(co.user_data));
+            self.spheres.push(centre, radius);
         }
-        // Size the scratch lists now so that no scan allocates.
-        self.candidates.reserve(self.capsules.len());
-        self.live_cylinders.reserve(self.cylinders.len());
-        self.live_cuboids.reserve(self.cuboids.len());
     }
 
-    /// Whether every collider gathered is one this caster can test (capsule, cylinder, cuboid).
+    /// Whether every collider gathered is one this caster can test (capsule, cylinder, cuboid,
+    /// at most 12 of them).
     pub fn supports_scene(&self) -> bool {
         !self.unsupported
     }
@@ -200,7 +257,7 @@ impl AnalyticCaster {
     /// [`World::cast`] computes it. Falls back to `world`'s rapier cast if the scene holds a
     /// shape this caster does not know.
     pub fn cast(
-        &mut self,
+        &self,
         world: &World,
         sensor: &Sensor,
         link_pose: &Pose,
@@ -210,22 +267,24 @@ impl AnalyticCaster {
             return world.cast(sensor, link_pose, max_range);
         }
         let origin = link_pose.transform_point(sensor.origin);
-        let axis = link_pose.rotation * sensor.rays[0];
-        let own = sensor.link as u8;
-        let cos = sensor.cos_half_angle();
-        let cone = Cone {
-            origin,
-            axis,
-            cos,
-            sin: (1.0 - cos * cos).max(0.0).sqrt(),
-            range: max_range,
-        };
-        self.cull(&cone, own);
+        let mut allowed = self.not_on_link[sensor.link.min(NUM_JOINTS + 1)];
+        if sensor.rays.len() > 1 {
+            // One cone cull for all the sensor's rays.
+            let cos = sensor.cos_half_angle();
+            let cone = Cone {
+                origin,
+                axis: link_pose.rotation * sensor.rays[0],
+                cos,
+                sin: (1.0 - cos * cos).max(0.0).sqrt(),
+                range: max_range,
+            };
+            allowed &= self.spheres.cone_mask(&cone);
+        }
         let mut best: Option<Return> = None;
         let mut limit = max_range;
         for dir in &sensor.rays {
             let dir = link_pose.rotation * *dir;
-            if let Some(hit) = self.nearest(origin, dir, limit) {
+            if let Some(hit) = self.nearest(origin, dir, limit, allowed) {
                 limit = hit.distance;
                 best = Some(hit);
             }
@@ -236,86 +295,45 @@ impl AnalyticCaster {
     /// The nearest hit of one world-frame ray (unit `dir`) up to `max_range`, ignoring the
     /// colliders of link `exclude_link` (0..=6; any other value excludes nothing).
     pub fn cast_ray(
-        &mut self,
+        &self,
         origin: Vector,
         dir: Vector,
         exclude_link: usize,
         max_range: f32,
     ) -> Option<Return> {
-        let own = u8::try_from(exclude_link).unwrap_or(NO_LINK);
-        let cone = Cone {
-            origin,
-            axis: dir,
-            cos: 1.0,
-            sin: 0.0,
-            range: max_range,
-        };
-        self.cull(&cone, own);
-        self.nearest(origin, dir, max_range)
+        let allowed = self.not_on_link[exclude_link.min(NUM_JOINTS + 1)];
+        self.nearest(origin, dir, max_range, allowed)
     }
 
-    /// Keeps the shapes of other links whose bounding sphere the cone can reach.
-    fn cull(&mut self, cone: &Cone, own: u8) {
-        self.candidates.clear();
-        for (i, s) in self.capsule_bounds.iter().enumerate() {
-            if self.capsules.link[i] != own && cone.reaches(s) {
-                self.candidates.push(i as u8);
-            }
-        }
-        self.live_cylinders.clear();
-        for (i, (c, s)) in self.cylinders.iter().enumerate() {
-            if c.link != own && cone.reaches(s) {
-                self.live_cylinders.push(i as u8);
-            }
-        }
-        self.live_cuboids.clear();
-        for (i, (c, s)) in self.cuboids.iter().enumerate() {
-            if c.link != own && cone.reaches(s) {
-                self.live_cuboids.push(i as u8);
-            }
-        }
-    }
-
-    /// The nearest hit of one ray among the culled capsules and every cylinder and cuboid.
-    fn nearest(&self, origin: Vector, dir: Vector, limit: f32) -> Option<Return> {
+    /// The nearest hit within `limit` of one ray among the shapes in `allowed` whose bounding
+    /// sphere it meets.
+    #[inline]
+    fn nearest(&self, origin: Vector, dir: Vector, limit: f32, allowed: u32) -> Option<Return> {
+        let mut mask = self.spheres.ray_mask(origin, dir, limit) & allowed;
         let mut best_t = f32::INFINITY;
-        let mut best_label = Label::NoReturn;
-        let c = &self.capsules;
-        for &i in &self.candidates {
-            let i = i as usize;
-            let a = Vector::new(c.ax[i], c.ay[i], c.az[i]);
-            let b = Vector::new(c.bx[i], c.by[i], c.bz[i]);
-            let t = ray_capsule(origin, dir, a, b, c.radius[i]);
+        let mut best = 0;
+        while mask != 0 {
+            let i = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let t = match self.kinds[i] {
+                Kind::Capsule(k) => ray_capsule(origin, dir, &self.capsules[k as usize]),
+                Kind::Cylinder(k) => ray_cylinder(origin, dir, &self.cylinders[k as usize]),
+                Kind::Cuboid(k) => ray_cuboid(origin, dir, &self.cuboids[k as usize]),
+            };
             if t < best_t {
                 best_t = t;
-                best_label = c.label[i];
+                best = i;
             }
         }
-        for &i in &self.live_cylinders {
-            let cyl = &self.cylinders[i as usize].0;
-            let t = ray_cylinder(origin, dir, cyl);
-            if t < best_t {
-                best_t = t;
-                best_label = cyl.label;
-            }
-        }
-        for &i in &self.live_cuboids {
-            let cub = &self.cuboids[i as usize].0;
-            let t = ray_cuboid(origin, dir, cub);
-            if t < best_t {
-                best_t = t;
-                best_label = cub.label;
-            }
-        }
-        (best_t <= limit).then_some(Return {
+        (best_t <= limit).then(|| Return {
             distance: best_t,
-            label: best_label,
+            label: self.labels[best],
         })
     }
 }
 
 /// A sensor's cone: unit centre `axis` and the cosine and sine of its half-angle (the widest
-/// ray's angle from the axis).
+/// ray's angle from the axis), out to `range`.
 #[derive(Clone, Copy, Debug)]
 struct Cone {
     origin: Vector,
@@ -326,79 +344,69 @@ struct Cone {
 }
 
 impl Cone {
-    /// Whether sphere `s` can meet a ray of the cone. Without trigonometry: with `p` and `q` the
-    /// sphere centre's distances along and off the axis, and `θ` its angle off the axis, the
-    /// sphere (angular radius `β`, `sin β = ρ/l`) is reached iff `θ − half ≤ β`, i.e.
-    /// `l·sin(θ − half) = q·cos − p·sin ≤ ρ` while `l·cos(θ − half) = p·cos + q·sin ≥ 0`.
-    /// Padded by a millimetre so grazing hits are never culled.
-    fn reaches(&self, s: &Sphere) -> bool {
-        const MARGIN: f32 = 1e-3;
-        let rho = s.radius + MARGIN;
-        let v = s.centre - self.origin;
+    /// Whether a sphere (`centre`, radius `rho`) can meet a ray of the cone. Without
+    /// trigonometry: with `p` and `q` the centre's distances along and off the axis, and `θ` its
+    /// angle off the axis, the sphere (angular radius `β`, `sin β = ρ/l`) is reached iff
+    /// `θ − half ≤ β`, i.e. `l·sin(θ − half) = q·cos − p·sin ≤ ρ` while
+    /// `l·cos(θ − half) = p·cos + q·sin ≥ 0`.
+    #[inline]
+    fn reaches(&self, centre: Vector, rho: f32) -> bool {
+        let v = centre - self.origin;
         let l2 = v.length_squared();
-        if l2 <= rho * rho {
-            return true;
-        }
         let reach = self.range + rho;
-        if l2 > reach * reach {
-            return false;
-        }
         let p = v.dot(self.axis);
         let q = (l2 - p * p).max(0.0).sqrt();
-        p * self.cos + q * self.sin >= 0.0 && q * self.cos - p * self.sin <= rho
+        let inside = l2 <= rho * rho;
+        let in_cone = p * self.cos + q * self.sin >= 0.0 && q * self.cos - p * self.sin <= rho;
+        inside | (l2 <= reach * reach) & in_cone
     }
 }
 
-/// Distance along the ray `origin + t·dir` (unit `dir`) to a capsule `a`→`b` of radius `r`;
-/// 0 when the origin is inside; `INFINITY` on a miss.
+/// Distance along the ray `origin + t·dir` (unit `dir`) to a capsule; 0 when the origin is
+/// inside; `INFINITY` on a miss. The side is solved on the plane perpendicular to the axis with
+/// cross products (less cancellation than differences of dot products; parry does the same).
+/// The common case, a ray that misses the infinite cylinder around the axis, is rejected before
+/// anything else: an origin inside the capsule is inside that cylinder, so its ray cannot miss it.
 #[inline]
-fn ray_capsule(origin: Vector, dir: Vector, a: Vector, b: Vector, r: f32) -> f32 {
-    let ba = b - a;
-    let oa = origin - a;
-    let baba = ba.dot(ba);
-    let bard = ba.dot(dir);
+fn ray_capsule(origin: Vector, dir: Vector, c: &Capsule) -> f32 {
+    let (ba, baba, rr) = (c.ba, c.baba, c.rr);
+    let oa = origin - c.a;
+    let dp = dir.cross(ba);
+    let op = oa.cross(ba);
+    let k2 = dp.dot(dp);
+    let k1 = op.dot(dp);
+    let k0 = op.dot(op) - rr * baba;
+    let h = k1 * k1 - k2 * k0;
+    if h < 0.0 {
+        return f32::INFINITY;
+    }
     let baoa = ba.dot(oa);
-    let rr = r * r;
     // Inside: the closest segment point is within r.
-    let s = if baba > 0.0 {
-        (baoa / baba).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
+    let s = (baoa * c.inv_baba).clamp(0.0, 1.0);
     let q = oa - ba * s;
     if q.dot(q) <= rr {
         return 0.0;
     }
-    // The side: solve on the plane perpendicular to the axis, with cross products (less
-    // cancellation than differences of dot products; parry does the same).
-    let dp = dir.cross(ba);
-    let op = oa.cross(ba);
-    let k2 = dp.dot(dp);
+    let bard = ba.dot(dir);
     if k2 > 0.0 {
-        let k1 = op.dot(dp);
-        let k0 = op.dot(op) - rr * baba;
-        let h = k1 * k1 - k2 * k0;
-        if h < 0.0 {
-            return f32::INFINITY;
-        }
         let t = (-k1 - h.sqrt()) / k2;
         let y = baoa + t * bard;
         if y > 0.0 && y < baba {
             return if t >= 0.0 { t } else { f32::INFINITY };
         }
-        // Off the side's span: the nearer cap's sphere.
-        let c = if y <= 0.0 { a } else { b };
-        return ray_sphere(origin, dir, c, rr);
+        // Off the side's span: the nearer end's sphere.
+        let oc = if y <= 0.0 { oa } else { oa - ba };
+        return ray_sphere(oc, dir, rr);
     }
-    // Parallel to the axis: only the cap it runs into.
-    let c = if bard > 0.0 { a } else { b };
-    ray_sphere(origin, dir, c, rr)
+    // Parallel to the axis: only the end it runs into.
+    let oc = if bard > 0.0 { oa } else { oa - ba };
+    ray_sphere(oc, dir, rr)
 }
 
-/// Entry distance of a ray from outside into a sphere (centre `c`, squared radius `rr`).
+/// Entry distance of a ray from outside into a sphere, given `oc` = origin − centre and the
+/// squared radius `rr`.
 #[inline]
-fn ray_sphere(origin: Vector, dir: Vector, c: Vector, rr: f32) -> f32 {
-    let oc = origin - c;
+fn ray_sphere(oc: Vector, dir: Vector, rr: f32) -> f32 {
     let b = oc.dot(dir);
     let h = b * b - (oc.dot(oc) - rr);
     if h < 0.0 {
@@ -449,46 +457,47 @@ fn ray_cylinder(origin: Vector, dir: Vector, cyl: &Cylinder) -> f32 {
 
 /// Distance to an oriented box (slab test in its frame); 0 inside; `INFINITY` on a miss.
 fn ray_cuboid(origin: Vector, dir: Vector, cub: &Cuboid) -> f32 {
-    let inv = cub.pose.rotation.inverse();
-    let o = inv * (origin - cub.pose.translation);
-    let d = inv * dir;
+    let rel = origin - cub.centre;
     let (mut t0, mut t1) = (0.0f32, f32::INFINITY);
     for k in 0..3 {
-        let (ok, dk, hk) = (o[k], d[k], cub.half[k]);
+        let (ok, dk, hk) = (rel.dot(cub.rows[k]), dir.dot(cub.rows[k]), cub.half[k]);
         if dk == 0.0 {
             if ok.abs() > hk {
                 return f32::INFINITY;
             }
         } else {
             let inv_d = 1.0 / dk;
-            let (mut near, mut far) = ((-hk - ok) * inv_d, (hk - ok) * inv_d);
-            if near > far {
-                std::mem::swap(&mut near, &mut far);
-            }
-            t0 = t0.max(near);
-            t1 = t1.min(far);
-            if t0 > t1 {
-                return f32::INFINITY;
-            }
+            let (a, b) = ((-hk - ok) * inv_d, (hk - ok) * inv_d);
+            t0 = t0.max(a.min(b));
+            t1 = t1.min(a.max(b));
         }
     }
-    t0
+    if t0 <= t1 { t0 } else { f32::INFINITY }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn capsule(o: Vector, d: Vector, a: Vector, b: Vector, r: f32) -> f32 {
+        ray_capsule(o, d, &Capsule::new(a, b, r))
+    }
+
     #[test]
     fn capsule_side_cap_inside_and_miss() {
         let (a, b) = (Vector::new(0.0, 0.0, 0.2), Vector::new(0.0, 0.0, 1.55));
-        let t = ray_capsule(Vector::new(-2.0, 0.0, 1.0), Vector::X, a, b, 0.2);
+        let t = capsule(Vector::new(-2.0, 0.0, 1.0), Vector::X, a, b, 0.2);
         assert!((t - 1.8).abs() < 1e-6, "{t}");
-        let t = ray_capsule(Vector::new(0.0, 0.0, 3.0), -Vector::Z, a, b, 0.2);
+        // Straight down the axis onto the top cap, and slanted onto the bottom one.
+        let t = capsule(Vector::new(0.0, 0.0, 3.0), -Vector::Z, a, b, 0.2);
         assert!((t - 1.25).abs() < 1e-6, "{t}");
-        let t = ray_capsule(Vector::new(-2.0, 0.0, 1.0), -Vector::X, a, b, 0.2);
+        let d = Vector::new(1.0, 0.0, 1.0).normalize();
+        let t = capsule(Vector::new(-1.0, 0.0, -1.0), d, a, b, 0.2);
+        let hit = Vector::new(-1.0, 0.0, -1.0) + d * t;
+        assert!(((hit - a).length() - 0.2).abs() < 1e-5, "{t} {hit:?}");
+        let t = capsule(Vector::new(-2.0, 0.0, 1.0), -Vector::X, a, b, 0.2);
         assert_eq!(t, f32::INFINITY);
-        let t = ray_capsule(Vector::new(0.1, 0.0, 1.0), Vector::X, a, b, 0.2);
+        let t = capsule(Vector::new(0.1, 0.0, 1.0), Vector::X, a, b, 0.2);
         assert_eq!(t, 0.0);
     }
 
@@ -499,8 +508,6 @@ mod tests {
             axis: Vector::Z,
             half_height: 0.5,
             radius: 0.1,
-            label: Label::Robot,
-            link: 0,
         };
         let t = ray_cylinder(Vector::new(1.0, 0.0, 0.5), -Vector::X, &cyl);
         assert!((t - 0.9).abs() < 1e-6, "{t}");
@@ -512,10 +519,7 @@ mod tests {
 
     #[test]
     fn cone_cull_keeps_what_the_cone_reaches() {
-        let s = Sphere {
-            centre: Vector::new(1.0, 0.3, 0.0),
-            radius: 0.1,
-        };
+        let (c, r) = (Vector::new(1.0, 0.3, 0.0), 0.1);
         let half = 12.5_f32.to_radians();
         let cone = |axis: Vector, half: f32, range: f32| Cone {
             origin: Vector::ZERO,
@@ -525,15 +529,11 @@ mod tests {
             range,
         };
         // 16.7° off the axis at 1.04 m, 5.5° of angular radius: a 12.5° cone reaches it, a ray does not.
-        assert!(cone(Vector::X, half, 2.0).reaches(&s));
-        assert!(!cone(Vector::X, 0.0, 2.0).reaches(&s));
-        assert!(!cone(-Vector::X, half, 2.0).reaches(&s));
-        assert!(!cone(Vector::X, half, 0.5).reaches(&s));
+        assert!(cone(Vector::X, half, 2.0).reaches(c, r));
+        assert!(!cone(Vector::X, 0.0, 2.0).reaches(c, r));
+        assert!(!cone(-Vector::X, half, 2.0).reaches(c, r));
+        assert!(!cone(Vector::X, half, 0.5).reaches(c, r));
         // A sphere around the origin is always reached.
-        let around = Sphere {
-            centre: Vector::new(0.05, 0.0, 0.0),
-            radius: 0.1,
-        };
-        assert!(cone(-Vector::X, 0.0, 2.0).reaches(&around));
+        assert!(cone(-Vector::X, 0.0, 2.0).reaches(Vector::new(0.05, 0.0, 0.0), 0.1));
     }
 }

@@ -451,9 +451,9 @@ impl Env {
 
     /// The analytic caster with the world's colliders gathered as of the last physics step,
     /// for casting arbitrary rays ([`AnalyticCaster::cast_ray`]).
-    pub fn analytic_caster(&mut self) -> &mut AnalyticCaster {
+    pub fn analytic_caster(&mut self) -> &AnalyticCaster {
         self.caster.gather(&self.world);
-        &mut self.caster
+        &self.caster
     }
 
     /// Casts the rays and fills the observation and ground truth from the current world.
