@@ -86,9 +86,8 @@ struct ChunkMut<'a> {
     vx: &'a mut [f32],
     vy: &'a mut [f32],
     logw: &'a mut [f32],
-    /// Scratch for the first normal draw (the weights are rewritten after the pass).
+    /// Scratch for the normal draws (the spare arrays, free outside resampling).
     nx: &'a mut [f32],
-    /// Scratch for the second normal draw.
     ny: &'a mut [f32],
 }
 
@@ -117,8 +116,8 @@ impl ParticleSet {
             .zip(p.vx.chunks_mut(CHUNK))
             .zip(p.vy.chunks_mut(CHUNK))
             .zip(self.logw.chunks_mut(CHUNK))
-            .zip(self.w.chunks_mut(CHUNK))
             .zip(self.spare.x.chunks_mut(CHUNK))
+            .zip(self.spare.y.chunks_mut(CHUNK))
             .map(|((((((x, y), vx), vy), logw), nx), ny)| ChunkMut {
                 x,
                 y,

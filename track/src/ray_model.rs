@@ -40,18 +40,21 @@ pub struct RayModel {
     pub cone_half_angle: f32,
     /// Sensor range (m); also the outlier floor's support. Default 2.0.
     pub max_range: f32,
-    /// Range standard deviation floor (m). Default 0.02: the sensor's 5 mm plus the cone's
-    /// discrete rays and the capsule's rounded ends, which the wedge model ignores.
+    /// Range standard deviation floor (m). Default 0.05: the sensor's 5 mm plus the cone's
+    /// discrete rays, tilted rays and the capsule's rounded ends, which the wedge model
+    /// ignores; errors that repeat from frame to frame, so a tight value makes the filter
+    /// overconfident (on the env, 0.02 covered the truth 38% of the time, 0.05 70%).
     pub range_sigma_abs: f32,
     /// Range standard deviation proportional to the range. Default 0.015 (the sensor's 1.5%).
     pub range_sigma_rel: f32,
     /// Standard deviation of how far outside the wedge a capsule can still return (m).
-    /// Default 0.03 (the rays sample the cone, so its edge is not sharp).
+    /// Default 0.05 (the rays sample the cone, so its edge is not sharp).
     pub lateral_sigma: f32,
     /// Probability that a `Human` reading is not explained by the geometry. Default 0.02.
     pub outlier_prob: f32,
     /// Probability that a capsule inside the cone, nearer than the return, would have produced
-    /// the return. Default 0.9: the 9 sampled rays leave gaps at the cone's rim.
+    /// the return. Default 0.6: the 9 sampled rays leave gaps at the cone's rim, and a lower
+    /// value keeps negative evidence from overruling the motion model.
     pub hit_prob: f32,
 }
 
@@ -62,11 +65,11 @@ impl Default for RayModel {
             body_height: 1.75,
             cone_half_angle: 12.5f32.to_radians(),
             max_range: 2.0,
-            range_sigma_abs: 0.02,
+            range_sigma_abs: 0.05,
             range_sigma_rel: 0.015,
-            lateral_sigma: 0.03,
+            lateral_sigma: 0.05,
             outlier_prob: 0.02,
-            hit_prob: 0.9,
+            hit_prob: 0.6,
         }
     }
 }

@@ -1,0 +1,78 @@
+//! Quick timings of one filter update (the numbers `benches/filters.rs` measures with
+//! criterion, without building the facade): PF at 10^3..10^6 particles, KF, ray PF at 1,000
+//! particles with 48 readings.
+//!
+//! `cargo run --release -p insideout-track --example filter_timing`
+
+use std::time::Instant;
+
+use insideout_env::{Action, Env, EnvConfig};
+use insideout_track::prelude::*;
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+
+fn time<F: FnMut()>(mut f: F, min_s: f64) -> f64 {
+    for _ in 0..3 {
+        f();
+    }
+    let (mut n, t0) = (0u64, Instant::now());
+    while t0.elapsed().as_secs_f64() < min_s {
+        f();
+        n += 1;
+    }
+    t0.elapsed().as_secs_f64() / n as f64
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut rng = StdRng::seed_from_u64(1);
+    println!("rayon threads: {}", rayon::current_num_threads());
+    for n in [1_000usize, 10_000, 100_000, 1_000_000] {
+        let cfg = PfConfig {
+            num_particles: n,
+            ..PfConfig::default()
+        };
+        let mut pf = ParticleFilter::new(cfg, &mut rng)?;
+        pf.step(0.03, Some([1.0, 1.0]), &mut rng)?;
+        let mut k = 0u32;
+        let t = time(
+            || {
+                k += 1;
+                let z = [1.0 + 0.01 * (k % 50) as f32, 1.0];
+                pf.step(0.03, Some(z), &mut rng).unwrap();
+            },
+            1.0,
+        );
+        println!(
+            "pf  N={n:>8}: {:>10.2} us/update  {:>7.1} M particle-updates/s",
+            t * 1e6,
+            n as f64 / t / 1e6
+        );
+    }
+    let mut kf = KalmanFilter::new(KfConfig::default())?;
+    let t = time(|| drop(kf.step(0.03, Some([1.0, 1.0])).unwrap()), 0.5);
+    println!("kf: {:.3} us/update", t * 1e6);
+    let env_cfg = EnvConfig::default();
+    let mut env = Env::new(env_cfg.clone())?;
+    env.reset(Some(3));
+    let mut frame = None;
+    for _ in 0..2000 {
+        let s = env.step(&Action::Auto)?;
+        if s.observation.human_returns() > 0 {
+            frame = Some(s.observation.readings.clone());
+            break;
+        }
+    }
+    let readings = frame.ok_or("no frame with a human return")?;
+    let mut ray = RayParticleFilter::new(
+        RayPfConfig::for_env(&env_cfg.human, &env_cfg.sensors),
+        &mut rng,
+    )?;
+    ray.step(0.03, &readings, &mut rng)?;
+    let t = time(|| drop(ray.step(0.03, &readings, &mut rng).unwrap()), 1.0);
+    println!(
+        "ray pf N=1000, {} readings: {:.1} us/update",
+        readings.len(),
+        t * 1e6
+    );
+    Ok(())
+}
