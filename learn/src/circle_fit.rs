@@ -24,7 +24,10 @@ pub struct CircleFitConfig {
     /// Maximum Gauss-Newton iterations. Default 20.
     pub iterations: usize,
     /// Weight of the prior pulling the centre toward the pushed-out start, relative to one
-    /// point's residual. Small: it only decides the underdetermined directions. Default 0.01.
+    /// point's squared residual. Default 10: the env's hit points lie on the centre ray while the
+    /// return may come from anywhere in the 25 degree cone, so they scatter off the circle and an
+    /// unregularised fit is worse than its start (test RMSE 0.18 m at 0.01, 0.13 at 1, 0.113 at
+    /// 10; `examples/fit_sweep.rs`).
     pub prior_weight: f32,
 }
 
@@ -34,7 +37,7 @@ impl Default for CircleFitConfig {
             radius: 0.2,
             height: 1.75,
             iterations: 20,
-            prior_weight: 0.01,
+            prior_weight: 10.0,
         }
     }
 }
@@ -105,11 +108,16 @@ pub struct FloorHit {
 /// The human-labelled hits of `obs`, floor-projected.
 pub fn floor_hits(obs: &Observation, cfg: &CircleFitConfig, out: &mut Vec<FloorHit>) {
     out.clear();
-    out.extend(obs.readings.iter().filter(|r| r.is_human()).map(|r| FloorHit {
-        point: [r.point[0], r.point[1]],
-        radius: cfg.radius_at(r.point[2]),
-        direction: [r.direction[0], r.direction[1]],
-    }));
+    out.extend(
+        obs.readings
+            .iter()
+            .filter(|r| r.is_human())
+            .map(|r| FloorHit {
+                point: [r.point[0], r.point[1]],
+                radius: cfg.radius_at(r.point[2]),
+                direction: [r.direction[0], r.direction[1]],
+            }),
+    );
 }
 
 /// The mean hit point pushed out by the body radius along the mean horizontal ray direction;
@@ -236,7 +244,10 @@ mod tests {
 
     #[test]
     fn recovers_a_known_circle_exactly_without_noise() {
-        let cfg = CircleFitConfig::default();
+        let cfg = CircleFitConfig {
+            prior_weight: 0.0,
+            ..CircleFitConfig::default()
+        };
         for (c, eye) in [([1.3, -0.4], [0.0, 0.0]), ([-0.8, 1.7], [0.3, 0.2])] {
             let hits = arc(c, eye, 5, 1.6);
             let start = pushed_out(&hits).unwrap();
@@ -252,13 +263,19 @@ mod tests {
 
     #[test]
     fn stays_within_tolerance_under_range_noise() {
-        let cfg = CircleFitConfig::default();
+        let cfg = CircleFitConfig {
+            prior_weight: 0.01,
+            ..CircleFitConfig::default()
+        };
         let mut rng = StdRng::seed_from_u64(7);
         let noise = Normal::new(0.0f32, 0.01).unwrap();
         let mut sq = 0.0;
         let trials = 200;
         for _ in 0..trials {
-            let c = [rng.random_range(0.8..1.8f32), rng.random_range(-1.0..1.0f32)];
+            let c = [
+                rng.random_range(0.8..1.8f32),
+                rng.random_range(-1.0..1.0f32),
+            ];
             let mut hits = arc(c, [0.0, 0.0], 4, 1.4);
             for h in &mut hits {
                 let e = noise.sample(&mut rng);

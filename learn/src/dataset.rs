@@ -300,9 +300,11 @@ impl Dataset {
             self.directions.extend_from_slice(&r.direction);
         }
         self.joint_angles.extend_from_slice(&obs.joint_angles);
-        self.joint_velocities.extend_from_slice(&obs.joint_velocities);
+        self.joint_velocities
+            .extend_from_slice(&obs.joint_velocities);
         let h = &info.human;
-        self.poses.extend_from_slice(&[h.x, h.y, h.heading, h.vx, h.vy]);
+        self.poses
+            .extend_from_slice(&[h.x, h.y, h.heading, h.vx, h.vy]);
         self.human_returns.push(obs.human_returns() as u8);
         self.episodes.push(episode);
         self.times.push(obs.time);
@@ -414,16 +416,23 @@ impl Dataset {
     fn copy_frames(&mut self, src: &Dataset, r: Range<usize>) {
         let s = src.meta.sensors;
         let (a, b) = (r.start, r.end);
-        self.distances.extend_from_slice(&src.distances[a * s..b * s]);
+        self.distances
+            .extend_from_slice(&src.distances[a * s..b * s]);
         self.labels.extend_from_slice(&src.labels[a * s..b * s]);
-        self.points.extend_from_slice(&src.points[3 * a * s..3 * b * s]);
-        self.origins.extend_from_slice(&src.origins[3 * a * s..3 * b * s]);
-        self.directions.extend_from_slice(&src.directions[3 * a * s..3 * b * s]);
+        self.points
+            .extend_from_slice(&src.points[3 * a * s..3 * b * s]);
+        self.origins
+            .extend_from_slice(&src.origins[3 * a * s..3 * b * s]);
+        self.directions
+            .extend_from_slice(&src.directions[3 * a * s..3 * b * s]);
         let j = NUM_JOINTS;
-        self.joint_angles.extend_from_slice(&src.joint_angles[a * j..b * j]);
-        self.joint_velocities.extend_from_slice(&src.joint_velocities[a * j..b * j]);
+        self.joint_angles
+            .extend_from_slice(&src.joint_angles[a * j..b * j]);
+        self.joint_velocities
+            .extend_from_slice(&src.joint_velocities[a * j..b * j]);
         self.poses.extend_from_slice(&src.poses[5 * a..5 * b]);
-        self.human_returns.extend_from_slice(&src.human_returns[a..b]);
+        self.human_returns
+            .extend_from_slice(&src.human_returns[a..b]);
         self.episodes.extend_from_slice(&src.episodes[a..b]);
         self.times.extend_from_slice(&src.times[a..b]);
         self.meta.frames = self.episodes.len();
@@ -593,8 +602,15 @@ impl Dataset {
     fn check_consistency(&self) -> Result<(), (&'static str, String)> {
         let s = self.meta.sensors;
         let max = self.meta.env.sensors.max_range;
-        if let Some(k) = self.labels.iter().position(|&c| label_from_code(c).is_none()) {
-            return Err(("labels.npy", format!("unknown label code {} at {k}", self.labels[k])));
+        if let Some(k) = self
+            .labels
+            .iter()
+            .position(|&c| label_from_code(c).is_none())
+        {
+            return Err((
+                "labels.npy",
+                format!("unknown label code {} at {k}", self.labels[k]),
+            ));
         }
         if let Some(k) = self
             .distances
@@ -641,7 +657,10 @@ impl Dataset {
         {
             return Err((
                 "episodes.npy",
-                format!("episode {e} but meta.json says {} episodes", self.meta.episodes),
+                format!(
+                    "episode {e} but meta.json says {} episodes",
+                    self.meta.episodes
+                ),
             ));
         }
         Ok(())
@@ -655,15 +674,15 @@ fn read_checked<T: Element>(
     shape: &[usize],
 ) -> Result<Vec<T>, LearnError> {
     let path: PathBuf = dir.join(file);
-    let rec = meta
-        .arrays
-        .iter()
-        .find(|a| a.file == file)
-        .ok_or_else(|| LearnError::Inconsistent {
-            path: dir.to_path_buf(),
-            array: file.to_string(),
-            reason: "not listed in meta.json".into(),
-        })?;
+    let rec =
+        meta.arrays
+            .iter()
+            .find(|a| a.file == file)
+            .ok_or_else(|| LearnError::Inconsistent {
+                path: dir.to_path_buf(),
+                array: file.to_string(),
+                reason: "not listed in meta.json".into(),
+            })?;
     let bytes = std::fs::read(&path).map_err(|e| LearnError::io(&path, e))?;
     if bytes.len() as u64 != rec.bytes {
         return Err(LearnError::Corrupt {

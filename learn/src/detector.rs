@@ -249,14 +249,14 @@ impl Detector {
                     TensorData::new(x, [1, n.spec.dim()]),
                     &default_device(),
                 );
-                let y: Vec<f32> = n
-                    .model
-                    .forward(t)
-                    .into_data()
-                    .try_to_vec::<f32>()
-                    .map_err(|e| LearnError::Training {
-                        reason: format!("cannot read the network's output: {e:?}"),
-                    })?;
+                let y: Vec<f32> =
+                    n.model
+                        .forward(t)
+                        .into_data()
+                        .try_to_vec::<f32>()
+                        .map_err(|e| LearnError::Training {
+                            reason: format!("cannot read the network's output: {e:?}"),
+                        })?;
                 let d = n.standardiser.unapply_target([y[0], y[1]]);
                 Ok(Some([base[0] + d[0], base[1] + d[1]]))
             }
@@ -331,15 +331,12 @@ impl Detector {
         std::fs::create_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
         let network = match self {
             Detector::Network(n) => {
-                let bytes = n
-                    .model
-                    .clone()
-                    .into_record()
-                    .into_bytes()
-                    .map_err(|e| LearnError::Corrupt {
+                let bytes = n.model.clone().into_record().into_bytes().map_err(|e| {
+                    LearnError::Corrupt {
                         path: dir.join("model.bpk"),
                         reason: format!("burn cannot serialise the network: {e:?}"),
-                    })?;
+                    }
+                })?;
                 let path = dir.join("model.bpk");
                 std::fs::write(&path, &bytes[..]).map_err(|e| LearnError::io(&path, e))?;
                 Some(NetworkFile {
@@ -402,7 +399,11 @@ impl Detector {
                 let dim = nf.spec.dim();
                 if nf.standardiser.mean.len() != dim
                     || nf.standardiser.std.len() != dim
-                    || nf.standardiser.std.iter().any(|s| !(s.is_finite() && *s > 0.0))
+                    || nf
+                        .standardiser
+                        .std
+                        .iter()
+                        .any(|s| !(s.is_finite() && *s > 0.0))
                     || !nf.standardiser.target_scale.is_finite()
                     || nf.standardiser.target_scale <= 0.0
                 {
@@ -422,7 +423,11 @@ impl Detector {
             }
             (k, _) => Err(json_err(format!(
                 "kind {k} {} network section",
-                if k.is_network() { "lacks its" } else { "has a stray" }
+                if k.is_network() {
+                    "lacks its"
+                } else {
+                    "has a stray"
+                }
             ))),
         }
     }

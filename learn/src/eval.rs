@@ -76,7 +76,11 @@ pub fn score(
         b.1 += 1;
     }
     let rmse = |s: f64, c: usize| Rmse {
-        rmse: if c == 0 { f32::NAN } else { (s / c as f64).sqrt() as f32 },
+        rmse: if c == 0 {
+            f32::NAN
+        } else {
+            (s / c as f64).sqrt() as f32
+        },
         frames: c,
     };
     Ok(Evaluation {

@@ -399,7 +399,10 @@ mod tests {
             let base = spec.extract(&obs(&[3, 4]), &mut out, &mut hits).unwrap();
             assert_eq!(out.len(), d);
             assert_eq!(&out[d - 6..], &[0.1, 0.2, 0.3, 0.4, 0.5, 0.6]);
-            assert_eq!(base.is_some_and(|b| b != [0.0; 2]), *layout == Layout::Residual);
+            assert_eq!(
+                base.is_some_and(|b| b != [0.0; 2]),
+                *layout == Layout::Residual
+            );
             let no = FeatureSpec::new(*layout, false, &env);
             assert_eq!(no.dim(), d - 6);
             // No human return: no features.
@@ -422,7 +425,9 @@ mod tests {
         let spec = FeatureSpec::new(Layout::Paper, true, &EnvConfig::default());
         let mut o = obs(&[1]);
         o.readings.truncate(16);
-        let err = spec.extract(&o, &mut Vec::new(), &mut Vec::new()).unwrap_err();
+        let err = spec
+            .extract(&o, &mut Vec::new(), &mut Vec::new())
+            .unwrap_err();
         assert!(matches!(err, LearnError::Layout { .. }), "{err}");
         assert!(err.to_string().contains("16 readings"));
     }

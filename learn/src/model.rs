@@ -54,7 +54,10 @@ impl MlpConfig {
             return Err(LearnError::config(
                 "mlp.activations",
                 &self.activations,
-                format!("needs one activation per hidden layer ({})", self.hidden.len()),
+                format!(
+                    "needs one activation per hidden layer ({})",
+                    self.hidden.len()
+                ),
             ));
         }
         if !(0.0..1.0).contains(&self.dropout) {
@@ -116,5 +119,9 @@ impl Mlp {
 /// RMSE loss: sqrt of the mean squared error over both outputs (the paper's loss; the epsilon
 /// keeps the gradient finite at zero error).
 pub fn rmse_loss(pred: Tensor<2>, target: Tensor<2>) -> Tensor<1> {
-    (pred - target).powi_scalar(2).mean().add_scalar(1e-8).sqrt()
+    (pred - target)
+        .powi_scalar(2)
+        .mean()
+        .add_scalar(1e-8)
+        .sqrt()
 }

@@ -127,8 +127,8 @@ pub fn decode<T: Element>(bytes: &[u8], path: &Path) -> Result<(Vec<usize>, Vec<
         .checked_add(hlen)
         .filter(|&e| e <= bytes.len())
         .ok_or_else(|| bad(format!("truncated header ({hlen} bytes announced)")))?;
-    let header = std::str::from_utf8(&bytes[start..end])
-        .map_err(|_| bad("header is not ASCII".into()))?;
+    let header =
+        std::str::from_utf8(&bytes[start..end]).map_err(|_| bad("header is not ASCII".into()))?;
     let descr = dict_value(header, "descr")
         .ok_or_else(|| bad(format!("header has no 'descr': {header:?}")))?;
     let descr = descr.trim_matches(|c| c == '\'' || c == '"');
@@ -141,7 +141,11 @@ pub fn decode<T: Element>(bytes: &[u8], path: &Path) -> Result<(Vec<usize>, Vec<
     match dict_value(header, "fortran_order") {
         Some("False") => {}
         Some("True") => return Err(bad("Fortran-ordered arrays are not supported".into())),
-        _ => return Err(bad(format!("header has no valid 'fortran_order': {header:?}"))),
+        _ => {
+            return Err(bad(format!(
+                "header has no valid 'fortran_order': {header:?}"
+            )));
+        }
     }
     let shape = parse_shape(header).ok_or_else(|| bad(format!("bad 'shape' in {header:?}")))?;
     let count = shape
@@ -156,7 +160,11 @@ pub fn decode<T: Element>(bytes: &[u8], path: &Path) -> Result<(Vec<usize>, Vec<
         return Err(bad(format!(
             "data holds {} bytes, shape {shape:?} needs {need}{}",
             body.len(),
-            if body.len() < need { " (truncated)" } else { "" }
+            if body.len() < need {
+                " (truncated)"
+            } else {
+                ""
+            }
         )));
     }
     let data = body.chunks_exact(T::SIZE).map(T::from_le).collect();
@@ -209,20 +217,25 @@ mod tests {
 
     #[test]
     fn header_matches_numpy_byte_for_byte() {
-        // What `np.save(f, np.zeros((2, 3), np.float32))` writes: a 64-byte preamble, then data.
+        // The format's rules: magic, version 1.0, header length, the dict padded with spaces
+        // and a newline to a 64-byte boundary, then the data.
         let b = encode::<f32>(&[2, 3], &[0.0; 6]);
-        let text = std::str::from_utf8(&b[10..64]).unwrap();
+        let text = std::str::from_utf8(&b[10..128]).unwrap();
         assert_eq!(
             text.trim_end(),
             "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }"
         );
         assert_eq!(&b[..8], b"\x93NUMPY\x01\x00");
-        assert_eq!(u16::from_le_bytes([b[8], b[9]]), 54);
-        assert_eq!(b.len(), 64 + 24);
-        assert_eq!(b[63], b'\n');
+        assert_eq!(u16::from_le_bytes([b[8], b[9]]), 118);
+        assert_eq!(b.len(), 128 + 24);
+        assert_eq!(b[127], b'\n');
         // A 1-D shape keeps Python's trailing comma.
         let b = encode::<u32>(&[5], &[1, 2, 3, 4, 5]);
-        assert!(std::str::from_utf8(&b[10..64]).unwrap().contains("'shape': (5,)"));
+        assert!(
+            std::str::from_utf8(&b[10..])
+                .unwrap()
+                .contains("'shape': (5,)")
+        );
     }
 
     #[test]

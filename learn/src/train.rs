@@ -58,7 +58,11 @@ impl TrainConfig {
     pub fn validate(&self) -> Result<(), LearnError> {
         self.mlp.validate()?;
         if self.epochs == 0 {
-            return Err(LearnError::config("train.epochs", self.epochs, "must be at least 1"));
+            return Err(LearnError::config(
+                "train.epochs",
+                self.epochs,
+                "must be at least 1",
+            ));
         }
         if self.batch_size == 0 {
             return Err(LearnError::config(
@@ -202,7 +206,9 @@ pub fn train(
             let value = loss.clone().into_scalar::<f32>();
             if !value.is_finite() {
                 return Err(LearnError::Training {
-                    reason: format!("loss became {value} in epoch {epoch}; lower the learning rate"),
+                    reason: format!(
+                        "loss became {value} in epoch {epoch}; lower the learning rate"
+                    ),
                 });
             }
             loss_sum += value as f64;

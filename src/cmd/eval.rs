@@ -5,8 +5,7 @@ use std::path::PathBuf;
 
 use insideout::learn::eval::POOLED_RETURNS;
 use insideout::learn::{
-    Dataset, Detector, DetectorKind, Evaluation, SplitConfig, TrainConfig, evaluate,
-    mean_baseline,
+    Dataset, Detector, DetectorKind, Evaluation, SplitConfig, TrainConfig, evaluate, mean_baseline,
 };
 
 /// Arguments of `insideout eval`.

@@ -41,10 +41,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .context("progress bar template")?,
     );
     let start = Instant::now();
-    let data = Dataset::generate(&cfg, args.episodes, args.seed, args.threads, |done, total| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-    })?;
+    let data = Dataset::generate(
+        &cfg,
+        args.episodes,
+        args.seed,
+        args.threads,
+        |done, total| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        },
+    )?;
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     data.save(&args.out)?;

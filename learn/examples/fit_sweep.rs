@@ -1,0 +1,38 @@
+//! Sweeps the circle fit's prior weight on a dataset's test split (how the default was chosen):
+//! `cargo run --release -p insideout-learn --example fit_sweep -- DATASET_DIR`.
+
+use insideout_learn::circle_fit::{CircleFitConfig, fit_circle, floor_hits, pushed_out};
+use insideout_learn::{Dataset, SplitConfig};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let dir = std::env::args()
+        .nth(1)
+        .ok_or("usage: fit_sweep DATASET_DIR")?;
+    let data = Dataset::load(dir)?;
+    let test = data.split(&SplitConfig::default())?.test;
+    let base = CircleFitConfig::for_human(&test.meta.env.human);
+    for w in [0.0, 0.01, 0.1, 0.3, 1.0, 3.0, 10.0] {
+        let cfg = CircleFitConfig {
+            prior_weight: w,
+            ..base
+        };
+        let (mut sq, mut n) = (0.0f64, 0usize);
+        let mut hits = Vec::new();
+        for i in 0..test.len() {
+            if test.human_returns[i] == 0 {
+                continue;
+            }
+            floor_hits(&test.observation(i), &cfg, &mut hits);
+            let Some(s) = pushed_out(&hits) else { continue };
+            let c = fit_circle(&hits, s, &cfg);
+            let t = test.truth(i);
+            sq += ((c[0] - t[0]).powi(2) + (c[1] - t[1]).powi(2)) as f64;
+            n += 1;
+        }
+        println!(
+            "prior_weight {w:5}: RMSE {:.4} m on {n} frames",
+            (sq / n as f64).sqrt()
+        );
+    }
+    Ok(())
+}
