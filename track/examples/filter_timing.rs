@@ -49,7 +49,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     let mut kf = KalmanFilter::new(KfConfig::default())?;
-    let t = time(|| drop(kf.step(0.03, Some([1.0, 1.0])).unwrap()), 0.5);
+    let t = time(
+        || {
+            kf.step(0.03, Some([1.0, 1.0])).unwrap();
+        },
+        0.5,
+    );
     println!("kf: {:.3} us/update", t * 1e6);
     let env_cfg = EnvConfig::default();
     let mut env = Env::new(env_cfg.clone())?;
@@ -68,7 +73,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &mut rng,
     )?;
     ray.step(0.03, &readings, &mut rng)?;
-    let t = time(|| drop(ray.step(0.03, &readings, &mut rng).unwrap()), 1.0);
+    let t = time(
+        || {
+            ray.step(0.03, &readings, &mut rng).unwrap();
+        },
+        1.0,
+    );
     println!(
         "ray pf N=1000, {} readings: {:.1} us/update",
         readings.len(),

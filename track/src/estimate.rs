@@ -44,7 +44,7 @@ impl Estimate {
         );
         let (ex, ey) = ((p[0] - self.mean[0]) as f64, (p[1] - self.mean[1]) as f64);
         let det = a * d - b * b;
-        if !(det > 1e-24) {
+        if det.is_nan() || det <= 1e-24 {
             return if ex == 0.0 && ey == 0.0 {
                 0.0
             } else {

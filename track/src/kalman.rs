@@ -207,7 +207,7 @@ impl KalmanFilter {
         let d2 =
             y[0] * (si[0][0] * y[0] + si[0][1] * y[1]) + y[1] * (si[1][0] * y[0] + si[1][1] * y[1]);
         if let Some(g) = self.cfg.reinit_gate
-            && !(d2 <= (g as f64).powi(2))
+            && (d2.is_nan() || d2 > (g as f64).powi(2))
         {
             return false;
         }
@@ -218,8 +218,8 @@ impl KalmanFilter {
                 self.p[i][0] * si[0][1] + self.p[i][1] * si[1][1],
             ]
         });
-        for i in 0..4 {
-            self.x[i] += k[i][0] * y[0] + k[i][1] * y[1];
+        for (xi, ki) in self.x.iter_mut().zip(&k) {
+            *xi += ki[0] * y[0] + ki[1] * y[1];
         }
         // Joseph form keeps P symmetric positive definite: (I - KH) P (I - KH)ᵀ + K R Kᵀ.
         let mut a = diag([1.0; 4]);

@@ -237,7 +237,7 @@ impl ParticleFilter {
             .set
             .predict_weigh(&motion, stage_seed(seed, 1), Some(&lik));
         if let Some(g) = self.cfg.reinit_gate
-            && !(w.gate_max >= -0.5 * g * g)
+            && (w.gate_max.is_nan() || w.gate_max < -0.5 * g * g)
         {
             self.reinit(z, seed);
             return Ok(self.finish(Update::Reinitialised, seed));

@@ -149,10 +149,9 @@ impl RayParticleFilter {
                 .set
                 .predict_weigh(&motion, stage_seed(seed, 1), Some(&beams));
             let gate_failed = beams.humans > 0
-                && self
-                    .cfg
-                    .reinit_gate
-                    .is_some_and(|g| !(w.gate_max >= -0.5 * g * g * beams.humans as f32));
+                && self.cfg.reinit_gate.is_some_and(|g| {
+                    w.gate_max.is_nan() || w.gate_max < -0.5 * g * g * beams.humans as f32
+                });
             match self.set.normalise(w.logw_max) {
                 Some(ess) if !gate_failed => {
                     let resampled = ess < self.cfg.ess_threshold * self.set.len() as f32;

@@ -145,7 +145,8 @@ impl RayModel {
         };
         let [dx, dy, dz] = r.direction;
         let h = dx.hypot(dy);
-        if !(h >= MIN_HORIZONTAL)
+        if h.is_nan()
+            || h < MIN_HORIZONTAL
             || !r.distance.is_finite()
             || !r.origin.iter().all(|v| v.is_finite())
         {

@@ -210,9 +210,9 @@ mod tests {
             // Residual copies floor(1.5) = 1 of particle 0 deterministically.
             assert!(c0 >= 1, "residual lost its integer part: {out:?}");
             resample(Resampling::Systematic, &w, s, &mut out).unwrap();
-            for i in 0..3 {
+            for (i, t) in tally.iter_mut().enumerate() {
                 let c = out.iter().filter(|&&j| j == i as u32).count();
-                tally[i][c] += 1;
+                t[c] += 1;
             }
         }
         // Systematic: each count is floor(N w) or ceil(N w).

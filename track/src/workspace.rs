@@ -147,7 +147,10 @@ mod tests {
         assert!((x[0] - 1.7).abs() < 1e-6 && vx[0] == -1.0);
         assert!((x[1] + 1.9).abs() < 1e-6 && vx[1] == 1.0);
         let radial = (vx[2] * x[2] + vy[2] * y[2]) / x[2].hypot(y[2]);
-        assert!(radial > 0.4, "inward radial velocity is reflected: {radial}");
+        assert!(
+            radial > 0.4,
+            "inward radial velocity is reflected: {radial}"
+        );
         assert!((x[2].hypot(y[2]) - 0.6).abs() < 1e-5);
         assert!((y[4] + 1.5).abs() < 1e-6 && vy[4] == 1.0);
     }

@@ -19,7 +19,7 @@ pub const DT: f32 = 0.03;
 pub fn walk(seed: u64, frames: usize, speed: f32, turn: f32) -> Vec<[f32; 4]> {
     let mut rng = StdRng::seed_from_u64(seed);
     let (mut x, mut y) = (1.2f32, -1.0f32);
-    let mut th: f32 = rng.random_range(-3.14..3.14);
+    let mut th: f32 = rng.random_range(-std::f32::consts::PI..std::f32::consts::PI);
     let mut out = Vec::with_capacity(frames);
     for _ in 0..frames {
         let n: f32 = StandardNormal.sample(&mut rng);
