@@ -36,17 +36,6 @@ pub enum CasterKind {
 /// (three SSE registers) and a candidate set is one bit each. A bigger scene falls back to rapier.
 const MAX_SHAPES: usize = 12;
 
-/// What a gathered shape is, and where its parameters live.
-#[derive(Clone, Copy, Debug)]
-enum Kind {
-    /// Index into [`AnalyticCaster::capsules`].
-    Capsule(u8),
-    /// Index into [`AnalyticCaster::cylinders`].
-    Cylinder(u8),
-    /// Index into [`AnalyticCaster::cuboids`].
-    Cuboid(u8),
-}
-
 /// A capsule, world frame: segment start `a`, axis `ba = b − a`, `ba·ba` and its inverse
 /// (0 for a point segment), squared radius.
 #[derive(Clone, Copy, Debug)]
@@ -164,8 +153,11 @@ impl Spheres {
 /// scan allocates nothing once the first gather has sized them.
 #[derive(Clone, Debug, Default)]
 pub struct AnalyticCaster {
-    kinds: Vec<Kind>,
+    /// Per shape: its index in `capsules`, `cylinders` or `cuboids`, and its label.
+    index: Vec<u8>,
     labels: Vec<Label>,
+    /// The shapes that are capsules, cylinders, cuboids: one bit each.
+    of_kind: [u32; 3],
     spheres: Spheres,
     capsules: Vec<Capsule>,
     cylinders: Vec<Cylinder>,
@@ -185,8 +177,9 @@ impl AnalyticCaster {
 
     /// Copies the world poses of every collider of `world`, as of its last physics step.
     pub fn gather(&mut self, world: &World) {
-        self.kinds.clear();
+        self.index.clear();
         self.labels.clear();
+        self.of_kind = [0; 3];
         self.spheres = Spheres::default();
         self.capsules.clear();
         self.cylinders.clear();
@@ -206,7 +199,7 @@ impl AnalyticCaster {
                 let a = pose.transform_point(c.segment.a);
                 let b = pose.transform_point(c.segment.b);
                 self.capsules.push(Capsule::new(a, b, c.radius));
-                let kind = Kind::Capsule((self.capsules.len() - 1) as u8);
+                let kind = (0, self.capsules.len() - 1);
                 (kind, (a + b) * 0.5, (b - a).length() * 0.5 + c.radius)
             } else if let Some(c) = shape.as_cylinder() {
                 self.cylinders.push(Cylinder {
@@ -215,7 +208,7 @@ impl AnalyticCaster {
                     half_height: c.half_height,
                     radius: c.radius,
                 });
-                let kind = Kind::Cylinder((self.cylinders.len() - 1) as u8);
+                let kind = (1, self.cylinders.len() - 1);
                 (kind, pose.translation, c.half_height.hypot(c.radius))
             } else if let Some(c) = shape.as_cuboid() {
                 // Row k of the world-to-box rotation is the box's axis k in the world frame.
@@ -228,19 +221,20 @@ impl AnalyticCaster {
                     ],
                     half: c.half_extents,
                 });
-                let kind = Kind::Cuboid((self.cuboids.len() - 1) as u8);
+                let kind = (2, self.cuboids.len() - 1);
                 (kind, pose.translation, c.half_extents.length())
             } else {
                 self.unsupported = true;
                 return;
             };
-            let bit = 1u32 << self.kinds.len();
+            let bit = 1u32 << self.index.len();
+            self.of_kind[kind.0] |= bit;
             for (l, m) in self.not_on_link.iter_mut().enumerate() {
                 if link != Some(l) {
                     *m |= bit;
                 }
             }
-            self.kinds.push(kind);
+            self.index.push(kind.1 as u8);
             self.labels
                 .push(crate::world::label_of_user_data(co.user_data));
             self.spheres.push(centre, radius);
@@ -309,17 +303,35 @@ impl AnalyticCaster {
     /// sphere it meets.
     #[inline]
     fn nearest(&self, origin: Vector, dir: Vector, limit: f32, allowed: u32) -> Option<Return> {
-        let mut mask = self.spheres.ray_mask(origin, dir, limit) & allowed;
+        let mask = self.spheres.ray_mask(origin, dir, limit) & allowed;
         let mut best_t = f32::INFINITY;
         let mut best = 0;
-        while mask != 0 {
-            let i = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            let t = match self.kinds[i] {
-                Kind::Capsule(k) => ray_capsule(origin, dir, &self.capsules[k as usize]),
-                Kind::Cylinder(k) => ray_cylinder(origin, dir, &self.cylinders[k as usize]),
-                Kind::Cuboid(k) => ray_cuboid(origin, dir, &self.cuboids[k as usize]),
-            };
+        // One loop per shape kind: no dispatch inside, so the branches stay predictable.
+        let mut m = mask & self.of_kind[0];
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let t = ray_capsule(origin, dir, &self.capsules[self.index[i] as usize]);
+            if t < best_t {
+                best_t = t;
+                best = i;
+            }
+        }
+        let mut m = mask & self.of_kind[1];
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let t = ray_cylinder(origin, dir, &self.cylinders[self.index[i] as usize]);
+            if t < best_t {
+                best_t = t;
+                best = i;
+            }
+        }
+        let mut m = mask & self.of_kind[2];
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let t = ray_cuboid(origin, dir, &self.cuboids[self.index[i] as usize]);
             if t < best_t {
                 best_t = t;
                 best = i;

@@ -48,6 +48,9 @@ pub use config::{EnvConfig, EpisodeConfig, PhysicsConfig};
 pub use env::{Action, Env, Info, Observation, RobotState, Step};
 pub use error::{ConfigError, EnvError};
 pub use human::{HumanConfig, HumanPose};
+/// The physics engine, re-exported so that users can name its types ([`rapier3d::prelude::Vector`]
+/// in [`AnalyticCaster::cast_ray`], the [`world::World`]'s sets) without a version to match.
+pub use rapier3d;
 pub use robot::{NUM_JOINTS, RobotConfig};
 pub use samples::{Sample, Samples};
 pub use space::BoxSpace;
