@@ -21,8 +21,8 @@ pub enum Activation {
 /// The network's shape.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MlpConfig {
-    /// Hidden layer widths. Default [256, 128, 64]: on the residual layout, [128, 64, 32] was
-    /// 2–3 mm worse and [512, 256, 128] no better at twice the training time.
+    /// Hidden layer widths. Default [256, 128, 64] (the paper gives none; other widths are not
+    /// yet compared by measurement).
     pub hidden: Vec<usize>,
     /// One activation per hidden layer. Default ReLU, ReLU, tanh (the paper's "ReLU and tanh").
     pub activations: Vec<Activation>,

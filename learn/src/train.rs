@@ -17,7 +17,8 @@ use crate::error::LearnError;
 use crate::features::{FeatureTable, Standardiser};
 use crate::model::{Mlp, MlpConfig, rmse_loss};
 
-/// How to train. Defaults chosen by measurement on the default scenario (see the crate docs).
+/// How to train. Defaults: the paper's optimiser and learning rate; epochs, batch size, decay
+/// and noise levels are first choices, not yet tuned by a sweep.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrainConfig {
     /// The network's shape.
