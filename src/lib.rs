@@ -9,3 +9,5 @@
 pub use insideout_env as env;
 pub use insideout_learn as learn;
 pub use insideout_track as track;
+
+pub mod paper;

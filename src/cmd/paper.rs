@@ -1,10 +1,133 @@
-//! `insideout paper` (placeholder until its issue lands).
+//! `insideout paper`: the paper's experiment end to end, printed next to the paper's numbers.
+
+use std::path::PathBuf;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use insideout::paper::metrics::FrameSet;
+use insideout::paper::{self, PaperConfig, PaperReport, TRACKERS};
 
 /// Arguments of `insideout paper`.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// Seed of every random draw (data, training, filters).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Experiment config (.toml or .json) with optional [env], [train], [pf], [kf], [ray_pf]
+    /// sections and `episodes`; left-out parts keep the defaults.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Where the figure goes.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Episodes to simulate (overrides the config).
+    #[arg(long)]
+    pub episodes: Option<usize>,
+    /// Print one JSON object instead of the tables.
+    #[arg(long)]
+    pub json: bool,
+}
 
 /// Runs the command.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`insideout paper` is not built yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let mut cfg = match &args.config {
+        Some(p) => PaperConfig::from_file(p)?,
+        None => PaperConfig::default(),
+    };
+    if let Some(e) = args.episodes {
+        cfg.episodes = e;
+    }
+    let bar = ProgressBar::new(1);
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let mut progress = |stage: &str, done: usize, total: usize| {
+        if bar.message() != stage {
+            bar.set_message(stage.to_string());
+        }
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let report = paper::run(&cfg, args.seed, Some(&args.out), &mut progress)?;
+    bar.finish_and_clear();
+    if args.json {
+        println!("{}", serde_json::to_string(&report.to_json())?);
+    } else {
+        print_tables(&report);
+    }
+    Ok(())
+}
+
+fn print_tables(r: &PaperReport) {
+    let s = &r.scores;
+    let f = |x: f64| {
+        if x.is_finite() {
+            format!("{x:.4}")
+        } else {
+            "-".into()
+        }
+    };
+    println!(
+        "insideout paper: {} held-out episodes, {} frames, {:.1}% with a human return, {:.0} s",
+        r.test_episodes,
+        s.frames,
+        100.0 * s.coverage(),
+        r.seconds
+    );
+    println!();
+    println!("RMSE (m, 2-D), held-out frames with >= 1 human return   paper    ours");
+    println!(
+        "  neural network (detector)                              0.1196   {}",
+        f(s.detector.value())
+    );
+    println!(
+        "  particle filter                                        0.1061   {}",
+        f(s.rmse(0, FrameSet::WithInput))
+    );
+    println!();
+    println!(
+        "Trackers (RMSE m)        with input   gap <= 1 s   all after 1st detection   95% region holds truth"
+    );
+    for (k, name) in TRACKERS.iter().enumerate() {
+        println!(
+            "  {:<22} {:>10}   {:>10}   {:>23}   {:>21}",
+            name,
+            f(s.rmse(k, FrameSet::WithInput)),
+            f(s.rmse(k, FrameSet::Gap1s)),
+            f(s.rmse(k, FrameSet::All)),
+            format!("{:.1}%", 100.0 * s.cover95(k))
+        );
+    }
+    println!(
+        "  frames                   {:>10}   {:>10}   {:>23}",
+        s.tracks[0][0].n, s.tracks[0][1].n, s.tracks[0][2].n
+    );
+    println!();
+    println!("Detectors (held-out frames with >= 1 human return)");
+    for d in &r.detectors {
+        println!(
+            "  {:<40} {:>8} m  ({} frames)",
+            d.name,
+            f(d.rmse as f64),
+            d.frames
+        );
+    }
+    println!();
+    print!("Best detector by number of human returns:");
+    for (k, row) in r.best.by_returns.iter().enumerate() {
+        print!(
+            "  {}{}: {}",
+            k + 1,
+            if k + 1 == r.best.by_returns.len() {
+                "+"
+            } else {
+                ""
+            },
+            f(row.rmse as f64)
+        );
+    }
+    println!();
+    for p in &r.figures {
+        println!("wrote {}", p.display());
+    }
 }
