@@ -1,7 +1,81 @@
-//! Criterion benchmark (filled by its issue).
-use criterion::{Criterion, criterion_group, criterion_main};
+//! Ray casting against the scene (floor, base, six link capsules, the person), single thread:
+//! one ray, a full scan of the 48 sensors with one ray each, and a scan with the 9-ray cone
+//! model, through the analytic caster and through rapier's query pipeline (the reference).
+//! Throughput is in rays.
+//!
+//! `cargo bench --bench raycast`
 
-fn bench(_c: &mut Criterion) {}
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use insideout::env::caster::CasterKind;
+use insideout::env::prelude::*;
+use insideout::env::rapier3d::prelude::Vector;
 
-criterion_group!(benches, bench);
+/// A mid-episode env whose sensors cast `rays` rays each.
+fn env_with(rays: usize) -> Env {
+    let mut cfg = EnvConfig::default();
+    cfg.sensors.rays_per_sensor = rays;
+    let mut env = Env::new(cfg).expect("the default config is valid");
+    env.reset(Some(7));
+    for _ in 0..20 {
+        env.step(&Action::Auto).expect("a fresh episode steps");
+    }
+    env
+}
+
+fn one_ray(c: &mut Criterion) {
+    let mut env = env_with(1);
+    let max = env.config().sensors.max_range;
+    // The centre ray of every sensor in turn, so hits and misses mix as in a scan.
+    let rays: Vec<(Vector, Vector, usize)> = env
+        .observation()
+        .readings
+        .iter()
+        .zip(env.sensors())
+        .map(|(r, s)| (r.origin.into(), r.direction.into(), s.link))
+        .collect();
+    let mut g = c.benchmark_group("raycast/one_ray");
+    g.throughput(Throughput::Elements(1));
+    let mut k = 0;
+    g.bench_function("rapier", |b| {
+        b.iter(|| {
+            let (o, d, link) = rays[k % rays.len()];
+            k += 1;
+            env.world().cast_ray(o, d, link, max)
+        })
+    });
+    let caster = env.analytic_caster().clone();
+    g.bench_function("analytic", |b| {
+        b.iter(|| {
+            let (o, d, link) = rays[k % rays.len()];
+            k += 1;
+            caster.cast_ray(o, d, link, max)
+        })
+    });
+    // A query batch of one ray: the caster gathers the scene for it.
+    g.bench_function("analytic_with_gather", |b| {
+        b.iter(|| {
+            let (o, d, link) = rays[k % rays.len()];
+            k += 1;
+            env.analytic_caster().cast_ray(o, d, link, max)
+        })
+    });
+    g.finish();
+}
+
+fn scans(c: &mut Criterion) {
+    for rays in [1, 9] {
+        let mut env = env_with(rays);
+        let n = (env.sensors().len() * rays) as u64;
+        let mut g = c.benchmark_group(format!("raycast/scan_48x{rays}"));
+        g.throughput(Throughput::Elements(n));
+        let mut out = Vec::new();
+        for caster in [CasterKind::Analytic, CasterKind::Rapier] {
+            let name = format!("{caster:?}").to_lowercase();
+            g.bench_function(name, |b| b.iter(|| env.scan(caster, &mut out)));
+        }
+        g.finish();
+    }
+}
+
+criterion_group!(benches, one_ray, scans);
 criterion_main!(benches);

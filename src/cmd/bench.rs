@@ -1,10 +1,337 @@
-//! `insideout bench` (placeholder until its issue lands).
+//! `insideout bench`: a short run (seconds) of every hot path, printed as a table or as one
+//! JSON object so that two builds or two machines compare with one command. `--vs-mujoco` also
+//! runs the MuJoCo anchor (`../shared/anchors/mujoco`, its pure-C loop) in the same invocation
+//! and prints our figures over its figures. Single thread unless a name says otherwise.
 
-/// Arguments of `insideout bench`.
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, bail};
+use insideout::env::caster::CasterKind;
+use insideout::env::prelude::*;
+use insideout::learn::{Dataset, Detector, DetectorKind, TrainConfig};
+use insideout::track::{ParticleFilter, PfConfig};
+use rand::{SeedableRng, rngs::StdRng};
+use serde_json::{Map, Value, json};
+
+/// Options of `insideout bench`.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// Print one JSON object of figures instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Also run the MuJoCo anchor's pure-C loop (copied to a temporary folder; it pip-installs
+    /// mujoco into a venv on first use) and report our steps/s over its steps/s.
+    #[arg(long)]
+    pub vs_mujoco: bool,
+    /// The MuJoCo anchor folder.
+    #[arg(long, default_value = "../shared/anchors/mujoco")]
+    pub mujoco_dir: PathBuf,
+    /// Seconds of timing per figure.
+    #[arg(long, default_value_t = 0.5)]
+    pub seconds: f64,
+    /// Skip the detector figures (they first train a small network for one epoch).
+    #[arg(long)]
+    pub no_detector: bool,
+}
 
 /// Runs the command.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`insideout bench` is not built yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if !(args.seconds.is_finite() && args.seconds > 0.0 && args.seconds <= 60.0) {
+        bail!("--seconds must be in (0, 60], got {}", args.seconds);
+    }
+    let secs = args.seconds;
+    let mut f = Map::new();
+    rays(&mut f, secs)?;
+    env_steps(&mut f, secs)?;
+    filters(&mut f, secs)?;
+    if !args.no_detector {
+        detector(&mut f, secs)?;
+    }
+    if args.vs_mujoco {
+        mujoco(&mut f, &args.mujoco_dir)?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&Value::Object(f))?);
+    } else {
+        for (k, v) in &f {
+            println!("{k:<40} {v}");
+        }
+    }
+    Ok(())
+}
+
+/// Calls of `f` per second over about `secs` seconds, after a short warm-up.
+fn rate(secs: f64, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<f64> {
+    for _ in 0..20 {
+        f()?;
+    }
+    let budget = Duration::from_secs_f64(secs);
+    let start = Instant::now();
+    let mut n = 0u64;
+    while start.elapsed() < budget {
+        for _ in 0..16 {
+            f()?;
+        }
+        n += 16;
+    }
+    Ok(n as f64 / start.elapsed().as_secs_f64())
+}
+
+/// A mid-episode env with `rays` rays per sensor cast by `caster`.
+fn env_with(rays: usize, caster: CasterKind) -> anyhow::Result<Env> {
+    let mut cfg = EnvConfig::default();
+    cfg.sensors.rays_per_sensor = rays;
+    cfg.sensors.caster = caster;
+    let mut env = Env::new(cfg)?;
+    env.reset(Some(7));
+    for _ in 0..20 {
+        env.step(&Action::Auto)?;
+    }
+    Ok(env)
+}
+
+/// Rays per second of full scans (48 sensors × `rays`) on `threads` threads, one env each.
+fn scan_rate(rays: usize, caster: CasterKind, threads: usize, secs: f64) -> anyhow::Result<f64> {
+    std::thread::scope(|s| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                s.spawn(move || -> anyhow::Result<f64> {
+                    let mut env = env_with(rays, caster)?;
+                    let per_scan = (env.sensors().len() * rays) as f64;
+                    let mut out = Vec::new();
+                    let r = rate(secs, || {
+                        env.scan(caster, &mut out);
+                        Ok(())
+                    })?;
+                    Ok(r * per_scan)
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| {
+                w.join()
+                    .map_err(|_| anyhow::anyhow!("a bench thread panicked"))?
+            })
+            .sum()
+    })
+}
+
+fn rays(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
+    use CasterKind::{Analytic, Rapier};
+    f.insert(
+        "ray_scan_rays_per_s".into(),
+        json!(scan_rate(1, Analytic, 1, secs)?),
+    );
+    f.insert(
+        "ray_scan_rapier_rays_per_s".into(),
+        json!(scan_rate(1, Rapier, 1, secs)?),
+    );
+    f.insert(
+        "ray_scan_2t_rays_per_s".into(),
+        json!(scan_rate(1, Analytic, 2, secs)?),
+    );
+    f.insert(
+        "ray_cone_scan_rays_per_s".into(),
+        json!(scan_rate(9, Analytic, 1, secs)?),
+    );
+    f.insert(
+        "ray_cone_scan_rapier_rays_per_s".into(),
+        json!(scan_rate(9, Rapier, 1, secs)?),
+    );
+    // One ray against the scene, the scene already gathered.
+    let mut env = env_with(1, Analytic)?;
+    let max = env.config().sensors.max_range;
+    let r = &env.observation().readings[0];
+    let (o, d) = (r.origin.into(), r.direction.into());
+    let link = env.sensors()[0].link;
+    let caster = env.analytic_caster().clone();
+    let one = rate(secs, || {
+        std::hint::black_box(caster.cast_ray(o, d, link, max));
+        Ok(())
+    })?;
+    f.insert("ray_single_ns".into(), json!(1e9 / one));
+    let one_rapier = rate(secs, || {
+        std::hint::black_box(env.world().cast_ray(o, d, link, max));
+        Ok(())
+    })?;
+    f.insert("ray_single_rapier_ns".into(), json!(1e9 / one_rapier));
+    Ok(())
+}
+
+/// The MuJoCo anchor's job: one env step = one 2 ms physics step and 48 single rays.
+fn per_physics_step(caster: CasterKind) -> EnvConfig {
+    let mut cfg = EnvConfig::default();
+    cfg.physics.sensor_period = cfg.physics.dt;
+    cfg.sensors.rays_per_sensor = 1;
+    cfg.sensors.caster = caster;
+    cfg.episode.max_steps = u32::MAX;
+    cfg
+}
+
+fn env_steps(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
+    let dt = EnvConfig::default().physics.dt as f64;
+    let mut env = Env::new(per_physics_step(CasterKind::Analytic))?;
+    env.reset(Some(5));
+    let physics = rate(secs, || Ok(env.advance_blind(&Action::Auto)?))?;
+    f.insert("physics_steps_per_s".into(), json!(physics));
+    f.insert("physics_real_time_factor".into(), json!(physics * dt));
+    for (key, caster) in [
+        ("physics_rays_steps_per_s", CasterKind::Analytic),
+        ("physics_rays_rapier_steps_per_s", CasterKind::Rapier),
+    ] {
+        let mut env = Env::new(per_physics_step(caster))?;
+        env.reset(Some(5));
+        let mut step = Step::default();
+        let r = rate(secs, || Ok(env.step_into(&Action::Auto, &mut step)?))?;
+        f.insert(key.into(), json!(r));
+    }
+    let cfg = EnvConfig::default();
+    let period = cfg.physics.sensor_period as f64;
+    let mut env = Env::new(cfg.clone())?;
+    env.reset(Some(3));
+    let mut step = Step::default();
+    let r = rate(secs, || {
+        if env.is_done() {
+            env.reset_in_place(None);
+        }
+        Ok(env.step_into(&Action::Auto, &mut step)?)
+    })?;
+    f.insert("env_steps_per_s".into(), json!(r));
+    f.insert("env_real_time_factor".into(), json!(r * period));
+    const ENVS: usize = 4;
+    let actions = [Action::Auto; ENVS];
+    for threads in [1, 2] {
+        let mut v = VecEnv::new(cfg.clone(), ENVS, threads)?;
+        v.reset(Some(1));
+        let r = rate(secs, || {
+            v.step(&actions)?;
+            Ok(())
+        })?;
+        f.insert(
+            format!("vec_env_{threads}t_steps_per_s"),
+            json!(r * ENVS as f64),
+        );
+    }
+    Ok(())
+}
+
+fn filters(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
+    let dt = EnvConfig::default().physics.sensor_period;
+    for n in [1_000usize, 1_000_000] {
+        let mut rng = StdRng::seed_from_u64(11);
+        let cfg = PfConfig {
+            num_particles: n,
+            ..PfConfig::default()
+        };
+        let mut pf = ParticleFilter::new(cfg, &mut rng)?;
+        // A person walking a circle at 1 m/s, detected every frame.
+        let mut t = 0.0f32;
+        let mut z = || {
+            t += dt;
+            let a = t / 1.2;
+            [1.2 * a.cos(), 1.2 * a.sin()]
+        };
+        let per_s = rate(if n > 10_000 { secs * 2.0 } else { secs }, || {
+            pf.step(dt, Some(z()), &mut rng)?;
+            Ok(())
+        })?;
+        if n == 1_000 {
+            f.insert("pf_1k_update_us".into(), json!(1e6 / per_s));
+        } else {
+            f.insert("pf_1m_updates_per_s".into(), json!(per_s * n as f64));
+        }
+    }
+    Ok(())
+}
+
+fn detector(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
+    // A small dataset and one epoch: the network's size, not its accuracy, sets the timing.
+    // Episodes of 1024 frames (the reset frame and 1023 steps): the last one is the batch.
+    let mut cfg = EnvConfig::default();
+    cfg.episode.max_steps = 1023;
+    let data = Dataset::generate(&cfg, 4, 21, 0, |_, _| {})?;
+    let (train, val) = (data.select(&[0, 1, 2]), data.select(&[3]));
+    let tc = TrainConfig {
+        epochs: 1,
+        ..TrainConfig::default()
+    };
+    let det = Detector::train(DetectorKind::BEST, &train, &val, &tc, 5)?;
+    if let Detector::Network(n) = &det {
+        f.insert(
+            "detector_train_samples_per_s".into(),
+            json!(n.samples_per_second),
+        );
+    }
+    let obs = (0..val.len())
+        .map(|i| val.observation(i))
+        .find(|o| o.human_returns() > 0)
+        .context("no frame of the small dataset sees the person")?;
+    let one = rate(secs, || {
+        std::hint::black_box(det.predict(&obs));
+        Ok(())
+    })?;
+    f.insert("detector_batch1_us".into(), json!(1e6 / one));
+    let per_s = rate(secs, || {
+        std::hint::black_box(det.predict_dataset(&val)?);
+        Ok(())
+    })?;
+    f.insert(
+        format!("detector_batch{}_us", val.len()),
+        json!(1e6 / per_s),
+    );
+    Ok(())
+}
+
+/// Runs the anchor's quick pure-C loop from a temporary copy and records its figures and ours
+/// over them.
+fn mujoco(f: &mut Map<String, Value>, dir: &Path) -> anyhow::Result<()> {
+    let tmp = std::env::temp_dir().join(format!("insideout-mujoco-{}", std::process::id()));
+    let status = Command::new("cp")
+        .arg("-r")
+        .arg(dir)
+        .arg(&tmp)
+        .status()
+        .with_context(|| format!("copying {}", dir.display()))?;
+    if !status.success() {
+        bail!("cannot copy the MuJoCo anchor from {}", dir.display());
+    }
+    // One venv for every run, so that mujoco is installed once.
+    let venv = std::env::temp_dir().join("insideout-mujoco-venv");
+    let out = Command::new(tmp.join("run.sh"))
+        .args(["--quick", "--no-pybullet"])
+        .env("ANCHOR_VENV", &venv)
+        .output()
+        .context("running the MuJoCo anchor's run.sh")?;
+    if !out.status.success() {
+        bail!(
+            "the MuJoCo anchor failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let path = tmp.join("results_c_quick.json");
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let rows: Vec<Value> = serde_json::from_str(&text)?;
+    let median = |name: &str| -> anyhow::Result<f64> {
+        rows.iter()
+            .find(|r| r["name"] == name)
+            .and_then(|r| r["median"].as_f64())
+            .with_context(|| format!("{name} missing from {}", path.display()))
+    };
+    let mj_rays = median("C_steps_per_s_48_rangers")?;
+    let mj_physics = median("C_steps_per_s_no_rangers")?;
+    f.insert("mujoco_physics_rays_steps_per_s".into(), json!(mj_rays));
+    f.insert("mujoco_physics_steps_per_s".into(), json!(mj_physics));
+    let ours = |k: &str| f.get(k).and_then(Value::as_f64).unwrap_or(f64::NAN);
+    let (r1, r2) = (
+        ours("physics_rays_steps_per_s") / mj_rays,
+        ours("physics_steps_per_s") / mj_physics,
+    );
+    f.insert("ratio_physics_rays_vs_mujoco".into(), json!(r1));
+    f.insert("ratio_physics_vs_mujoco".into(), json!(r2));
+    std::fs::remove_dir_all(&tmp).ok();
+    Ok(())
 }

@@ -1,0 +1,94 @@
+//! Ray-cast throughput as a user would measure it: rays per second for query batches of 1, 48
+//! (a scan, one ray per sensor) and 48 × 9 (a scan with the cone model) rays, through the
+//! analytic caster (the default) and rapier's query pipeline, on 1 and 2 threads. A batch
+//! includes its set-up: gathering the scene (analytic) or building the query pipeline (rapier).
+//!
+//! `cargo run --release --example raycast_throughput [-- SECONDS]` (default 1 s a figure)
+
+use std::time::{Duration, Instant};
+
+use insideout::env::caster::CasterKind;
+use insideout::env::prelude::*;
+
+/// A mid-episode env whose sensors cast `rays` rays each.
+fn env_with(rays: usize, caster: CasterKind) -> Result<Env, Box<dyn std::error::Error>> {
+    let mut cfg = EnvConfig::default();
+    cfg.sensors.rays_per_sensor = rays;
+    cfg.sensors.caster = caster;
+    let mut env = Env::new(cfg)?;
+    env.reset(Some(7));
+    for _ in 0..20 {
+        env.step(&Action::Auto)?;
+    }
+    Ok(env)
+}
+
+/// Rays per second of batches of `batch` rays (1, 48 or 432) on one thread for `secs`.
+fn rays_per_s(batch: usize, caster: CasterKind, secs: f64) -> Result<f64, String> {
+    let rays = if batch == 48 * 9 { 9 } else { 1 };
+    let mut env = env_with(rays, caster).map_err(|e| e.to_string())?;
+    let max = env.config().sensors.max_range;
+    let (o, d) = {
+        let r = &env.observation().readings[0];
+        (r.origin.into(), r.direction.into())
+    };
+    let link = env.sensors()[0].link;
+    let mut out = Vec::new();
+    let mut run = |env: &mut Env| {
+        if batch == 1 {
+            match caster {
+                CasterKind::Analytic => drop(env.analytic_caster().cast_ray(o, d, link, max)),
+                CasterKind::Rapier => drop(env.world().cast_ray(o, d, link, max)),
+            }
+        } else {
+            env.scan(caster, &mut out);
+        }
+    };
+    for _ in 0..100 {
+        run(&mut env);
+    }
+    let start = Instant::now();
+    let mut n = 0u64;
+    while start.elapsed() < Duration::from_secs_f64(secs) {
+        for _ in 0..256 {
+            run(&mut env);
+        }
+        n += 256;
+    }
+    Ok((n * batch as u64) as f64 / start.elapsed().as_secs_f64())
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let secs: f64 = match std::env::args().nth(1) {
+        Some(s) => s
+            .parse()
+            .map_err(|_| format!("SECONDS must be a number, got {s:?}"))?,
+        None => 1.0,
+    };
+    println!(
+        "{:<10} {:<9} {:>8} {:>16}",
+        "caster", "batch", "threads", "rays/s"
+    );
+    for caster in [CasterKind::Analytic, CasterKind::Rapier] {
+        for batch in [1, 48, 48 * 9] {
+            for threads in [1, 2] {
+                // Each thread casts against its own env: the scene is per env, as in a VecEnv.
+                let total: Result<f64, String> = std::thread::scope(|s| {
+                    let handles: Vec<_> = (0..threads)
+                        .map(|_| s.spawn(move || rays_per_s(batch, caster, secs)))
+                        .collect();
+                    handles
+                        .into_iter()
+                        .map(|h| h.join().map_err(|_| "a worker panicked".to_string())?)
+                        .sum()
+                });
+                let name = format!("{caster:?}").to_lowercase();
+                println!(
+                    "{name:<10} {batch:<9} {threads:>8} {:>14.2} M",
+                    total? / 1e6
+                );
+            }
+        }
+    }
+    Ok(())
+}
