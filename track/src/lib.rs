@@ -32,6 +32,7 @@ pub mod estimate;
 pub mod fast_math;
 pub mod kalman;
 pub mod motion;
+pub mod normal;
 pub mod particle_filter;
 pub mod particles;
 pub mod ray_filter;

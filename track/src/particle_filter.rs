@@ -214,18 +214,18 @@ impl ParticleFilter {
         let seed = rng.next_u64();
         let z = match z {
             Some(z) if !self.accepts(z) => {
-                self.predict(dt, seed);
-                return Ok(self.finish(Update::Rejected, seed));
+                let est = self.predict(dt, seed);
+                return Ok(self.finish(Update::Rejected, seed, est));
             }
             z => z,
         };
         let Some(z) = z else {
-            self.predict(dt, seed);
-            return Ok(self.finish(Update::Predicted, seed));
+            let est = self.predict(dt, seed);
+            return Ok(self.finish(Update::Predicted, seed, est));
         };
         if !self.locked {
             self.reinit(z, seed);
-            return Ok(self.finish(Update::Reinitialised, seed));
+            return Ok(self.finish(Update::Reinitialised, seed, None));
         }
         let motion = Motion::new(dt, self.cfg.accel_sigma, self.cfg.damping_tau);
         let s = self.cfg.meas_sigma;
@@ -240,11 +240,11 @@ impl ParticleFilter {
             && (w.gate_max.is_nan() || w.gate_max < -0.5 * g * g)
         {
             self.reinit(z, seed);
-            return Ok(self.finish(Update::Reinitialised, seed));
+            return Ok(self.finish(Update::Reinitialised, seed, None));
         }
-        let Some(ess) = self.set.normalise(w.logw_max) else {
+        let Some((ess, est)) = self.set.normalise(w.logw_max) else {
             self.reinit(z, seed);
-            return Ok(self.finish(Update::Reinitialised, seed));
+            return Ok(self.finish(Update::Reinitialised, seed, None));
         };
         let resampled = ess < self.cfg.ess_threshold * self.set.len() as f32;
         if resampled {
@@ -252,7 +252,7 @@ impl ParticleFilter {
             self.set
                 .resample(self.cfg.resampling, stage_seed(seed, 2))?;
         }
-        Ok(self.finish(Update::Corrected { resampled }, seed))
+        Ok(self.finish(Update::Corrected { resampled }, seed, Some(est)))
     }
 
     fn accepts(&self, z: [f32; 2]) -> bool {
@@ -261,10 +261,11 @@ impl ParticleFilter {
             && self.cfg.workspace.distance_outside(z) <= self.cfg.reject_margin
     }
 
-    fn predict(&mut self, dt: f32, seed: u64) {
+    fn predict(&mut self, dt: f32, seed: u64) -> Option<Estimate> {
         let motion = Motion::new(dt, self.cfg.accel_sigma, self.cfg.damping_tau);
         self.set
-            .predict_weigh::<PositionLikelihood>(&motion, stage_seed(seed, 1), None);
+            .predict_weigh::<PositionLikelihood>(&motion, stage_seed(seed, 1), None)
+            .estimate
     }
 
     fn reinit(&mut self, z: [f32; 2], seed: u64) {
@@ -279,9 +280,11 @@ impl ParticleFilter {
         self.locked = true;
     }
 
-    fn finish(&mut self, u: Update, seed: u64) -> Update {
+    /// Counts the outcome and stores the estimate: the one the step's passes took, or, after
+    /// a re-initialisation, a fresh one.
+    fn finish(&mut self, u: Update, seed: u64, est: Option<Estimate>) -> Update {
         self.stats.count(u);
-        let est = self.set.estimate();
+        let est = est.unwrap_or_else(|| self.set.estimate());
         if est.is_finite() {
             self.est = est;
         } else {

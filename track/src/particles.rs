@@ -5,13 +5,13 @@
 //! with its own generator, so results do not depend on the thread count.
 
 use rand::RngExt;
-use rand_distr::StandardNormal;
 
 use crate::chunk::{CHUNK, chunk_rng, map_chunks};
 use crate::error::TrackError;
 use crate::estimate::Estimate;
 use crate::fast_math;
 use crate::motion::Motion;
+use crate::normal;
 use crate::resampling::{Resampling, resample_into};
 use crate::workspace::Workspace;
 
@@ -62,6 +62,9 @@ pub(crate) struct Weighing {
     pub gate_max: f32,
     /// Largest log-weight (NaN or `-inf` when the weights are degenerate).
     pub logw_max: f32,
+    /// Without a likelihood the weights do not change, so the pass also takes the moved
+    /// cloud's moments: its estimate. `None` with a likelihood (see [`ParticleSet::normalise`]).
+    pub estimate: Option<Estimate>,
 }
 
 /// The cloud, its weights and scratch buffers (reused across steps, so a step does not
@@ -86,6 +89,7 @@ struct ChunkMut<'a> {
     vx: &'a mut [f32],
     vy: &'a mut [f32],
     logw: &'a mut [f32],
+    w: &'a [f32],
     /// Scratch for the normal draws (the spare arrays, free outside resampling).
     nx: &'a mut [f32],
     ny: &'a mut [f32],
@@ -116,14 +120,16 @@ impl ParticleSet {
             .zip(p.vx.chunks_mut(CHUNK))
             .zip(p.vy.chunks_mut(CHUNK))
             .zip(self.logw.chunks_mut(CHUNK))
+            .zip(self.w.chunks(CHUNK))
             .zip(self.spare.x.chunks_mut(CHUNK))
             .zip(self.spare.y.chunks_mut(CHUNK))
-            .map(|((((((x, y), vx), vy), logw), nx), ny)| ChunkMut {
+            .map(|(((((((x, y), vx), vy), logw), w), nx), ny)| ChunkMut {
                 x,
                 y,
                 vx,
                 vy,
                 logw,
+                w,
                 nx,
                 ny,
             })
@@ -149,11 +155,13 @@ impl ParticleSet {
         let ws = self.ws;
         map_chunks(self.chunks(), |c, ch| {
             let mut rng = chunk_rng(seed, c);
+            normal::fill_pairs(&mut rng, ch.x, ch.y);
+            normal::fill_pairs(&mut rng, ch.vx, ch.vy);
             for i in 0..ch.x.len() {
-                ch.x[i] = centre[0] + pos_sigma * rng.sample::<f32, _>(StandardNormal);
-                ch.y[i] = centre[1] + pos_sigma * rng.sample::<f32, _>(StandardNormal);
-                ch.vx[i] = vel[0] + vel_sigma * rng.sample::<f32, _>(StandardNormal);
-                ch.vy[i] = vel[1] + vel_sigma * rng.sample::<f32, _>(StandardNormal);
+                ch.x[i] = centre[0] + pos_sigma * ch.x[i];
+                ch.y[i] = centre[1] + pos_sigma * ch.y[i];
+                ch.vx[i] = vel[0] + vel_sigma * ch.vx[i];
+                ch.vy[i] = vel[1] + vel_sigma * ch.vy[i];
             }
             ws.reflect(ch.x, ch.y, ch.vx, ch.vy);
         });
@@ -165,6 +173,7 @@ impl ParticleSet {
         let ws = self.ws;
         map_chunks(self.chunks(), |c, ch| {
             let mut rng = chunk_rng(seed, c);
+            normal::fill_pairs(&mut rng, ch.vx, ch.vy);
             for i in 0..ch.x.len() {
                 let mut p = [0.0f32; 2];
                 // Rejection from the square; the disc covers under 10% of it by default.
@@ -180,8 +189,8 @@ impl ParticleSet {
                 let p = ws.project(p);
                 ch.x[i] = p[0];
                 ch.y[i] = p[1];
-                ch.vx[i] = vel_sigma * rng.sample::<f32, _>(StandardNormal);
-                ch.vy[i] = vel_sigma * rng.sample::<f32, _>(StandardNormal);
+                ch.vx[i] *= vel_sigma;
+                ch.vy[i] *= vel_sigma;
             }
         });
         self.reset_weights();
@@ -197,15 +206,13 @@ impl ParticleSet {
     ) -> Weighing {
         let ws = self.ws;
         let (cx, cv, sv, k) = (m.cx, m.cv, m.sv(), m.k());
+        // Reference for the moments: particle 0 before the move, a few cm from after it.
+        let p = &self.p;
+        let r = [p.x[0], p.y[0], p.vx[0], p.vy[0]];
         let parts = map_chunks(self.chunks(), |c, ch| {
             let mut rng = chunk_rng(seed, c);
             if sv > 0.0 {
-                for v in ch.nx.iter_mut() {
-                    *v = rng.sample(StandardNormal);
-                }
-                for v in ch.ny.iter_mut() {
-                    *v = rng.sample(StandardNormal);
-                }
+                normal::fill_pairs(&mut rng, ch.nx, ch.ny);
             } else {
                 ch.nx.fill(0.0);
                 ch.ny.fill(0.0);
@@ -219,9 +226,12 @@ impl ParticleSet {
                 ch.vy[i] = cv * ch.vy[i] + dvy;
             }
             ws.reflect(ch.x, ch.y, ch.vx, ch.vy);
-            let gate = match ll {
-                Some(l) => l.add(ch.x, ch.y, ch.logw),
-                None => f32::NEG_INFINITY,
+            let (gate, moments) = match ll {
+                Some(l) => (l.add(ch.x, ch.y, ch.logw), None),
+                None => (
+                    f32::NEG_INFINITY,
+                    Some(chunk_moments(ch.x, ch.y, ch.vx, ch.vy, ch.w, r)),
+                ),
             };
             let mut lmax = f32::NEG_INFINITY;
             for &l in ch.logw.iter() {
@@ -229,36 +239,49 @@ impl ParticleSet {
             }
             // NaN is not ordered, so look for it explicitly: one NaN particle poisons the sum.
             let nan = ch.logw.iter().any(|l| l.is_nan());
-            (gate, if nan { f32::NAN } else { lmax })
+            (gate, if nan { f32::NAN } else { lmax }, moments)
         });
-        parts.into_iter().fold(
-            Weighing {
-                gate_max: f32::NEG_INFINITY,
-                logw_max: f32::NEG_INFINITY,
-            },
-            |a, (g, l)| Weighing {
-                gate_max: a.gate_max.max(g),
-                logw_max: if l.is_nan() || a.logw_max.is_nan() {
+        let estimate = ll
+            .is_none()
+            .then(|| combine_moments(parts.iter().filter_map(|p| p.2.as_ref()), r, self.wsum));
+        let (gate_max, logw_max) = parts.iter().fold(
+            (f32::NEG_INFINITY, f32::NEG_INFINITY),
+            |(ga, la), &(g, l, _)| {
+                let l = if l.is_nan() || la.is_nan() {
                     f32::NAN
                 } else {
-                    a.logw_max.max(l)
-                },
+                    la.max(l)
+                };
+                (ga.max(g), l)
             },
-        )
+        );
+        Weighing {
+            gate_max,
+            logw_max,
+            estimate,
+        }
     }
 
-    /// Turns log-weights into weights shifted by `logw_max`; returns the effective sample size
-    /// `1 / sum(w_n^2)` of the normalised weights, or `None` when the weights are degenerate.
-    pub fn normalise(&mut self, logw_max: f32) -> Option<f32> {
+    /// Turns log-weights into weights shifted by `logw_max` and, in the same pass, takes the
+    /// weighted moments (the estimate is read before any resampling, which would only add
+    /// noise to it). Returns the effective sample size `1 / sum(w_n^2)` of the normalised
+    /// weights and the estimate, or `None` when the weights are degenerate.
+    pub fn normalise(&mut self, logw_max: f32) -> Option<(f32, Estimate)> {
         if !logw_max.is_finite() {
             return None;
         }
+        let p = &self.p;
+        let r = [p.x[0], p.y[0], p.vx[0], p.vy[0]];
         let items: Vec<_> = self
             .logw
             .chunks_mut(CHUNK)
             .zip(self.w.chunks_mut(CHUNK))
+            .zip(p.x.chunks(CHUNK))
+            .zip(p.y.chunks(CHUNK))
+            .zip(p.vx.chunks(CHUNK))
+            .zip(p.vy.chunks(CHUNK))
             .collect();
-        let sums = map_chunks(items, |_, (lw, w)| {
+        let parts = map_chunks(items, |_, (((((lw, w), x), y), vx), vy)| {
             let (mut s1, mut s2) = (0.0f32, 0.0f32);
             for (l, wi) in lw.iter_mut().zip(w.iter_mut()) {
                 *l -= logw_max;
@@ -267,14 +290,15 @@ impl ParticleSet {
                 s1 += e;
                 s2 += e * e;
             }
-            (s1 as f64, s2 as f64)
+            (s1 as f64, s2 as f64, chunk_moments(x, y, vx, vy, w, r))
         });
-        let (s1, s2) = sums.iter().fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+        let (s1, s2) = parts.iter().fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
         if !(s1.is_finite() && s1 > 0.0 && s2 > 0.0) {
             return None;
         }
         self.wsum = s1;
-        Some((s1 * s1 / s2) as f32)
+        let est = combine_moments(parts.iter().map(|p| &p.2), r, s1);
+        Some(((s1 * s1 / s2) as f32, est))
     }
 
     /// Draws a new equally weighted cloud by `scheme`.
@@ -316,64 +340,89 @@ impl ParticleSet {
                 .zip(self.w.chunks(CHUNK))
                 .collect();
         let parts = map_chunks(items, |_, ((((x, y), vx), vy), w)| {
-            let mut m = [0.0f32; 4];
-            let mut s = [0.0f32; 10];
-            for i in 0..x.len() {
-                let d = [x[i] - r[0], y[i] - r[1], vx[i] - r[2], vy[i] - r[3]];
-                let wi = w[i];
-                for a in 0..4 {
-                    m[a] += wi * d[a];
-                }
-                s[0] += wi * d[0] * d[0];
-                s[1] += wi * d[0] * d[1];
-                s[2] += wi * d[0] * d[2];
-                s[3] += wi * d[0] * d[3];
-                s[4] += wi * d[1] * d[1];
-                s[5] += wi * d[1] * d[2];
-                s[6] += wi * d[1] * d[3];
-                s[7] += wi * d[2] * d[2];
-                s[8] += wi * d[2] * d[3];
-                s[9] += wi * d[3] * d[3];
-            }
-            (m, s)
+            chunk_moments(x, y, vx, vy, w, r)
         });
-        let mut m = [0.0f64; 4];
-        let mut s = [0.0f64; 10];
-        for (pm, ps) in &parts {
-            for a in 0..4 {
-                m[a] += pm[a] as f64;
-            }
-            for a in 0..10 {
-                s[a] += ps[a] as f64;
-            }
+        combine_moments(parts.iter(), r, self.wsum)
+    }
+}
+
+/// One chunk's weighted first and second moments about the reference state `r`: the sums of
+/// `w d` and of `w d_a d_b` (upper triangle, row-major) with `d = state - r`.
+type ChunkMoments = ([f32; 4], [f32; 10]);
+
+#[inline]
+fn chunk_moments(
+    x: &[f32],
+    y: &[f32],
+    vx: &[f32],
+    vy: &[f32],
+    w: &[f32],
+    r: [f32; 4],
+) -> ChunkMoments {
+    let mut m = [0.0f32; 4];
+    let mut s = [0.0f32; 10];
+    for i in 0..x.len() {
+        let d = [x[i] - r[0], y[i] - r[1], vx[i] - r[2], vy[i] - r[3]];
+        let wi = w[i];
+        for a in 0..4 {
+            m[a] += wi * d[a];
         }
-        let wsum = self.wsum;
-        let mean: [f64; 4] = std::array::from_fn(|a| m[a] / wsum);
-        let pairs = [
-            (0, 0),
-            (0, 1),
-            (0, 2),
-            (0, 3),
-            (1, 1),
-            (1, 2),
-            (1, 3),
-            (2, 2),
-            (2, 3),
-            (3, 3),
-        ];
-        let mut cov = [[0.0f32; 4]; 4];
-        for (n, &(a, b)) in pairs.iter().enumerate() {
-            let mut c = s[n] / wsum - mean[a] * mean[b];
-            if a == b {
-                c = c.max(0.0);
-            }
-            cov[a][b] = c as f32;
-            cov[b][a] = c as f32;
+        s[0] += wi * d[0] * d[0];
+        s[1] += wi * d[0] * d[1];
+        s[2] += wi * d[0] * d[2];
+        s[3] += wi * d[0] * d[3];
+        s[4] += wi * d[1] * d[1];
+        s[5] += wi * d[1] * d[2];
+        s[6] += wi * d[1] * d[3];
+        s[7] += wi * d[2] * d[2];
+        s[8] += wi * d[2] * d[3];
+        s[9] += wi * d[3] * d[3];
+    }
+    (m, s)
+}
+
+/// Mean and covariance from the chunks' moments (summed in f64), the reference and the
+/// weight total.
+fn combine_moments<'a>(
+    parts: impl Iterator<Item = &'a ChunkMoments>,
+    r: [f32; 4],
+    wsum: f64,
+) -> Estimate {
+    let mut m = [0.0f64; 4];
+    let mut s = [0.0f64; 10];
+    for (pm, ps) in parts {
+        for a in 0..4 {
+            m[a] += pm[a] as f64;
         }
-        Estimate {
-            mean: std::array::from_fn(|a| (mean[a] + r[a] as f64) as f32),
-            cov,
+        for a in 0..10 {
+            s[a] += ps[a] as f64;
         }
+    }
+    let mean: [f64; 4] = std::array::from_fn(|a| m[a] / wsum);
+    let pairs = [
+        (0, 0),
+        (0, 1),
+        (0, 2),
+        (0, 3),
+        (1, 1),
+        (1, 2),
+        (1, 3),
+        (2, 2),
+        (2, 3),
+        (3, 3),
+    ];
+    let mut cov = [[0.0f32; 4]; 4];
+    for (n, &(a, b)) in pairs.iter().enumerate() {
+        let mut c = s[n] / wsum - mean[a] * mean[b];
+        if a == b {
+            c = c.max(0.0);
+        }
+        cov[a][b] = c as f32;
+        cov[b][a] = c as f32;
+    }
+    Estimate {
+        mean: std::array::from_fn(|a| (mean[a] + r[a] as f64) as f32),
+        cov,
     }
 }
 
@@ -433,10 +482,11 @@ mod tests {
         s.p.vx = vec![0.0; 4];
         s.p.vy = vec![0.0; 4];
         s.logw = vec![0.0, 0.0, 3f32.ln(), 3f32.ln()];
-        let ess = s.normalise(3f32.ln()).unwrap();
+        let (ess, fused) = s.normalise(3f32.ln()).unwrap();
         // Weights [1,1,3,3]/8: ESS = 1 / (2/64 + 18/64) = 3.2.
         assert!((ess - 3.2).abs() < 1e-4, "{ess}");
         let e = s.estimate();
+        assert_eq!(fused, e, "the normalising pass's moments are the estimate's");
         assert!(
             (e.mean[0] - 1.375).abs() < 1e-5 && (e.mean[1] + 1.1).abs() < 1e-5,
             "{e:?}"

@@ -137,9 +137,12 @@ impl RayParticleFilter {
         let seed = rng.next_u64();
         let beams = self.cfg.model.prepare(readings);
         let motion = Motion::new(dt, self.cfg.accel_sigma, self.cfg.damping_tau);
+        let mut est = None;
         let u = if beams.is_empty() {
-            self.set
-                .predict_weigh::<Beams>(&motion, stage_seed(seed, 1), None);
+            est = self
+                .set
+                .predict_weigh::<Beams>(&motion, stage_seed(seed, 1), None)
+                .estimate;
             Update::Predicted
         } else if !self.locked && beams.humans > 0 {
             self.restart(readings, &beams, seed)?;
@@ -153,7 +156,8 @@ impl RayParticleFilter {
                     w.gate_max.is_nan() || w.gate_max < -0.5 * g * g * beams.humans as f32
                 });
             match self.set.normalise(w.logw_max) {
-                Some(ess) if !gate_failed => {
+                Some((ess, e)) if !gate_failed => {
+                    est = Some(e);
                     let resampled = ess < self.cfg.ess_threshold * self.set.len() as f32;
                     if resampled {
                         self.set
@@ -168,7 +172,7 @@ impl RayParticleFilter {
             }
         };
         self.stats.count(u);
-        let est = self.set.estimate();
+        let est = est.unwrap_or_else(|| self.set.estimate());
         if est.is_finite() {
             self.est = est;
         } else {
@@ -212,7 +216,7 @@ impl RayParticleFilter {
         let w = self
             .set
             .predict_weigh(&still, stage_seed(seed, 4), Some(beams));
-        if let Some(ess) = self.set.normalise(w.logw_max)
+        if let Some((ess, _)) = self.set.normalise(w.logw_max)
             && ess < self.cfg.ess_threshold * self.set.len() as f32
         {
             self.set
