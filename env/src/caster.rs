@@ -124,17 +124,17 @@ impl Spheres {
     /// centre. No square root, no branch.
     #[inline]
     fn ray_mask(&self, o: Vector, d: Vector, range: f32) -> u32 {
-        let mut hits = [0u32; MAX_SHAPES];
-        for (i, hit) in hits.iter_mut().enumerate() {
+        let mut mask = 0u32;
+        for i in 0..MAX_SHAPES {
             let (vx, vy, vz) = (self.x[i] - o.x, self.y[i] - o.y, self.z[i] - o.z);
             let p = vx * d.x + vy * d.y + vz * d.z;
             let l2 = vx * vx + vy * vy + vz * vz;
             let rho = self.rho[i];
             let rr = rho * rho;
             let ahead = (p >= 0.0) & (l2 - p * p <= rr) & (p <= range + rho);
-            *hit = ((l2 <= rr) | ahead) as u32;
+            mask |= (((l2 <= rr) | ahead) as u32) << i;
         }
-        hits.iter().enumerate().fold(0, |m, (i, &h)| m | (h << i))
+        mask
     }
 
     /// Bit `i` set when some ray of `cone` can meet sphere `i`.
@@ -300,8 +300,8 @@ impl AnalyticCaster {
     }
 
     /// The nearest hit within `limit` of one ray among the shapes in `allowed` whose bounding
-    /// sphere it meets.
-    #[inline]
+    /// sphere it meets. Always inlined: as a call, its vector arguments go through memory.
+    #[inline(always)]
     fn nearest(&self, origin: Vector, dir: Vector, limit: f32, allowed: u32) -> Option<Return> {
         let mask = self.spheres.ray_mask(origin, dir, limit) & allowed;
         let mut best_t = f32::INFINITY;
