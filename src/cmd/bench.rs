@@ -1,7 +1,9 @@
 //! `insideout bench`: a short run (seconds) of every hot path, printed as a table or as one
 //! JSON object so that two builds or two machines compare with one command. `--vs-mujoco` also
 //! runs the MuJoCo anchor (`../shared/anchors/mujoco`, its pure-C loop) in the same invocation
-//! and prints our figures over its figures. Single thread unless a name says otherwise.
+//! and prints our figures over its figures (best against best: the anchor's fastest repetition
+//! over the faster of our runs before and after it, the machine being shared). Single thread
+//! unless a name says otherwise.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -50,7 +52,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         detector(&mut f, secs)?;
     }
     if args.vs_mujoco {
-        mujoco(&mut f, &args.mujoco_dir)?;
+        mujoco(&mut f, &args.mujoco_dir, secs)?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&Value::Object(f))?);
@@ -171,22 +173,31 @@ fn per_physics_step(caster: CasterKind) -> EnvConfig {
     cfg
 }
 
-fn env_steps(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
-    let dt = EnvConfig::default().physics.dt as f64;
+/// Steps per second of the 2 ms physics step alone (targets, walk and rapier; no sensing).
+fn physics_rate(secs: f64) -> anyhow::Result<f64> {
     let mut env = Env::new(per_physics_step(CasterKind::Analytic))?;
     env.reset(Some(5));
-    let physics = rate(secs, || Ok(env.advance_blind(&Action::Auto)?))?;
+    rate(secs, || Ok(env.advance_blind(&Action::Auto)?))
+}
+
+/// Steps per second of the 2 ms physics step plus the 48 single-ray readings.
+fn physics_rays_rate(caster: CasterKind, secs: f64) -> anyhow::Result<f64> {
+    let mut env = Env::new(per_physics_step(caster))?;
+    env.reset(Some(5));
+    let mut step = Step::default();
+    rate(secs, || Ok(env.step_into(&Action::Auto, &mut step)?))
+}
+
+fn env_steps(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
+    let dt = EnvConfig::default().physics.dt as f64;
+    let physics = physics_rate(secs)?;
     f.insert("physics_steps_per_s".into(), json!(physics));
     f.insert("physics_real_time_factor".into(), json!(physics * dt));
     for (key, caster) in [
         ("physics_rays_steps_per_s", CasterKind::Analytic),
         ("physics_rays_rapier_steps_per_s", CasterKind::Rapier),
     ] {
-        let mut env = Env::new(per_physics_step(caster))?;
-        env.reset(Some(5));
-        let mut step = Step::default();
-        let r = rate(secs, || Ok(env.step_into(&Action::Auto, &mut step)?))?;
-        f.insert(key.into(), json!(r));
+        f.insert(key.into(), json!(physics_rays_rate(caster, secs)?));
     }
     let cfg = EnvConfig::default();
     let period = cfg.physics.sensor_period as f64;
@@ -287,7 +298,7 @@ fn detector(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
 
 /// Runs the anchor's quick pure-C loop from a temporary copy and records its figures and ours
 /// over them.
-fn mujoco(f: &mut Map<String, Value>, dir: &Path) -> anyhow::Result<()> {
+fn mujoco(f: &mut Map<String, Value>, dir: &Path, secs: f64) -> anyhow::Result<()> {
     let tmp = std::env::temp_dir().join(format!("insideout-mujoco-{}", std::process::id()));
     let status = Command::new("cp")
         .arg("-r")
@@ -315,23 +326,42 @@ fn mujoco(f: &mut Map<String, Value>, dir: &Path) -> anyhow::Result<()> {
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let rows: Vec<Value> = serde_json::from_str(&text)?;
-    let median = |name: &str| -> anyhow::Result<f64> {
+    let field = |name: &str, stat: &str| -> anyhow::Result<f64> {
         rows.iter()
             .find(|r| r["name"] == name)
-            .and_then(|r| r["median"].as_f64())
-            .with_context(|| format!("{name} missing from {}", path.display()))
+            .and_then(|r| r[stat].as_f64())
+            .with_context(|| format!("{name}.{stat} missing from {}", path.display()))
     };
-    let mj_rays = median("C_steps_per_s_48_rangers")?;
-    let mj_physics = median("C_steps_per_s_no_rangers")?;
-    f.insert("mujoco_physics_rays_steps_per_s".into(), json!(mj_rays));
-    f.insert("mujoco_physics_steps_per_s".into(), json!(mj_physics));
-    let ours = |k: &str| f.get(k).and_then(Value::as_f64).unwrap_or(f64::NAN);
-    let (r1, r2) = (
-        ours("physics_rays_steps_per_s") / mj_rays,
-        ours("physics_steps_per_s") / mj_physics,
-    );
-    f.insert("ratio_physics_rays_vs_mujoco".into(), json!(r1));
-    f.insert("ratio_physics_vs_mujoco".into(), json!(r2));
+    // The machine is shared: compare best against best. The anchor's best repetition is its
+    // "max" steps/s; ours is the better of the runs before and after it.
+    for (ours_key, mj_name, mj_key) in [
+        (
+            "physics_rays_steps_per_s",
+            "C_steps_per_s_48_rangers",
+            "mujoco_physics_rays_steps_per_s",
+        ),
+        (
+            "physics_steps_per_s",
+            "C_steps_per_s_no_rangers",
+            "mujoco_physics_steps_per_s",
+        ),
+    ] {
+        let (median, best) = (field(mj_name, "median")?, field(mj_name, "max")?);
+        f.insert(mj_key.into(), json!(median));
+        f.insert(format!("{mj_key}_best"), json!(best));
+        let before = f.get(ours_key).and_then(Value::as_f64).unwrap_or(0.0);
+        let after = if ours_key == "physics_steps_per_s" {
+            physics_rate(secs)?
+        } else {
+            physics_rays_rate(CasterKind::Analytic, secs)?
+        };
+        let ours = before.max(after);
+        f.insert(format!("{ours_key}_best"), json!(ours));
+        let ratio = mj_key
+            .replace("mujoco_", "ratio_")
+            .replace("_steps_per_s", "_vs_mujoco");
+        f.insert(ratio, json!(ours / best));
+    }
     std::fs::remove_dir_all(&tmp).ok();
     Ok(())
 }
