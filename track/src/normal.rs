@@ -26,11 +26,12 @@ pub fn fill_pairs<R: Rng + ?Sized>(rng: &mut R, a: &mut [f32], b: &mut [f32]) {
         let r = rng.next_u64();
         *ai = f32::from_bits((r >> 40) as u32);
         *bi = f32::from_bits(((r >> 8) & 0x00ff_ffff) as u32);
+        // (As i32 below: the signed conversion is one SSE2 instruction, the unsigned one not.)
     }
     for (ai, bi) in a.iter_mut().zip(b.iter_mut()) {
         // 24-bit integers stored in the bit patterns above, recovered exactly.
-        let u1 = (ai.to_bits() as f32 + 0.5) * INV_2_24;
-        let u2 = bi.to_bits() as f32 * INV_2_24;
+        let u1 = (ai.to_bits() as i32 as f32 + 0.5) * INV_2_24;
+        let u2 = bi.to_bits() as i32 as f32 * INV_2_24;
         let rad = (-2.0 * fast_math::ln(u1)).sqrt();
         // Angle θ = π (2 u2 - 1) in [-π, π); half of it, h in [-π/2, π/2), is in the range
         // where short Taylor series are accurate: sin θ = 2 sin h cos h, cos θ = 1 - 2 sin² h.

@@ -154,14 +154,30 @@ struct PositionLikelihood {
 
 impl Likelihood for PositionLikelihood {
     fn add(&self, x: &[f32], y: &[f32], logw: &mut [f32]) -> f32 {
-        let mut best = f32::NEG_INFINITY;
-        for i in 0..x.len() {
+        let n = x.len().min(y.len()).min(logw.len());
+        let (x, y, logw) = (&x[..n], &y[..n], &mut logw[..n]);
+        for i in 0..n {
             let (dx, dy) = (x[i] - self.z[0], y[i] - self.z[1]);
-            let l = self.scale * (dx * dx + dy * dy);
-            logw[i] += l;
-            best = if l > best { l } else { best };
+            logw[i] += self.scale * (dx * dx + dy * dy);
         }
-        best
+        // The gate statistic, the largest log-likelihood, is `scale` times the smallest squared
+        // distance: a separate lane-wise loop, so that both loops vectorise (a float minimum
+        // in one accumulator would serialise the first).
+        let mut dmin = [f32::INFINITY; 8];
+        let bx = x.chunks_exact(8).zip(y.chunks_exact(8));
+        for (cx, cy) in bx {
+            for l in 0..8 {
+                let (dx, dy) = (cx[l] - self.z[0], cy[l] - self.z[1]);
+                let d2 = dx * dx + dy * dy;
+                dmin[l] = if d2 < dmin[l] { d2 } else { dmin[l] };
+            }
+        }
+        let mut best = dmin.iter().fold(f32::INFINITY, |a, &b| a.min(b));
+        for i in n - n % 8..n {
+            let (dx, dy) = (x[i] - self.z[0], y[i] - self.z[1]);
+            best = best.min(dx * dx + dy * dy);
+        }
+        self.scale * best
     }
 }
 

@@ -217,13 +217,17 @@ impl ParticleSet {
                 ch.nx.fill(0.0);
                 ch.ny.fill(0.0);
             }
-            for i in 0..ch.x.len() {
-                let dvx = sv * ch.nx[i];
-                let dvy = sv * ch.ny[i];
-                ch.x[i] += cx * ch.vx[i] + k * dvx;
-                ch.y[i] += cx * ch.vy[i] + k * dvy;
-                ch.vx[i] = cv * ch.vx[i] + dvx;
-                ch.vy[i] = cv * ch.vy[i] + dvy;
+            let n = ch.x.len();
+            let (nx, ny) = (&ch.nx[..n], &ch.ny[..n]);
+            let (vx, vy) = (&mut ch.vx[..n], &mut ch.vy[..n]);
+            let y = &mut ch.y[..n];
+            for i in 0..n {
+                let dvx = sv * nx[i];
+                let dvy = sv * ny[i];
+                ch.x[i] += cx * vx[i] + k * dvx;
+                y[i] += cx * vy[i] + k * dvy;
+                vx[i] = cv * vx[i] + dvx;
+                vy[i] = cv * vy[i] + dvy;
             }
             ws.reflect(ch.x, ch.y, ch.vx, ch.vy);
             let (gate, moments) = match ll {
@@ -233,12 +237,7 @@ impl ParticleSet {
                     Some(chunk_moments(ch.x, ch.y, ch.vx, ch.vy, ch.w, r)),
                 ),
             };
-            let mut lmax = f32::NEG_INFINITY;
-            for &l in ch.logw.iter() {
-                lmax = if l > lmax { l } else { lmax };
-            }
-            // NaN is not ordered, so look for it explicitly: one NaN particle poisons the sum.
-            let nan = ch.logw.iter().any(|l| l.is_nan());
+            let (lmax, nan) = max_and_nan(ch.logw);
             (gate, if nan { f32::NAN } else { lmax }, moments)
         });
         let estimate = ll
@@ -282,14 +281,21 @@ impl ParticleSet {
             .zip(p.vy.chunks(CHUNK))
             .collect();
         let parts = map_chunks(items, |_, (((((lw, w), x), y), vx), vy)| {
-            let (mut s1, mut s2) = (0.0f32, 0.0f32);
             for (l, wi) in lw.iter_mut().zip(w.iter_mut()) {
                 *l -= logw_max;
-                let e = fast_math::exp(*l);
-                *wi = e;
-                s1 += e;
-                s2 += e * e;
+                *wi = fast_math::exp(*l);
             }
+            let (mut s1, mut s2) = ([0.0f32; LANES], [0.0f32; LANES]);
+            let blocks = w.chunks_exact(LANES);
+            let tail = blocks.remainder();
+            for b in blocks {
+                for l in 0..LANES {
+                    s1[l] += b[l];
+                    s2[l] += b[l] * b[l];
+                }
+            }
+            let s1 = s1.iter().sum::<f32>() + tail.iter().sum::<f32>();
+            let s2 = s2.iter().sum::<f32>() + tail.iter().map(|e| e * e).sum::<f32>();
             (s1 as f64, s2 as f64, chunk_moments(x, y, vx, vy, w, r))
         });
         let (s1, s2) = parts.iter().fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
@@ -350,6 +356,32 @@ impl ParticleSet {
 /// `w d` and of `w d_a d_b` (upper triangle, row-major) with `d = state - r`.
 type ChunkMoments = ([f32; 4], [f32; 10]);
 
+/// The largest value and whether any is NaN (NaN is not ordered, so it is looked for
+/// explicitly: one NaN particle poisons the weight sum).
+pub(crate) fn max_and_nan(v: &[f32]) -> (f32, bool) {
+    let mut m = [f32::NEG_INFINITY; LANES];
+    let mut nan = [false; LANES];
+    let blocks = v.chunks_exact(LANES);
+    let tail = blocks.remainder();
+    for b in blocks {
+        for l in 0..LANES {
+            m[l] = if b[l] > m[l] { b[l] } else { m[l] };
+            nan[l] |= b[l].is_nan();
+        }
+    }
+    let mut best = m.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
+    let mut any_nan = nan.iter().any(|&b| b);
+    for &t in tail {
+        best = best.max(t);
+        any_nan |= t.is_nan();
+    }
+    (best, any_nan)
+}
+
+/// Accumulator lanes: independent partial sums the compiler keeps in SIMD registers (a single
+/// f32 accumulator would serialise the loop, floating-point addition not being associative).
+const LANES: usize = 8;
+
 #[inline]
 fn chunk_moments(
     x: &[f32],
@@ -359,26 +391,56 @@ fn chunk_moments(
     w: &[f32],
     r: [f32; 4],
 ) -> ChunkMoments {
-    let mut m = [0.0f32; 4];
-    let mut s = [0.0f32; 10];
-    for i in 0..x.len() {
-        let d = [x[i] - r[0], y[i] - r[1], vx[i] - r[2], vy[i] - r[3]];
-        let wi = w[i];
-        for a in 0..4 {
-            m[a] += wi * d[a];
-        }
-        s[0] += wi * d[0] * d[0];
-        s[1] += wi * d[0] * d[1];
-        s[2] += wi * d[0] * d[2];
-        s[3] += wi * d[0] * d[3];
-        s[4] += wi * d[1] * d[1];
-        s[5] += wi * d[1] * d[2];
-        s[6] += wi * d[1] * d[3];
-        s[7] += wi * d[2] * d[2];
-        s[8] += wi * d[2] * d[3];
-        s[9] += wi * d[3] * d[3];
+    /// The moments of one particle: `w d` (4) and `w d_a d_b` (10).
+    #[inline(always)]
+    fn terms(p: [f32; 4], wi: f32, r: [f32; 4]) -> [f32; 14] {
+        let d = [p[0] - r[0], p[1] - r[1], p[2] - r[2], p[3] - r[3]];
+        let wd = [wi * d[0], wi * d[1], wi * d[2], wi * d[3]];
+        [
+            wd[0],
+            wd[1],
+            wd[2],
+            wd[3],
+            wd[0] * d[0],
+            wd[0] * d[1],
+            wd[0] * d[2],
+            wd[0] * d[3],
+            wd[1] * d[1],
+            wd[1] * d[2],
+            wd[1] * d[3],
+            wd[2] * d[2],
+            wd[2] * d[3],
+            wd[3] * d[3],
+        ]
     }
-    (m, s)
+    const L: usize = LANES;
+    let mut acc = [[0.0f32; L]; 14];
+    let blocks = x
+        .chunks_exact(L)
+        .zip(y.chunks_exact(L))
+        .zip(vx.chunks_exact(L))
+        .zip(vy.chunks_exact(L))
+        .zip(w.chunks_exact(L));
+    for ((((bx, by), bvx), bvy), bw) in blocks {
+        for l in 0..L {
+            let t = terms([bx[l], by[l], bvx[l], bvy[l]], bw[l], r);
+            for (a, v) in acc.iter_mut().zip(t) {
+                a[l] += v;
+            }
+        }
+    }
+    let mut tail = [0.0f32; 14];
+    for i in x.len() - x.len() % L..x.len() {
+        let t = terms([x[i], y[i], vx[i], vy[i]], w[i], r);
+        for (a, v) in tail.iter_mut().zip(t) {
+            *a += v;
+        }
+    }
+    let sum = |k: usize| acc[k].iter().sum::<f32>() + tail[k];
+    (
+        std::array::from_fn(|k| sum(k)),
+        std::array::from_fn(|k| sum(k + 4)),
+    )
 }
 
 /// Mean and covariance from the chunks' moments (summed in f64), the reference and the

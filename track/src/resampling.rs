@@ -66,24 +66,24 @@ pub(crate) fn resample_into(
                 let mut rng = chunk_rng(seed, c);
                 let k0 = c * CHUNK;
                 let step = total / n as f64;
-                // Sorted points in [0, total) for this chunk's outputs.
-                let mut pts: Vec<f64> = match scheme {
+                // Sorted points in [0, total) for this chunk's outputs; the evenly spaced
+                // schemes generate them on the fly instead of through a buffer.
+                match scheme {
                     Resampling::Systematic => {
                         // One offset for the whole set: every chunk derives the same one.
                         let u: f64 = chunk_rng(seed, usize::MAX).random();
-                        (0..o.len()).map(|j| ((k0 + j) as f64 + u) * step).collect()
+                        walk(cum, |j| ((k0 + j) as f64 + u) * step, o);
                     }
-                    Resampling::Stratified => (0..o.len())
-                        .map(|j| ((k0 + j) as f64 + rng.random::<f64>()) * step)
-                        .collect(),
+                    Resampling::Stratified => {
+                        walk(cum, |j| ((k0 + j) as f64 + rng.random::<f64>()) * step, o);
+                    }
                     _ => {
                         let mut p: Vec<f64> =
                             (0..o.len()).map(|_| rng.random::<f64>() * total).collect();
                         p.sort_unstable_by(f64::total_cmp);
-                        p
+                        walk(cum, |j| p[j], o);
                     }
-                };
-                walk(cum, &mut pts, o);
+                }
             });
         }
         Resampling::Residual => {
@@ -108,7 +108,7 @@ pub(crate) fn resample_into(
                     (k..n).map(|_| rng.random::<f64>() * total).collect()
                 };
                 pts.sort_unstable_by(f64::total_cmp);
-                walk(cum, &mut pts, &mut out[k..]);
+                walk(cum, |j| pts[j], &mut out[k..]);
             }
         }
     }
@@ -147,12 +147,20 @@ fn cumulative(weights: &[f32], cum: &mut Vec<f64>) -> f64 {
     acc
 }
 
-/// For sorted points, the index of the first cumulative sum above each point.
-fn walk(cum: &[f64], pts: &mut [f64], out: &mut [u32]) {
+/// For the sorted points `pt(0) <= pt(1) <= ...`, one per output, the index of the first
+/// cumulative sum above each point.
+fn walk(cum: &[f64], mut pt: impl FnMut(usize) -> f64, out: &mut [u32]) {
+    if out.is_empty() {
+        return;
+    }
     let last = cum.len() - 1;
-    let Some(&first) = pts.first() else { return };
+    let first = pt(0);
     let mut i = cum.partition_point(|&c| c <= first).min(last);
-    for (o, &u) in out.iter_mut().zip(pts.iter()) {
+    let mut u = first;
+    for (j, o) in out.iter_mut().enumerate() {
+        if j > 0 {
+            u = pt(j);
+        }
         while i < last && cum[i] <= u {
             i += 1;
         }

@@ -82,6 +82,32 @@ impl Workspace {
     /// velocity so they move back in (a person at a wall turns round, as the env's walker does).
     /// Written branch-free over slices so it vectorises.
     pub(crate) fn reflect(&self, x: &mut [f32], y: &mut [f32], vx: &mut [f32], vy: &mut [f32]) {
+        // Most particles are inside: a cheap vectorised test per block of 64 skips the full
+        // reflection where no particle of the block left the room.
+        const BLOCK: usize = 64;
+        let (h, k2) = (self.half, self.keep_out * self.keep_out);
+        let mut start = 0;
+        while start < x.len() {
+            let end = (start + BLOCK).min(x.len());
+            let mut out = false;
+            for i in start..end {
+                let (px, py) = (x[i], y[i]);
+                // Written so NaN counts as outside.
+                out |= !(px.abs() <= h && py.abs() <= h && px * px + py * py >= k2);
+            }
+            if out {
+                self.reflect_all(
+                    &mut x[start..end],
+                    &mut y[start..end],
+                    &mut vx[start..end],
+                    &mut vy[start..end],
+                );
+            }
+            start = end;
+        }
+    }
+
+    fn reflect_all(&self, x: &mut [f32], y: &mut [f32], vx: &mut [f32], vy: &mut [f32]) {
         let h = self.half;
         let k = self.keep_out;
         let k2 = k * k;
