@@ -1,0 +1,154 @@
+//! Property-based fuzzing of the files insideout reads: dataset directories (.npy + meta.json)
+//! and saved detectors (detector.json + burnpack weights). Truncated, bit-flipped, emptied and
+//! spliced files give an `Err` naming the problem — never a panic — and a file that still loads
+//! loads consistently. The corpus in `tests/corpus/` holds hand-written malformed files.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use insideout::env::EnvConfig;
+use insideout::learn::{Dataset, Detector, DetectorKind, SplitConfig, TrainConfig};
+use proptest::prelude::*;
+
+/// A tiny dataset and a trained network, written once for all cases.
+fn fixtures() -> &'static (PathBuf, PathBuf) {
+    static F: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
+    F.get_or_init(|| {
+        let root = std::env::temp_dir().join(format!("insideout-fuzz-{}", std::process::id()));
+        let mut env = EnvConfig::default();
+        env.episode.max_steps = 40;
+        let data = Dataset::generate(&env, 4, 5, 1, |_, _| {}).unwrap();
+        let data_dir = root.join("data");
+        data.save(&data_dir).unwrap();
+        let s = data
+            .split(&SplitConfig {
+                train: 0.5,
+                val: 0.25,
+            })
+            .unwrap();
+        let cfg = TrainConfig {
+            epochs: 1,
+            ..TrainConfig::default()
+        };
+        let det = Detector::train(DetectorKind::BEST, &s.train, &s.val, &cfg, 1).unwrap();
+        let model_dir = root.join("model");
+        det.save(&model_dir).unwrap();
+        (data_dir, model_dir)
+    })
+}
+
+/// A fresh copy of `src` in which `name` is replaced by `mutate(bytes)`.
+fn mutated(src: &Path, name: &str, case: u64, mutate: impl Fn(Vec<u8>) -> Vec<u8>) -> PathBuf {
+    let dst = src.with_file_name(format!(
+        "{}-case{case}-{}",
+        src.file_name().unwrap().to_string_lossy(),
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dst).unwrap();
+    for e in std::fs::read_dir(src).unwrap() {
+        let e = e.unwrap();
+        let bytes = std::fs::read(e.path()).unwrap();
+        let out = if e.file_name() == name {
+            mutate(bytes)
+        } else {
+            bytes
+        };
+        std::fs::write(dst.join(e.file_name()), out).unwrap();
+    }
+    dst
+}
+
+fn files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn damaged_datasets_are_rejected_not_panicked_on(file in 0usize..64, pos in any::<u64>(), bit in 0u8..8, cut in any::<bool>(), case in any::<u64>()) {
+        let (data_dir, _) = fixtures();
+        let names = files(data_dir);
+        let name = names[file % names.len()].clone();
+        let dir = mutated(data_dir, &name, case, |mut b| {
+            if b.is_empty() { return b; }
+            let p = (pos % b.len() as u64) as usize;
+            if cut { b.truncate(p) } else { b[p] ^= 1 << bit }
+            b
+        });
+        let r = Dataset::load(&dir);
+        // Every array is checksummed in meta.json, so only a flip in meta.json's own whitespace
+        // or formatting can leave the dataset loadable.
+        if let Ok(d) = &r {
+            prop_assert!(name == "meta.json" && !cut, "damaged {name} loaded");
+            prop_assert_eq!(d.len(), Dataset::load(data_dir).unwrap().len());
+        } else {
+            prop_assert!(!r.unwrap_err().to_string().is_empty());
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn damaged_models_are_rejected_not_panicked_on(file in 0usize..8, pos in any::<u64>(), bit in 0u8..8, cut in any::<bool>(), case in any::<u64>()) {
+        let (data_dir, model_dir) = fixtures();
+        let names = files(model_dir);
+        let name = names[file % names.len()].clone();
+        let dir = mutated(model_dir, &name, case, |mut b| {
+            if b.is_empty() { return b; }
+            let p = (pos % b.len() as u64) as usize;
+            if cut { b.truncate(p) } else { b[p] ^= 1 << bit }
+            b
+        });
+        match Detector::load(&dir) {
+            Ok(det) => {
+                // It loaded: it must still be a working detector for this data or say why not.
+                let data = Dataset::load(data_dir).unwrap();
+                match det.predict_dataset(&data) {
+                    Ok(p) => prop_assert!(p.iter().flatten().all(|x| x[0].is_finite() && x[1].is_finite())),
+                    Err(e) => prop_assert!(!e.to_string().is_empty()),
+                }
+            }
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[test]
+fn corpus_of_malformed_files_gives_errors() {
+    let corpus = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus");
+    let mut checked = 0;
+    for e in std::fs::read_dir(corpus.join("config")).unwrap() {
+        let p = e.unwrap().path();
+        let err =
+            EnvConfig::from_file(&p).expect_err(&format!("{} should be rejected", p.display()));
+        assert!(!err.to_string().is_empty());
+        checked += 1;
+    }
+    let (data_dir, model_dir) = fixtures();
+    for e in std::fs::read_dir(corpus.join("meta")).unwrap() {
+        let p = e.unwrap().path();
+        let text = std::fs::read(&p).unwrap();
+        let dir = mutated(data_dir, "meta.json", checked as u64, |_| text.clone());
+        assert!(
+            Dataset::load(&dir).is_err(),
+            "{} accepted as meta.json",
+            p.display()
+        );
+        let dir2 = mutated(model_dir, "detector.json", checked as u64, |_| text.clone());
+        assert!(
+            Detector::load(&dir2).is_err(),
+            "{} accepted as detector.json",
+            p.display()
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+        let _ = std::fs::remove_dir_all(&dir2);
+        checked += 1;
+    }
+    assert!(checked >= 8, "corpus too small: {checked}");
+}
