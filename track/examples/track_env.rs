@@ -73,7 +73,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut pf = ParticleFilter::new(PfConfig::for_human(&cfg.human), &mut rng)?;
         let mut kf = KalmanFilter::new(KfConfig::for_human(&cfg.human))?;
         let mut rcfg = RayPfConfig::for_env(&cfg.human, &cfg.sensors);
-        // Quick what-ifs without recompiling: RAY_SIGMA, RAY_LAT, RAY_HIT, RAY_ACCEL.
+        // Quick what-ifs without recompiling: RAY_SIGMA, RAY_LAT, RAY_HIT, RAY_ACCEL, RAY_CV
+        // (constant velocity instead of the random turn), RAY_POS (its position noise).
         let var = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f32>().ok());
         if let Some(v) = var("RAY_SIGMA") {
             rcfg.model.range_sigma_abs = v;
@@ -86,6 +87,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         if let Some(v) = var("RAY_ACCEL") {
             rcfg.accel_sigma = v;
+        }
+        if std::env::var("RAY_CV").is_ok() {
+            rcfg.random_turn = None;
+        }
+        if let (Some(v), Some(t)) = (var("RAY_POS"), rcfg.random_turn.as_mut()) {
+            t.pos_sigma = v;
         }
         let mut ray = RayParticleFilter::new(rcfg, &mut rng)?;
         let mut since = f32::INFINITY;

@@ -39,8 +39,45 @@ pub fn ln(x: f32) -> f32 {
     e as f32 * std::f32::consts::LN_2 + series
 }
 
+/// `(sin x, cos x)` for `|x|` below about `10^5`, branch-free: `x` is reduced to `[-π, π]`,
+/// halved into `[-π/2, π/2]` where Taylor series to degree 11 err by under 5e-7, and doubled
+/// back (`sin x = 2 sin h cos h`, `cos x = 1 - 2 sin² h`).
+#[inline(always)]
+pub fn sin_cos(x: f32) -> (f32, f32) {
+    use std::f32::consts::{FRAC_1_PI, PI};
+    let turns = (x * (0.5 * FRAC_1_PI) + ROUND) - ROUND;
+    let h = 0.5 * (x - turns * (2.0 * PI));
+    sin_cos_half(h)
+}
+
+/// `(sin 2h, cos 2h)` for `h` in `[-π/2, π/2]`.
+#[inline(always)]
+pub fn sin_cos_half(h: f32) -> (f32, f32) {
+    let h2 = h * h;
+    let s = h
+        * (1.0
+            + h2 * (-1.0 / 6.0
+                + h2 * (1.0 / 120.0
+                    + h2 * (-1.0 / 5040.0 + h2 * (1.0 / 362_880.0 - h2 / 39_916_800.0)))));
+    let c = 1.0
+        + h2 * (-0.5
+            + h2 * (1.0 / 24.0 + h2 * (-1.0 / 720.0 + h2 * (1.0 / 40_320.0 - h2 / 3_628_800.0))));
+    (2.0 * s * c, 1.0 - 2.0 * s * s)
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn sin_cos_matches_libm() {
+        let mut worst = 0.0f32;
+        for i in 0..=20_000 {
+            let x = -20.0 + 40.0 * i as f32 / 20_000.0;
+            let (s, c) = super::sin_cos(x);
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        assert!(worst < 2e-6, "worst error {worst}");
+    }
+
     #[test]
     fn exp_matches_libm() {
         let mut worst = 0.0f64;

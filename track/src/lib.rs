@@ -35,6 +35,7 @@ pub mod motion;
 pub mod normal;
 pub mod particle_filter;
 pub mod particles;
+pub mod random_turn;
 pub mod ray_filter;
 pub mod ray_model;
 pub mod resampling;
@@ -47,6 +48,7 @@ pub use kalman::{KalmanFilter, KfConfig};
 pub use motion::Motion;
 pub use particle_filter::{ParticleFilter, PfConfig};
 pub use particles::Particles;
+pub use random_turn::RandomTurn;
 pub use ray_filter::{RayParticleFilter, RayPfConfig};
 pub use ray_model::RayModel;
 pub use resampling::{Resampling, resample};
@@ -56,7 +58,7 @@ pub use workspace::Workspace;
 /// The names a tracking loop types every day.
 pub mod prelude {
     pub use crate::{
-        Estimate, KalmanFilter, KfConfig, ParticleFilter, PfConfig, RayModel, RayParticleFilter,
-        RayPfConfig, Resampling, TrackError, Update, Workspace,
+        Estimate, KalmanFilter, KfConfig, ParticleFilter, PfConfig, RandomTurn, RayModel,
+        RayParticleFilter, RayPfConfig, Resampling, TrackError, Update, Workspace,
     };
 }

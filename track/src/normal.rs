@@ -1,5 +1,5 @@
 //! Standard normal draws for the particle loops, filled two arrays at a time by the Box–Muller
-//! transform with branch-free `ln`, `sqrt` and a polynomial sine/cosine, so the transform
+//! transform with branch-free `ln`, `sqrt` and a polynomial sine/cosine ([`fast_math::sin_cos_half`]), so the transform
 //! vectorises. `rand_distr::StandardNormal` draws one `f64` at a time through a ziggurat with
 //! table look-ups and a rejection branch; at 2,000 draws per 1,000-particle step it was most of
 //! the update's time.
@@ -33,21 +33,10 @@ pub fn fill_pairs<R: Rng + ?Sized>(rng: &mut R, a: &mut [f32], b: &mut [f32]) {
         let u1 = (ai.to_bits() as i32 as f32 + 0.5) * INV_2_24;
         let u2 = bi.to_bits() as i32 as f32 * INV_2_24;
         let rad = (-2.0 * fast_math::ln(u1)).sqrt();
-        // Angle θ = π (2 u2 - 1) in [-π, π); half of it, h in [-π/2, π/2), is in the range
-        // where short Taylor series are accurate: sin θ = 2 sin h cos h, cos θ = 1 - 2 sin² h.
-        let h = std::f32::consts::PI * (u2 - 0.5);
-        let h2 = h * h;
-        let s = h
-            * (1.0
-                + h2 * (-1.0 / 6.0
-                    + h2 * (1.0 / 120.0
-                        + h2 * (-1.0 / 5040.0 + h2 * (1.0 / 362_880.0 - h2 / 39_916_800.0)))));
-        let c = 1.0
-            + h2 * (-0.5
-                + h2 * (1.0 / 24.0
-                    + h2 * (-1.0 / 720.0 + h2 * (1.0 / 40_320.0 - h2 / 3_628_800.0))));
-        *ai = rad * (1.0 - 2.0 * s * s);
-        *bi = rad * (2.0 * s * c);
+        // Angle θ = π (2 u2 - 1) in [-π, π); its half is in the polynomial's range.
+        let (sin, cos) = fast_math::sin_cos_half(std::f32::consts::PI * (u2 - 0.5));
+        *ai = rad * cos;
+        *bi = rad * sin;
     }
 }
 
@@ -81,7 +70,11 @@ mod tests {
         assert!(mean.abs() < 4e-3, "mean {mean}");
         assert!((var - 1.0).abs() < 5e-3, "variance {var}");
         assert!((kurt - 3.0).abs() < 0.04, "fourth moment {kurt}");
-        assert!((ab / n as f64).abs() < 5e-3, "pair correlation {}", ab / n as f64);
+        assert!(
+            (ab / n as f64).abs() < 5e-3,
+            "pair correlation {}",
+            ab / n as f64
+        );
         for (got, want) in below.iter().zip([0.025, 0.5, 0.841_345]) {
             let f = *got as f64 / t;
             assert!((f - want).abs() < 2e-3, "CDF {f} vs {want}");

@@ -10,8 +10,8 @@ use serde::{Deserialize, Serialize};
 use crate::chunk::stage_seed;
 use crate::error::{TrackError, check_positive};
 use crate::estimate::Estimate;
-use crate::motion::Motion;
-use crate::particles::{Likelihood, ParticleSet, Particles};
+use crate::particles::{Likelihood, ParticleSet, Particles, Propagation};
+use crate::random_turn::RandomTurn;
 use crate::resampling::Resampling;
 use crate::update::{FilterStats, Update};
 use crate::workspace::Workspace;
@@ -53,6 +53,11 @@ pub struct PfConfig {
     /// Measurements farther than this outside the workspace square are rejected (m). Default
     /// 0.5.
     pub reject_margin: f32,
+    /// Optional motion model beyond the paper: the random-turn walk instead of constant
+    /// velocity (`accel_sigma` and `damping_tau` are then unused). Default `None` (the paper's
+    /// constant velocity).
+    #[serde(default)]
+    pub random_turn: Option<RandomTurn>,
 }
 
 impl Default for PfConfig {
@@ -69,6 +74,7 @@ impl Default for PfConfig {
             damping_tau: Some(2.0),
             reinit_gate: Some(5.0),
             reject_margin: 0.5,
+            random_turn: None,
         }
     }
 }
@@ -95,6 +101,9 @@ impl PfConfig {
             self.reinit_gate,
         )?;
         check_positive("meas_sigma", self.meas_sigma, false)?;
+        if let Some(t) = &self.random_turn {
+            t.validate()?;
+        }
         check_positive("reject_margin", self.reject_margin, true)
     }
 }
@@ -243,7 +252,7 @@ impl ParticleFilter {
             self.reinit(z, seed);
             return Ok(self.finish(Update::Reinitialised, seed, None));
         }
-        let motion = Motion::new(dt, self.cfg.accel_sigma, self.cfg.damping_tau);
+        let motion = self.propagation(dt);
         let s = self.cfg.meas_sigma;
         let lik = PositionLikelihood {
             z,
@@ -277,8 +286,13 @@ impl ParticleFilter {
             && self.cfg.workspace.distance_outside(z) <= self.cfg.reject_margin
     }
 
+    fn propagation(&self, dt: f32) -> Propagation {
+        let c = &self.cfg;
+        Propagation::new(dt, c.accel_sigma, c.damping_tau, c.random_turn.as_ref())
+    }
+
     fn predict(&mut self, dt: f32, seed: u64) -> Option<Estimate> {
-        let motion = Motion::new(dt, self.cfg.accel_sigma, self.cfg.damping_tau);
+        let motion = self.propagation(dt);
         self.set
             .predict_weigh::<PositionLikelihood>(&motion, stage_seed(seed, 1), None)
             .estimate

@@ -12,6 +12,7 @@ use crate::estimate::Estimate;
 use crate::fast_math;
 use crate::motion::Motion;
 use crate::normal;
+use crate::random_turn::{RandomTurn, TurnStep};
 use crate::resampling::{Resampling, resample_into};
 use crate::workspace::Workspace;
 
@@ -56,6 +57,31 @@ pub(crate) trait Likelihood: Sync {
     fn add(&self, x: &[f32], y: &[f32], logw: &mut [f32]) -> f32;
 }
 
+/// How particles move in one step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Propagation {
+    /// Constant velocity (optionally damped) with white acceleration.
+    Linear(Motion),
+    /// The random-turn walk.
+    Turn(TurnStep),
+}
+
+impl Propagation {
+    /// The random-turn walk when given, else constant velocity with white acceleration of
+    /// density `accel_sigma²` and optional damping.
+    pub fn new(
+        dt: f32,
+        accel_sigma: f32,
+        damping_tau: Option<f32>,
+        random_turn: Option<&RandomTurn>,
+    ) -> Self {
+        match random_turn {
+            Some(t) => Propagation::Turn(t.step(dt)),
+            None => Propagation::Linear(Motion::new(dt, accel_sigma, damping_tau)),
+        }
+    }
+}
+
 /// What one predict-and-weigh pass found.
 pub(crate) struct Weighing {
     /// Largest gate statistic over all particles (`-inf` without a likelihood).
@@ -93,6 +119,8 @@ struct ChunkMut<'a> {
     /// Scratch for the normal draws (the spare arrays, free outside resampling).
     nx: &'a mut [f32],
     ny: &'a mut [f32],
+    nvx: &'a mut [f32],
+    nvy: &'a mut [f32],
 }
 
 impl ParticleSet {
@@ -123,16 +151,22 @@ impl ParticleSet {
             .zip(self.w.chunks(CHUNK))
             .zip(self.spare.x.chunks_mut(CHUNK))
             .zip(self.spare.y.chunks_mut(CHUNK))
-            .map(|(((((((x, y), vx), vy), logw), w), nx), ny)| ChunkMut {
-                x,
-                y,
-                vx,
-                vy,
-                logw,
-                w,
-                nx,
-                ny,
-            })
+            .zip(self.spare.vx.chunks_mut(CHUNK))
+            .zip(self.spare.vy.chunks_mut(CHUNK))
+            .map(
+                |(((((((((x, y), vx), vy), logw), w), nx), ny), nvx), nvy)| ChunkMut {
+                    x,
+                    y,
+                    vx,
+                    vy,
+                    logw,
+                    w,
+                    nx,
+                    ny,
+                    nvx,
+                    nvy,
+                },
+            )
             .collect()
     }
 
@@ -200,34 +234,26 @@ impl ParticleSet {
     /// the log-likelihood (if any) to its log-weight.
     pub fn predict_weigh<L: Likelihood>(
         &mut self,
-        m: &Motion,
+        m: &Propagation,
         seed: u64,
         ll: Option<&L>,
     ) -> Weighing {
         let ws = self.ws;
-        let (cx, cv, sv, k) = (m.cx, m.cv, m.sv(), m.k());
+        let m = *m;
         // Reference for the moments: particle 0 before the move, a few cm from after it.
         let p = &self.p;
         let r = [p.x[0], p.y[0], p.vx[0], p.vy[0]];
         let parts = map_chunks(self.chunks(), |c, ch| {
             let mut rng = chunk_rng(seed, c);
-            if sv > 0.0 {
-                normal::fill_pairs(&mut rng, ch.nx, ch.ny);
-            } else {
-                ch.nx.fill(0.0);
-                ch.ny.fill(0.0);
-            }
-            let n = ch.x.len();
-            let (nx, ny) = (&ch.nx[..n], &ch.ny[..n]);
-            let (vx, vy) = (&mut ch.vx[..n], &mut ch.vy[..n]);
-            let y = &mut ch.y[..n];
-            for i in 0..n {
-                let dvx = sv * nx[i];
-                let dvy = sv * ny[i];
-                ch.x[i] += cx * vx[i] + k * dvx;
-                y[i] += cx * vy[i] + k * dvy;
-                vx[i] = cv * vx[i] + dvx;
-                vy[i] = cv * vy[i] + dvy;
+            match m {
+                Propagation::Linear(m) => {
+                    move_linear(&m, &mut rng, ch.x, ch.y, ch.vx, ch.vy, ch.nx, ch.ny)
+                }
+                Propagation::Turn(t) => {
+                    normal::fill_pairs(&mut rng, ch.nx, ch.ny);
+                    normal::fill_pairs(&mut rng, ch.nvx, ch.nvy);
+                    move_turn(&t, ch.x, ch.y, ch.vx, ch.vy, [ch.nx, ch.ny, ch.nvx, ch.nvy]);
+                }
             }
             ws.reflect(ch.x, ch.y, ch.vx, ch.vy);
             let (gate, moments) = match ll {
@@ -355,6 +381,74 @@ impl ParticleSet {
 /// One chunk's weighted first and second moments about the reference state `r`: the sums of
 /// `w d` and of `w d_a d_b` (upper triangle, row-major) with `d = state - r`.
 type ChunkMoments = ([f32; 4], [f32; 10]);
+
+/// Constant-velocity step: `x += cx v + k Δv`, `v = cv v + Δv`, `Δv ~ N(0, sv²)` per axis.
+#[allow(clippy::too_many_arguments)]
+fn move_linear<R: rand::Rng>(
+    m: &Motion,
+    rng: &mut R,
+    x: &mut [f32],
+    y: &mut [f32],
+    vx: &mut [f32],
+    vy: &mut [f32],
+    nx: &mut [f32],
+    ny: &mut [f32],
+) {
+    let (cx, cv, sv, k) = (m.cx, m.cv, m.sv(), m.k());
+    let n = x.len();
+    let (nx, ny) = (&mut nx[..n], &mut ny[..n]);
+    if sv > 0.0 {
+        normal::fill_pairs(rng, nx, ny);
+    } else {
+        nx.fill(0.0);
+        ny.fill(0.0);
+    }
+    let (y, vx, vy) = (&mut y[..n], &mut vx[..n], &mut vy[..n]);
+    for i in 0..n {
+        let dvx = sv * nx[i];
+        let dvy = sv * ny[i];
+        x[i] += cx * vx[i] + k * dvx;
+        y[i] += cx * vy[i] + k * dvy;
+        vx[i] = cv * vx[i] + dvx;
+        vy[i] = cv * vy[i] + dvy;
+    }
+}
+
+/// Random-turn step: the velocity turns by `turn_sd n0` and its length relaxes toward the
+/// mean speed (noise `speed_sd n1`, clamped); the position moves by the new velocity plus
+/// `pos_sd (n2, n3)`.
+fn move_turn(
+    t: &TurnStep,
+    x: &mut [f32],
+    y: &mut [f32],
+    vx: &mut [f32],
+    vy: &mut [f32],
+    noise: [&mut [f32]; 4],
+) {
+    let n = x.len();
+    let [n0, n1, n2, n3] = noise;
+    let (n0, n1, n2, n3) = (&n0[..n], &n1[..n], &n2[..n], &n3[..n]);
+    let (y, vx, vy) = (&mut y[..n], &mut vx[..n], &mut vy[..n]);
+    for i in 0..n {
+        let s = (vx[i] * vx[i] + vy[i] * vy[i]).sqrt();
+        // A particle at rest has no heading: give it one (+x) rather than keep it still.
+        let moving = s > 1e-6;
+        let inv = 1.0 / s.max(1e-6);
+        let (ux, uy) = if moving {
+            (vx[i] * inv, vy[i] * inv)
+        } else {
+            (1.0, 0.0)
+        };
+        let (sn, cs) = fast_math::sin_cos(t.turn_sd * n0[i]);
+        let s2 = (t.speed_mean + (s - t.speed_mean) * t.decay + t.speed_sd * n1[i])
+            .clamp(t.speed_min, t.speed_max);
+        let (wx, wy) = (s2 * (ux * cs - uy * sn), s2 * (ux * sn + uy * cs));
+        vx[i] = wx;
+        vy[i] = wy;
+        x[i] += wx * t.dt + t.pos_sd * n2[i];
+        y[i] += wy * t.dt + t.pos_sd * n3[i];
+    }
+}
 
 /// The largest value and whether any is NaN (NaN is not ordered, so it is looked for
 /// explicitly: one NaN particle poisons the weight sum).
@@ -514,7 +608,7 @@ mod tests {
         pool.install(|| {
             let mut s = ParticleSet::new(n, Workspace::default());
             s.init_uniform(0.7, 1);
-            let m = Motion::new(0.03, 0.7, Some(2.0));
+            let m = Propagation::Linear(Motion::new(0.03, 0.7, Some(2.0)));
             for step in 0..5u64 {
                 let w = s.predict_weigh(&m, 100 + step, Some(&Near([1.0, 1.0], 0.1)));
                 s.normalise(w.logw_max).unwrap();
@@ -548,7 +642,10 @@ mod tests {
         // Weights [1,1,3,3]/8: ESS = 1 / (2/64 + 18/64) = 3.2.
         assert!((ess - 3.2).abs() < 1e-4, "{ess}");
         let e = s.estimate();
-        assert_eq!(fused, e, "the normalising pass's moments are the estimate's");
+        assert_eq!(
+            fused, e,
+            "the normalising pass's moments are the estimate's"
+        );
         assert!(
             (e.mean[0] - 1.375).abs() < 1e-5 && (e.mean[1] + 1.1).abs() < 1e-5,
             "{e:?}"
@@ -563,7 +660,8 @@ mod tests {
         let mut s = ParticleSet::new(10, Workspace::default());
         s.init_uniform(0.5, 3);
         s.logw[4] = f32::NAN;
-        let w = s.predict_weigh::<Near>(&Motion::new(0.03, 0.7, None), 1, None);
+        let w =
+            s.predict_weigh::<Near>(&Propagation::Linear(Motion::new(0.03, 0.7, None)), 1, None);
         assert!(w.logw_max.is_nan());
         assert!(s.normalise(w.logw_max).is_none());
         assert!(s.normalise(f32::NEG_INFINITY).is_none());

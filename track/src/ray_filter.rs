@@ -12,9 +12,9 @@ use serde::{Deserialize, Serialize};
 use crate::chunk::stage_seed;
 use crate::error::TrackError;
 use crate::estimate::Estimate;
-use crate::motion::Motion;
 use crate::particle_filter::{check_dt, validate_common};
-use crate::particles::{ParticleSet, Particles};
+use crate::particles::{ParticleSet, Particles, Propagation};
+use crate::random_turn::RandomTurn;
 use crate::ray_model::{Beams, RayModel};
 use crate::resampling::Resampling;
 use crate::update::{FilterStats, Update};
@@ -46,6 +46,11 @@ pub struct RayPfConfig {
     pub reinit_gate: Option<f32>,
     /// The beam model.
     pub model: RayModel,
+    /// The random-turn walk, replacing constant velocity (`accel_sigma`, `damping_tau` then
+    /// unused); `None` = constant velocity. Default `Some` with the env walker's statistics:
+    /// it predicts the gaps between returns better than constant velocity.
+    #[serde(default)]
+    pub random_turn: Option<RandomTurn>,
 }
 
 impl Default for RayPfConfig {
@@ -61,6 +66,7 @@ impl Default for RayPfConfig {
             damping_tau: Some(2.0),
             reinit_gate: Some(5.0),
             model: RayModel::default(),
+            random_turn: Some(RandomTurn::default()),
         }
     }
 }
@@ -71,6 +77,7 @@ impl RayPfConfig {
         RayPfConfig {
             workspace: Workspace::from_human(human),
             model: RayModel::for_env(human, tof),
+            random_turn: Some(RandomTurn::for_human(human)),
             ..RayPfConfig::default()
         }
     }
@@ -87,6 +94,9 @@ impl RayPfConfig {
             self.damping_tau,
             self.reinit_gate,
         )?;
+        if let Some(t) = &self.random_turn {
+            t.validate()?;
+        }
         self.model.validate()
     }
 }
@@ -136,7 +146,8 @@ impl RayParticleFilter {
         check_dt(dt)?;
         let seed = rng.next_u64();
         let beams = self.cfg.model.prepare(readings);
-        let motion = Motion::new(dt, self.cfg.accel_sigma, self.cfg.damping_tau);
+        let c = &self.cfg;
+        let motion = Propagation::new(dt, c.accel_sigma, c.damping_tau, c.random_turn.as_ref());
         let mut est = None;
         let u = if beams.is_empty() {
             est = self
@@ -212,7 +223,8 @@ impl RayParticleFilter {
             stage_seed(seed, 3),
         );
         self.locked = self.locked || beams.humans > 0;
-        let still = Motion::new(0.0, self.cfg.accel_sigma, self.cfg.damping_tau);
+        // Zero-length step, constant velocity: weighs the fresh cloud without moving it.
+        let still = Propagation::new(0.0, self.cfg.accel_sigma, self.cfg.damping_tau, None);
         let w = self
             .set
             .predict_weigh(&still, stage_seed(seed, 4), Some(beams));
