@@ -75,14 +75,16 @@ pub fn ring_readings(centre: [f32; 2], z: f32, px: f32, py: f32) -> Vec<Reading>
             let a = k as f32 * std::f32::consts::TAU / 16.0;
             let axis = Vec3::new(a.cos(), a.sin(), 0.0);
             let o = Vec3::new(centre[0] + 0.08 * a.cos(), centre[1] + 0.08 * a.sin(), z);
-            let hit = cone_directions(axis, Vec3::Z, half, 9)
+            let nearest = cone_directions(axis, Vec3::Z, half, 9)
                 .iter()
-                .filter_map(|&d| ray_vertical_capsule(o, d, px, py, 0.2, 1.55, 0.2))
-                .filter(|&t| t <= 2.0)
-                .fold(None, |m: Option<f32>, t| Some(m.map_or(t, |m| m.min(t))));
-            let (distance, label) = match hit {
-                Some(t) => (t, Label::Human),
-                None => (2.0, Label::NoReturn),
+                .filter_map(|&d| ray_vertical_capsule(o, d, px, py, 0.2, 1.55, 0.2).map(|t| (t, d)))
+                .filter(|&(t, _)| t <= 2.0)
+                .fold(None, |m: Option<(f32, Vec3)>, h| {
+                    Some(m.map_or(h, |m| if h.0 < m.0 { h } else { m }))
+                });
+            let (distance, label, hit) = match nearest {
+                Some((t, d)) => (t, Label::Human, o + d * t),
+                None => (2.0, Label::NoReturn, o + axis * 2.0),
             };
             Reading {
                 distance,
@@ -90,6 +92,7 @@ pub fn ring_readings(centre: [f32; 2], z: f32, px: f32, py: f32) -> Vec<Reading>
                 origin: o.to_array(),
                 direction: axis.to_array(),
                 point: (o + axis * distance).to_array(),
+                hit: hit.to_array(),
             }
         })
         .collect()
