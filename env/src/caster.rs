@@ -276,11 +276,14 @@ impl AnalyticCaster {
         }
         let mut best: Option<Return> = None;
         let mut limit = max_range;
-        for dir in &sensor.rays {
+        for (k, dir) in sensor.rays.iter().enumerate() {
             let dir = link_pose.rotation * *dir;
             if let Some(hit) = self.nearest(origin, dir, limit, allowed) {
                 limit = hit.distance;
-                best = Some(hit);
+                best = Some(Return {
+                    ray: k as u16,
+                    ..hit
+                });
             }
         }
         best
@@ -340,6 +343,7 @@ impl AnalyticCaster {
         (best_t <= limit).then(|| Return {
             distance: best_t,
             label: self.labels[best],
+            ray: 0,
         })
     }
 }

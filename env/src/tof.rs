@@ -202,6 +202,10 @@ pub struct Reading {
     /// `origin + distance · direction`: where a robot that only knows its own kinematics places
     /// the return (the sub-ray that hit is unknown to a real sensor). World frame (m).
     pub point: [f32; 3],
+    /// Where the nearest return really came from: the noise-free hit of the cone ray that
+    /// returned, world frame (m); `point` when there is no return. Simulation ground truth — a
+    /// single-zone sensor cannot report it — kept for oracle baselines and debugging.
+    pub hit: [f32; 3],
 }
 
 impl Reading {
@@ -288,6 +292,8 @@ pub struct Return {
     pub distance: f32,
     /// What it hit.
     pub label: Label,
+    /// Index of the sensor's ray that hit (into [`Sensor::rays`]; 0 for a single ray).
+    pub ray: u16,
 }
 
 /// Turns a noise-free nearest return into a reading: adds range noise and dropouts, and fills the
@@ -313,12 +319,21 @@ pub fn make_reading(
         }
     };
     let point = origin + dir * distance;
+    let hit = match ret {
+        Some(r) if !dropped => {
+            let sub = link_pose
+                .transform_vector(sensor.rays[(r.ray as usize).min(sensor.rays.len() - 1)]);
+            origin + sub * r.distance
+        }
+        _ => point,
+    };
     Reading {
         distance,
         label,
         origin: origin.into(),
         direction: dir.into(),
         point: point.into(),
+        hit: hit.into(),
     }
 }
 

@@ -201,19 +201,20 @@ impl World {
             filter,
         );
         let origin = link_pose.transform_point(sensor.origin);
-        let mut best: Option<(ColliderHandle, f32)> = None;
-        for dir in &sensor.rays {
+        let mut best: Option<(ColliderHandle, f32, usize)> = None;
+        for (k, dir) in sensor.rays.iter().enumerate() {
             let ray = Ray::new(origin, link_pose.transform_vector(*dir));
             let max = best.map_or(max_range, |b| b.1);
             if let Some(hit) = qp.cast_ray(&ray, max, true)
                 && best.is_none_or(|b| hit.1 < b.1)
             {
-                best = Some(hit);
+                best = Some((hit.0, hit.1, k));
             }
         }
-        best.map(|(h, distance)| Return {
+        best.map(|(h, distance, k)| Return {
             distance,
             label: self.label_of(h),
+            ray: k as u16,
         })
     }
 
@@ -241,6 +242,7 @@ impl World {
             .map(|(h, distance)| Return {
                 distance,
                 label: self.label_of(h),
+                ray: 0,
             })
     }
 

@@ -90,7 +90,11 @@ fn exact_reference(
                 _ => Label::Static,
             };
             if best.is_none_or(|b| t < b.distance) {
-                best = Some(Return { distance: t, label });
+                best = Some(Return {
+                    distance: t,
+                    label,
+                    ray: 0,
+                });
             }
         }
         if exclude_link != 0 {
@@ -99,6 +103,7 @@ fn exact_reference(
                 best = Some(Return {
                     distance: t,
                     label: Label::Robot,
+                    ray: 0,
                 });
             }
         }

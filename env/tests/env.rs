@@ -135,6 +135,18 @@ fn cone_sees_a_target_inside_it_and_not_outside() {
             seen,
             "rays {rays}, yaw {yaw}: {r:?} (half-angle {half})"
         );
+        if seen {
+            // The oracle hit point lies on the body's surface at the reading's distance, while
+            // the centre-ray point does not when an edge ray returned.
+            let off_axis = (r.hit[0] - x).hypot(r.hit[1] - y);
+            assert!(
+                (off_axis - 0.2).abs() < 2e-3,
+                "hit {:?} is {off_axis} m from the axis",
+                r.hit
+            );
+            let d = v(r.hit) - v(r.origin);
+            assert!((d.length() - r.distance).abs() < 1e-4);
+        }
     }
 }
 

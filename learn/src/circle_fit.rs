@@ -29,6 +29,10 @@ pub struct CircleFitConfig {
     /// unregularised fit is worse than its start (test RMSE 0.18 m at 0.01, 0.13 at 1, 0.113 at
     /// 10; `examples/fit_sweep.rs`).
     pub prior_weight: f32,
+    /// Fit the true hit points ([`insideout_env::Reading::hit`], a simulation-only oracle)
+    /// instead of the centre-ray points a real robot can compute. Default false.
+    #[serde(default)]
+    pub true_hits: bool,
 }
 
 impl Default for CircleFitConfig {
@@ -38,6 +42,7 @@ impl Default for CircleFitConfig {
             height: 1.75,
             iterations: 20,
             prior_weight: 10.0,
+            true_hits: false,
         }
     }
 }
@@ -112,9 +117,13 @@ pub fn floor_hits(obs: &Observation, cfg: &CircleFitConfig, out: &mut Vec<FloorH
         obs.readings
             .iter()
             .filter(|r| r.is_human())
-            .map(|r| FloorHit {
-                point: [r.point[0], r.point[1]],
-                radius: cfg.radius_at(r.point[2]),
+            .map(|r| {
+                let p = if cfg.true_hits { r.hit } else { r.point };
+                (r, p)
+            })
+            .map(|(r, p)| FloorHit {
+                point: [p[0], p[1]],
+                radius: cfg.radius_at(p[2]),
                 direction: [r.direction[0], r.direction[1]],
             }),
     );

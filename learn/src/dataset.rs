@@ -14,6 +14,7 @@
 //! | `distances.npy` | f32 | [N, S] | measured range (m), `max_range` when no return |
 //! | `labels.npy` | u8 | [N, S] | 0 no return, 1 human, 2 robot, 3 static, 4 dropout |
 //! | `points.npy` | f32 | [N, S, 3] | hit point `origin + distance * direction`, world (m) |
+//! | `hits.npy` | f32 | [N, S, 3] | true hit of the cone ray that returned (simulation-only oracle), world (m) |
 //! | `origins.npy` | f32 | [N, S, 3] | sensor origin, world (m) |
 //! | `directions.npy` | f32 | [N, S, 3] | unit centre-ray direction, world |
 //! | `joint_angles.npy` | f32 | [N, 6] | rad |
@@ -36,7 +37,7 @@ use crate::error::LearnError;
 use crate::npy::{self, Element};
 
 /// Version of the on-disk layout; bumped when an array is added, removed or changes meaning.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Numeric code of a label in `labels.npy`.
 pub fn label_code(l: Label) -> u8 {
@@ -113,6 +114,8 @@ pub struct Dataset {
     pub labels: Vec<u8>,
     /// [N·S·3] hit points, world (m).
     pub points: Vec<f32>,
+    /// [N·S·3] true hit points of the returning cone ray (simulation oracle), world (m).
+    pub hits: Vec<f32>,
     /// [N·S·3] sensor origins, world (m).
     pub origins: Vec<f32>,
     /// [N·S·3] unit centre-ray directions, world.
@@ -180,6 +183,7 @@ impl Dataset {
             distances: Vec::new(),
             labels: Vec::new(),
             points: Vec::new(),
+            hits: Vec::new(),
             origins: Vec::new(),
             directions: Vec::new(),
             joint_angles: Vec::new(),
@@ -279,6 +283,7 @@ impl Dataset {
         self.distances.reserve(frames * s);
         self.labels.reserve(frames * s);
         self.points.reserve(frames * s * 3);
+        self.hits.reserve(frames * s * 3);
         self.origins.reserve(frames * s * 3);
         self.directions.reserve(frames * s * 3);
         self.joint_angles.reserve(frames * NUM_JOINTS);
@@ -296,6 +301,7 @@ impl Dataset {
             self.distances.push(r.distance);
             self.labels.push(label_code(r.label));
             self.points.extend_from_slice(&r.point);
+            self.hits.extend_from_slice(&r.hit);
             self.origins.extend_from_slice(&r.origin);
             self.directions.extend_from_slice(&r.direction);
         }
@@ -315,6 +321,7 @@ impl Dataset {
         self.distances.extend(other.distances);
         self.labels.extend(other.labels);
         self.points.extend(other.points);
+        self.hits.extend(other.hits);
         self.origins.extend(other.origins);
         self.directions.extend(other.directions);
         self.joint_angles.extend(other.joint_angles);
@@ -340,6 +347,7 @@ impl Dataset {
                 origin: v3(&self.origins),
                 direction: v3(&self.directions),
                 point: v3(&self.points),
+                hit: v3(&self.hits),
             };
         }
         obs.joint_angles
@@ -421,6 +429,7 @@ impl Dataset {
         self.labels.extend_from_slice(&src.labels[a * s..b * s]);
         self.points
             .extend_from_slice(&src.points[3 * a * s..3 * b * s]);
+        self.hits.extend_from_slice(&src.hits[3 * a * s..3 * b * s]);
         self.origins
             .extend_from_slice(&src.origins[3 * a * s..3 * b * s]);
         self.directions
@@ -471,7 +480,7 @@ impl Dataset {
 }
 
 /// The array files, in the order they are written.
-const FILES: [&str; 11] = [
+const FILES: [&str; 12] = [
     "distances.npy",
     "labels.npy",
     "points.npy",
@@ -483,6 +492,7 @@ const FILES: [&str; 11] = [
     "human_returns.npy",
     "episodes.npy",
     "times.npy",
+    "hits.npy",
 ];
 
 impl Dataset {
@@ -511,9 +521,10 @@ impl Dataset {
             npy::write(&dir.join(file), shape, data)
         }
         let j = NUM_JOINTS;
-        let f32s: [(&str, Vec<usize>, &[f32]); 8] = [
+        let f32s: [(&str, Vec<usize>, &[f32]); 9] = [
             (FILES[0], vec![n, s], &self.distances),
             (FILES[2], vec![n, s, 3], &self.points),
+            (FILES[11], vec![n, s, 3], &self.hits),
             (FILES[3], vec![n, s, 3], &self.origins),
             (FILES[4], vec![n, s, 3], &self.directions),
             (FILES[5], vec![n, j], &self.joint_angles),
@@ -584,6 +595,7 @@ impl Dataset {
             distances: read_checked(dir, &meta, FILES[0], &[n, s])?,
             labels: read_checked(dir, &meta, FILES[1], &[n, s])?,
             points: read_checked(dir, &meta, FILES[2], &[n, s, 3])?,
+            hits: read_checked(dir, &meta, FILES[11], &[n, s, 3])?,
             origins: read_checked(dir, &meta, FILES[3], &[n, s, 3])?,
             directions: read_checked(dir, &meta, FILES[4], &[n, s, 3])?,
             joint_angles: read_checked(dir, &meta, FILES[5], &[n, j])?,
@@ -624,6 +636,7 @@ impl Dataset {
         }
         for (name, v) in [
             ("points.npy", &self.points),
+            ("hits.npy", &self.hits),
             ("origins.npy", &self.origins),
             ("directions.npy", &self.directions),
             ("joint_angles.npy", &self.joint_angles),

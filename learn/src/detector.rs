@@ -38,6 +38,10 @@ pub enum DetectorKind {
     PushedOut,
     /// The least-squares circle of the body radius through the floor-projected hits.
     CircleFit,
+    /// The same circle fit through the true hit points of the cone rays that returned: a
+    /// simulation-only oracle (a single-zone sensor does not know which part of its cone
+    /// returned), for comparison with references that use exact hit points.
+    OracleCircleFit,
     /// A trained network on a feature layout, with or without the joint angles.
     Network {
         /// Its input.
@@ -84,6 +88,7 @@ impl fmt::Display for DetectorKind {
         match self {
             DetectorKind::PushedOut => f.write_str("pushed-out"),
             DetectorKind::CircleFit => f.write_str("circle-fit"),
+            DetectorKind::OracleCircleFit => f.write_str("oracle-circle-fit"),
             DetectorKind::Network { layout, joints } => {
                 write!(f, "{layout}{}", if *joints { "" } else { "-no-joints" })
             }
@@ -99,6 +104,7 @@ impl FromStr for DetectorKind {
         match s {
             "pushed-out" => Ok(DetectorKind::PushedOut),
             "circle-fit" => Ok(DetectorKind::CircleFit),
+            "oracle-circle-fit" => Ok(DetectorKind::OracleCircleFit),
             _ => {
                 let (name, joints) = match s.strip_suffix("-no-joints") {
                     Some(n) => (n, false),
@@ -108,7 +114,7 @@ impl FromStr for DetectorKind {
                     LearnError::config(
                         "kind",
                         s,
-                        "expected pushed-out, circle-fit, paper, hit-points, floor-hits or \
+                        "expected pushed-out, circle-fit, oracle-circle-fit, paper, hit-points, floor-hits or \
                          residual (a network kind may end in -no-joints)",
                     )
                 })?;
@@ -166,6 +172,16 @@ struct NetworkFile {
     weights_fnv1a64: String,
 }
 
+/// The oracle variant of a fit: true hit points lie on the body, so the fit needs only a weak
+/// prior to pick a side when the points are collinear.
+fn oracle(fit: CircleFitConfig) -> CircleFitConfig {
+    CircleFitConfig {
+        true_hits: true,
+        prior_weight: 0.01,
+        ..fit
+    }
+}
+
 impl Detector {
     /// Builds a detector of `kind` for the data's env (sensor count, range, person's shape):
     /// geometric kinds need no training; network kinds train on `train`, keeping the epoch with
@@ -183,6 +199,7 @@ impl Detector {
         match kind {
             DetectorKind::PushedOut => Ok(Detector::PushedOut(fit)),
             DetectorKind::CircleFit => Ok(Detector::CircleFit(fit)),
+            DetectorKind::OracleCircleFit => Ok(Detector::CircleFit(oracle(fit))),
             DetectorKind::Network { layout, joints } => {
                 let spec = FeatureSpec::new(layout, joints, env);
                 let tt = FeatureTable::build(&spec, train_data)?;
@@ -204,6 +221,7 @@ impl Detector {
     pub fn kind(&self) -> DetectorKind {
         match self {
             Detector::PushedOut(_) => DetectorKind::PushedOut,
+            Detector::CircleFit(c) if c.true_hits => DetectorKind::OracleCircleFit,
             Detector::CircleFit(_) => DetectorKind::CircleFit,
             Detector::Network(n) => DetectorKind::Network {
                 layout: n.spec.layout,
@@ -388,6 +406,7 @@ impl Detector {
         match (file.kind, file.network) {
             (DetectorKind::PushedOut, None) => Ok(Detector::PushedOut(file.fit)),
             (DetectorKind::CircleFit, None) => Ok(Detector::CircleFit(file.fit)),
+            (DetectorKind::OracleCircleFit, None) => Ok(Detector::CircleFit(oracle(file.fit))),
             (DetectorKind::Network { layout, joints }, Some(nf)) => {
                 if nf.spec.layout != layout || nf.spec.joints != joints {
                     return Err(json_err(format!(

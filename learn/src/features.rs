@@ -382,6 +382,7 @@ mod tests {
                 origin: [0.0, 0.0, 1.0],
                 direction: [1.0, 0.0, 0.0],
                 point: [0.5 + k as f32 * 0.1, 0.05 * k as f32, 1.0],
+                hit: [0.5 + k as f32 * 0.1, 0.05 * k as f32, 1.0],
             };
         }
         o

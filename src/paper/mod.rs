@@ -214,7 +214,11 @@ pub fn run(
     if cfg.paper_network {
         kinds.push(DetectorKind::PAPER);
     }
-    kinds.extend([DetectorKind::CircleFit, DetectorKind::PushedOut]);
+    kinds.extend([
+        DetectorKind::CircleFit,
+        DetectorKind::PushedOut,
+        DetectorKind::OracleCircleFit,
+    ]);
     let mut detectors = Vec::new();
     let mut rows = Vec::new();
     for (i, kind) in kinds.iter().enumerate() {
@@ -324,6 +328,7 @@ pub fn kind_name(kind: DetectorKind) -> String {
     match kind {
         DetectorKind::PushedOut => "pushed-out mean".into(),
         DetectorKind::CircleFit => "circle fit".into(),
+        DetectorKind::OracleCircleFit => "circle fit on true hit points (simulation oracle)".into(),
         DetectorKind::Network { layout, joints } => {
             format!(
                 "network ({}{})",
