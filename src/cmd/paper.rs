@@ -25,6 +25,10 @@ pub struct Args {
     /// Print one JSON object instead of the tables.
     #[arg(long)]
     pub json: bool,
+    /// Oracle sensors: detectors and trackers see the true hit of the cone ray that returned,
+    /// not the centre ray (not available to a real single-zone ToF sensor).
+    #[arg(long)]
+    pub oracle_hits: bool,
 }
 
 /// Runs the command.
@@ -36,6 +40,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(e) = args.episodes {
         cfg.episodes = e;
     }
+    cfg.oracle_hits |= args.oracle_hits;
     let bar = ProgressBar::new(1);
     bar.set_style(
         ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} {elapsed}")
@@ -106,14 +111,18 @@ fn print_tables(r: &PaperReport) {
     println!("Detectors (held-out frames with >= 1 human return)");
     for d in &r.detectors {
         println!(
-            "  {:<40} {:>8} m  ({} frames)",
+            "  {} {:<52} {:>8} m  (validation {} m, {} frames)",
+            if d.chosen { "*" } else { " " },
             d.name,
             f(d.rmse as f64),
+            f(d.val_rmse as f64),
             d.frames
         );
     }
+    println!("  (* feeds the trackers: lowest validation RMSE)");
+
     println!();
-    print!("Best detector by number of human returns:");
+    print!("Chosen detector by number of human returns:");
     for (k, row) in r.best.by_returns.iter().enumerate() {
         print!(
             "  {}{}: {}",

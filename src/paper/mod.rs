@@ -10,7 +10,7 @@ pub mod metrics;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use insideout_env::{EnvConfig, Observation};
+use insideout_env::{EnvConfig, Label, Observation};
 use insideout_learn::{
     Dataset, Detector, DetectorKind, Evaluation, SplitConfig, TrainConfig, evaluate,
 };
@@ -48,6 +48,11 @@ pub struct PaperConfig {
     pub ray_pf: RayPfConfig,
     /// Worker threads for simulation (0 = one per core).
     pub threads: usize,
+    /// Give every detector and tracker the true hit of the cone ray that returned (its point and
+    /// direction) instead of the centre ray: an oracle a single-zone sensor cannot provide (a
+    /// multi-zone sensor would come close), to measure what the 25° cone's ambiguity costs.
+    /// Default false.
+    pub oracle_hits: bool,
 }
 
 impl Default for PaperConfig {
@@ -62,6 +67,7 @@ impl Default for PaperConfig {
             train: TrainConfig::default(),
             paper_network: true,
             threads: 0,
+            oracle_hits: false,
             env,
         }
     }
@@ -121,6 +127,10 @@ pub struct DetectorRow {
     pub name: String,
     /// RMSE on held-out frames with >= 1 human return (m).
     pub rmse: f32,
+    /// RMSE on the validation split (m): how the trackers' detector is chosen.
+    pub val_rmse: f32,
+    /// Whether this detector feeds the trackers.
+    pub chosen: bool,
     /// Frames scored.
     pub frames: usize,
 }
@@ -132,7 +142,7 @@ pub struct PaperReport {
     pub scores: Scores,
     /// Every detector on the held-out frames, best first.
     pub detectors: Vec<DetectorRow>,
-    /// The best detector's evaluation (per number of human returns).
+    /// The chosen detector's evaluation (per number of human returns).
     pub best: Evaluation,
     /// Held-out episodes.
     pub test_episodes: usize,
@@ -201,9 +211,12 @@ pub fn run(
 ) -> anyhow::Result<PaperReport> {
     cfg.validate()?;
     let start = Instant::now();
-    let data = Dataset::generate(&cfg.env, cfg.episodes, seed, cfg.threads, |d, t| {
+    let mut data = Dataset::generate(&cfg.env, cfg.episodes, seed, cfg.threads, |d, t| {
         progress("simulate", d, t)
     })?;
+    if cfg.oracle_hits {
+        reveal_true_hits(&mut data);
+    }
     let splits = data.split(&cfg.split)?;
     anyhow::ensure!(
         !splits.test.is_empty(),
@@ -220,7 +233,6 @@ pub fn run(
         DetectorKind::OracleCircleFit,
     ]);
     let mut detectors = Vec::new();
-    let mut rows = Vec::new();
     for (i, kind) in kinds.iter().enumerate() {
         progress("train", i, kinds.len());
         let det = Detector::train(
@@ -230,16 +242,30 @@ pub fn run(
             &cfg.train,
             seed.wrapping_add(1),
         )?;
-        let e = evaluate(&det, &splits.test)?;
-        rows.push(DetectorRow {
-            name: kind_name(*kind),
-            rmse: e.overall.rmse,
-            frames: e.overall.frames,
-        });
-        detectors.push((det, e));
+        let val = evaluate(&det, &splits.val)?.overall.rmse;
+        let test = evaluate(&det, &splits.test)?;
+        detectors.push((*kind, det, val, test));
     }
     progress("train", kinds.len(), kinds.len());
-    let (best, best_eval) = detectors.swap_remove(0);
+    // The trackers get the detector with the lowest validation error (test frames stay unseen);
+    // the oracle competes only when the run is an oracle run.
+    let eligible = |k: DetectorKind| cfg.oracle_hits || k != DetectorKind::OracleCircleFit;
+    let chosen = (0..detectors.len())
+        .filter(|&i| eligible(detectors[i].0) && detectors[i].2.is_finite())
+        .min_by(|&a, &b| detectors[a].2.total_cmp(&detectors[b].2))
+        .unwrap_or(0);
+    let rows = detectors
+        .iter()
+        .enumerate()
+        .map(|(i, (kind, _, val, test))| DetectorRow {
+            name: kind_name(*kind),
+            rmse: test.overall.rmse,
+            val_rmse: *val,
+            frames: test.overall.frames,
+            chosen: i == chosen,
+        })
+        .collect();
+    let (_, best, _, best_eval) = detectors.swap_remove(chosen);
     let train_samples_per_s = match &best {
         Detector::Network(n) => n.samples_per_second,
         _ => f64::NAN,
@@ -321,6 +347,26 @@ pub fn run(
         seconds: start.elapsed().as_secs_f64(),
         figures,
     })
+}
+
+/// Replaces every return's centre-ray point and direction by the true hit of the cone ray that
+/// returned (see [`PaperConfig::oracle_hits`]).
+fn reveal_true_hits(d: &mut Dataset) {
+    for (k, label) in d.labels.iter().enumerate() {
+        let returned = matches!(
+            insideout_learn::dataset::label_from_code(*label),
+            Some(Label::Human | Label::Robot | Label::Static)
+        );
+        let (o, h) = (&d.origins[3 * k..3 * k + 3], &d.hits[3 * k..3 * k + 3]);
+        let v = [h[0] - o[0], h[1] - o[1], h[2] - o[2]];
+        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        if returned && n > 1e-6 {
+            for i in 0..3 {
+                d.directions[3 * k + i] = v[i] / n;
+                d.points[3 * k + i] = h[i];
+            }
+        }
+    }
 }
 
 /// A short name for a detector kind.
