@@ -74,7 +74,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut kf = KalmanFilter::new(KfConfig::for_human(&cfg.human))?;
         let mut rcfg = RayPfConfig::for_env(&cfg.human, &cfg.sensors);
         // Quick what-ifs without recompiling: RAY_SIGMA, RAY_LAT, RAY_HIT, RAY_ACCEL, RAY_CV
-        // (constant velocity instead of the random turn), RAY_POS (its position noise).
+        // (constant velocity instead of the random turn), RAY_POS (its position noise), RAY_WEDGE
+        // (the floor-plane wedge instead of the exact cone rays).
         let var = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f32>().ok());
         if let Some(v) = var("RAY_SIGMA") {
             rcfg.model.range_sigma_abs = v;
@@ -87,6 +88,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         if let Some(v) = var("RAY_ACCEL") {
             rcfg.accel_sigma = v;
+        }
+        if std::env::var("RAY_WEDGE").is_ok() {
+            rcfg.model.rays_per_sensor = 0;
         }
         if std::env::var("RAY_CV").is_ok() {
             rcfg.random_turn = None;

@@ -16,11 +16,12 @@ use crate::workspace::Workspace;
 /// Kalman filter settings; the defaults match [`crate::PfConfig`]'s and for the same reasons.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct KfConfig {
-    /// Square root of the white-acceleration spectral density per axis (m/s^1.5). Default 0.7.
+    /// Square root of the white-acceleration spectral density per axis (m/s^1.5). Default 1.2.
     pub accel_sigma: f32,
-    /// Measurement standard deviation per axis (m). Default 0.05.
+    /// Measurement standard deviation per axis (m). Default 0.15 (see
+    /// [`crate::PfConfig::meas_sigma`] for why it is wider than the detector's RMS error).
     pub meas_sigma: f32,
-    /// Initial position standard deviation around the first measurement (m). Default 0.05.
+    /// Initial position standard deviation around the first measurement (m). Default 0.1.
     pub init_pos_sigma: f32,
     /// Initial velocity standard deviation, zero mean (m/s). Default 0.7.
     pub init_vel_sigma: f32,
@@ -38,9 +39,9 @@ pub struct KfConfig {
 impl Default for KfConfig {
     fn default() -> Self {
         KfConfig {
-            accel_sigma: 0.7,
-            meas_sigma: 0.05,
-            init_pos_sigma: 0.05,
+            accel_sigma: 1.2,
+            meas_sigma: 0.15,
+            init_pos_sigma: 0.1,
             init_vel_sigma: 0.7,
             workspace: Workspace::default(),
             damping_tau: Some(2.0),
@@ -326,7 +327,13 @@ mod tests {
 
     #[test]
     fn static_target_converges_and_covariance_shrinks() {
-        let mut kf = KalmanFilter::new(KfConfig::default()).unwrap();
+        // Tuned to this test's ~3 cm measurements rather than the env detector's error.
+        let cfg = KfConfig {
+            meas_sigma: 0.05,
+            accel_sigma: 0.7,
+            ..KfConfig::default()
+        };
+        let mut kf = KalmanFilter::new(cfg).unwrap();
         let zs = [
             [1.0, 1.05],
             [1.04, 0.97],

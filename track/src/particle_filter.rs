@@ -23,14 +23,19 @@ use crate::workspace::Workspace;
 pub struct PfConfig {
     /// Number of particles. Default 1000 (the paper's scale; the update takes microseconds).
     pub num_particles: usize,
-    /// Square root of the white-acceleration spectral density per axis (m/s^1.5). Default 0.7:
-    /// a 1 m/s walker turning at 1 rad/√s has a velocity variance of 0.5 m²/s² per axis that
-    /// decorrelates in τ = 2 s, i.e. q = 2 · 0.5 / τ = 0.5 m²/s³.
+    /// Square root of the white-acceleration spectral density per axis (m/s^1.5). Default 1.2.
+    /// A 1 m/s walker turning at 1 rad/√s has a velocity variance of 0.5 m²/s² per axis that
+    /// decorrelates in τ = 2 s, i.e. q = 2 · 0.5 / τ = 0.5 m²/s³ (0.7²); the default is wider
+    /// because a constant-velocity model misses the turns and the walls, and 0.7 made the 95%
+    /// region too small in gaps.
     pub accel_sigma: f32,
-    /// Measurement standard deviation per axis (m). Default 0.05: the detector's ~5 cm error,
-    /// kept a little wide so the cloud does not collapse on one detector outlier.
+    /// Measurement standard deviation per axis (m). Default 0.15. The env's detectors err by
+    /// 0.11–0.13 m RMS (2-D, about 0.09 per axis), with heavy tails (one return leaves the
+    /// bearing inside a 25° cone open) and errors that persist from frame to frame, which a
+    /// filter assuming independent noise would average away; 0.05 held the truth in the 95%
+    /// region 46% of the time, 0.09 70%, 0.14 88%, at the same RMSE.
     pub meas_sigma: f32,
-    /// Position spread of a (re-)initialised cloud around the measurement (m). Default 0.05.
+    /// Position spread of a (re-)initialised cloud around the measurement (m). Default 0.1.
     pub init_pos_sigma: f32,
     /// Velocity spread of a (re-)initialised cloud, zero mean (m/s per axis). Default 0.7 (a
     /// 1 m/s walk in an unknown direction).
@@ -64,9 +69,9 @@ impl Default for PfConfig {
     fn default() -> Self {
         PfConfig {
             num_particles: 1000,
-            accel_sigma: 0.7,
-            meas_sigma: 0.05,
-            init_pos_sigma: 0.05,
+            accel_sigma: 1.2,
+            meas_sigma: 0.15,
+            init_pos_sigma: 0.1,
             init_vel_sigma: 0.7,
             ess_threshold: 0.5,
             resampling: Resampling::Systematic,

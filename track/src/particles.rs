@@ -532,7 +532,7 @@ fn chunk_moments(
     }
     let sum = |k: usize| acc[k].iter().sum::<f32>() + tail[k];
     (
-        std::array::from_fn(|k| sum(k)),
+        std::array::from_fn(sum),
         std::array::from_fn(|k| sum(k + 4)),
     )
 }

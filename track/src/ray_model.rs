@@ -40,10 +40,12 @@ pub struct RayModel {
     pub cone_half_angle: f32,
     /// Sensor range (m); also the outlier floor's support. Default 2.0.
     pub max_range: f32,
-    /// Range standard deviation floor (m). Default 0.05: the sensor's 5 mm plus the cone's
-    /// discrete rays, tilted rays and the capsule's rounded ends, which the wedge model
-    /// ignores; errors that repeat from frame to frame, so a tight value makes the filter
-    /// overconfident (on the env, 0.02 covered the truth 38% of the time, 0.05 70%).
+    /// Range standard deviation floor (m). Default 0.04: the sensor's 5 mm plus what the
+    /// model leaves out (the capsule's rounded ends; with the wedge model also the cone's
+    /// discrete rays), errors that repeat from frame to frame, so a tight value makes the
+    /// filter overconfident. On the env (`track_env`, 6 episodes) with the exact rays, 0.04
+    /// gave RMSE 0.043 m on frames with returns and a 95% region holding the truth 99% of the
+    /// time; with the wedge, 0.05 held it 70% of the time and 0.07 94%.
     pub range_sigma_abs: f32,
     /// Range standard deviation proportional to the range. Default 0.015 (the sensor's 1.5%).
     pub range_sigma_rel: f32,
@@ -56,6 +58,67 @@ pub struct RayModel {
     /// the return. Default 0.6: the 9 sampled rays leave gaps at the cone's rim, and a lower
     /// value keeps negative evidence from overruling the motion model.
     pub hit_prob: f32,
+    /// Rays each sensor samples its cone with, in the env's sunflower pattern (ray 0 on the
+    /// axis; see [`cone_rays`]). With more than one, and readings given whole rings of
+    /// `sensors_per_ring` (ring-major, as the env emits them), the model casts those exact
+    /// rays against the capsule instead of the floor-plane wedge: the nearest return is the
+    /// nearest of the rays' hits, and a cone that saw nothing says exactly where the body
+    /// cannot be. 0 = the wedge model. Default 9 (the env's).
+    #[serde(default)]
+    pub rays_per_sensor: usize,
+    /// Sensors per ring, needed to recover each ring's axis (the pattern's reference
+    /// direction) from consecutive readings' centre rays. Default 16.
+    #[serde(default)]
+    pub sensors_per_ring: usize,
+}
+
+/// Most rays per sensor the exact cone model takes.
+pub const MAX_CONE_RAYS: usize = 16;
+
+/// The env's sunflower cone pattern: `n` unit rays within `half` (rad) of `axis`; ray 0 on the
+/// axis, ray `k` at polar angle `half·sqrt(k/(n-1))` and azimuth `k` golden angles measured
+/// from `up` (the ring's axis) in the plane normal to `axis`. Mirrors
+/// `insideout_env::tof::cone_directions` (a test holds them equal).
+pub fn cone_rays(axis: [f32; 3], up: [f32; 3], half: f32, n: usize) -> Vec<[f32; 3]> {
+    let norm = |v: [f32; 3]| {
+        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        [v[0] / l, v[1] / l, v[2] / l]
+    };
+    let e1 = norm(up);
+    let e2 = cross(axis, e1);
+    let golden = std::f32::consts::PI * (3.0 - 5.0_f32.sqrt());
+    (0..n)
+        .map(|k| {
+            if k == 0 {
+                return axis;
+            }
+            let theta = half * (k as f32 / (n - 1) as f32).sqrt();
+            let phi = golden * k as f32;
+            let (st, ct) = theta.sin_cos();
+            let (sp, cp) = phi.sin_cos();
+            norm(std::array::from_fn(|i| {
+                axis[i] * ct + (e1[i] * cp + e2[i] * sp) * st
+            }))
+        })
+        .collect()
+}
+
+fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// One cone ray prepared for the capsule test in the floor plane.
+#[derive(Clone, Copy, Debug, Default)]
+struct ConeRay {
+    /// Horizontal part of the unit ray.
+    d: [f32; 2],
+    /// 1 / |horizontal part|².
+    inv_a: f32,
+    dz: f32,
 }
 
 impl Default for RayModel {
@@ -65,11 +128,13 @@ impl Default for RayModel {
             body_height: 1.75,
             cone_half_angle: 12.5f32.to_radians(),
             max_range: 2.0,
-            range_sigma_abs: 0.05,
+            range_sigma_abs: 0.04,
             range_sigma_rel: 0.015,
             lateral_sigma: 0.05,
             outlier_prob: 0.02,
             hit_prob: 0.6,
+            rays_per_sensor: 9,
+            sensors_per_ring: 16,
         }
     }
 }
@@ -96,6 +161,9 @@ pub(crate) struct Beam {
     /// Floor-plane box (xmin, xmax, ymin, ymax) outside which this beam cannot affect a
     /// particle (negative beams only).
     reach: [f32; 4],
+    /// The exact cone rays (`n_rays` of them; 0 = wedge model).
+    rays: [ConeRay; MAX_CONE_RAYS],
+    n_rays: usize,
 }
 
 impl RayModel {
@@ -110,6 +178,8 @@ impl RayModel {
             max_range: tof.max_range,
             range_sigma_abs: d.range_sigma_abs.max(tof.noise_abs),
             range_sigma_rel: tof.noise_rel,
+            rays_per_sensor: tof.rays_per_sensor.min(MAX_CONE_RAYS),
+            sensors_per_ring: tof.sensors_per_ring,
             ..d
         }
     }
@@ -126,6 +196,12 @@ impl RayModel {
         check_positive("range_sigma_abs", self.range_sigma_abs, false)?;
         check_positive("range_sigma_rel", self.range_sigma_rel, true)?;
         check_positive("lateral_sigma", self.lateral_sigma, false)?;
+        if self.rays_per_sensor > MAX_CONE_RAYS {
+            return Err(TrackError::config(
+                "rays_per_sensor",
+                format!("at most {MAX_CONE_RAYS}, got {}", self.rays_per_sensor),
+            ));
+        }
         for (f, v) in [
             ("outlier_prob", self.outlier_prob),
             ("hit_prob", self.hit_prob),
@@ -137,7 +213,7 @@ impl RayModel {
         Ok(())
     }
 
-    fn beam(&self, r: &Reading) -> Option<Beam> {
+    fn beam(&self, r: &Reading, up: Option<[f32; 3]>) -> Option<Beam> {
         let human = match r.label {
             Label::Human => true,
             Label::NoReturn | Label::Static | Label::Robot => false,
@@ -181,6 +257,25 @@ impl RayModel {
             reach[2] = reach[2].min(r.origin[1] + p[1] - grow);
             reach[3] = reach[3].max(r.origin[1] + p[1] + grow);
         }
+        let mut rays = [ConeRay::default(); MAX_CONE_RAYS];
+        let mut n_rays = 0;
+        if let Some(up) = up
+            && self.rays_per_sensor > 1
+        {
+            for (k, c) in cone_rays(r.direction, up, self.cone_half_angle, self.rays_per_sensor)
+                .into_iter()
+                .enumerate()
+            {
+                let a = c[0] * c[0] + c[1] * c[1];
+                // A ray (nearly) vertical cannot meet a vertical body at a usable range.
+                rays[k] = ConeRay {
+                    d: [c[0], c[1]],
+                    inv_a: if a > 1e-6 { 1.0 / a } else { 0.0 },
+                    dz: c[2],
+                };
+            }
+            n_rays = self.rays_per_sensor;
+        }
         Some(Beam {
             o: r.origin,
             u,
@@ -192,15 +287,104 @@ impl RayModel {
             sigma,
             human,
             reach,
+            rays,
+            n_rays,
         })
+    }
+
+    /// The ring axis of each reading (the cone pattern's reference) when the readings come as
+    /// whole rings, ring-major: the normal of consecutive sensors' centre rays, oriented as the
+    /// env's ring basis (`u1 = axis × u0`, so `d_s × d_{s+1}` points along the axis).
+    fn ring_axes(&self, readings: &[Reading]) -> Vec<Option<[f32; 3]>> {
+        let spr = self.sensors_per_ring;
+        if self.rays_per_sensor <= 1 || spr < 3 || !readings.len().is_multiple_of(spr) {
+            return vec![None; readings.len()];
+        }
+        (0..readings.len())
+            .map(|i| {
+                let next = i - i % spr + (i % spr + 1) % spr;
+                let c = cross(readings[i].direction, readings[next].direction);
+                let l = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+                (l.is_finite() && l > 1e-3).then(|| [c[0] / l, c[1] / l, c[2] / l])
+            })
+            .collect()
     }
 
     /// Expected 3-D range (m) of the reading's nearest return from a person centred at `(x, y)`,
     /// and how far (m) the capsule lies outside the cone (0 when the cone reaches it). With a
     /// positive miss the range is that of the cone edge's closest approach.
+    ///
+    /// A single reading carries no ring context, so this is the floor-plane wedge model.
     pub fn expected_range(&self, r: &Reading, x: f32, y: f32) -> Option<(f32, f32)> {
-        let b = self.beam(r)?;
+        let b = self.beam(r, None)?;
         Some(self.geometry(&b, x, y))
+    }
+
+    /// The exact cone's `(range, miss)` for every particle of a chunk, into `t` and `miss`
+    /// (`ts` is scratch): each ray against the body's vertical cylinder (capsule ends ignored:
+    /// they matter only for rays grazing the head or feet). A ray passing above the head or
+    /// below the floor there carries no information. When some ray hits, the range is the
+    /// nearest hit and the miss 0; otherwise the miss is how far, in the floor plane, the body
+    /// lies from the nearest ray, and the range is where that ray passes it, as in the wedge
+    /// model.
+    fn geometry_rays(
+        &self,
+        b: &Beam,
+        x: &[f32],
+        y: &[f32],
+        t: &mut [f32],
+        miss: &mut [f32],
+        ts: &mut [f32],
+    ) {
+        let n = x
+            .len()
+            .min(y.len())
+            .min(t.len())
+            .min(miss.len())
+            .min(ts.len());
+        let (x, y) = (&x[..n], &y[..n]);
+        let (t, miss, ts) = (&mut t[..n], &mut miss[..n], &mut ts[..n]);
+        let rad = self.body_radius;
+        let r2 = rad * rad;
+        let top = self.body_height;
+        t.fill(f32::INFINITY);
+        miss.fill(f32::INFINITY);
+        ts.fill(f32::INFINITY);
+        for ray in &b.rays[..b.n_rays] {
+            for i in 0..n {
+                let (wx, wy) = (x[i] - b.o[0], y[i] - b.o[1]);
+                let proj = ray.d[0] * wx + ray.d[1] * wy;
+                // Closest approach along the 3-D ray (s) and squared floor-plane distance.
+                let s = proj * ray.inv_a;
+                let w2 = wx * wx + wy * wy;
+                let perp2 = (w2 - proj * s).max(0.0);
+                let ahead = s > 0.0;
+                let through = perp2 <= r2;
+                let th = s - ((r2 - perp2).max(0.0) * ray.inv_a).sqrt();
+                let at = if through { th } else { s };
+                let z = b.o[2] + at * ray.dz;
+                let zok = z >= 0.0 && z <= top;
+                let hit = ahead && through && th >= 0.0 && zok;
+                let tk = if hit { th } else { f32::INFINITY };
+                let gap = if ahead { perp2.sqrt() } else { w2.sqrt() } - rad;
+                let mk = if hit {
+                    0.0
+                } else if zok && ahead {
+                    gap.max(0.0)
+                } else {
+                    f32::INFINITY
+                };
+                t[i] = if tk < t[i] { tk } else { t[i] };
+                let better = mk < miss[i];
+                miss[i] = if better { mk } else { miss[i] };
+                ts[i] = if better { s.max(0.0) } else { ts[i] };
+            }
+        }
+        for i in 0..n {
+            let any = t[i] < f32::INFINITY;
+            miss[i] = if any { 0.0 } else { miss[i] };
+            t[i] = if any { t[i] } else { ts[i] };
+        }
     }
 
     #[inline(always)]
@@ -226,11 +410,11 @@ impl RayModel {
         (t_h * b.inv_h, miss)
     }
 
-    /// `(ln p, gate)` of one beam for a person at `(x, y)`; `gate` is the Gaussian exponent
+    /// `(ln p, gate)` of one beam for a person whose capsule the beam's cone would meet at
+    /// range `t` (m) after a floor-plane miss of `miss` (m); `gate` is the Gaussian exponent
     /// of a `Human` beam (0 for the others).
     #[inline(always)]
-    fn beam_log_likelihood(&self, b: &Beam, x: f32, y: f32) -> (f32, f32) {
-        let (t, miss) = self.geometry(b, x, y);
+    fn beam_log_likelihood(&self, b: &Beam, t: f32, miss: f32) -> (f32, f32) {
         let zl = miss / self.lateral_sigma;
         if b.human {
             let zr = (b.d - t) / b.sigma;
@@ -239,9 +423,10 @@ impl RayModel {
             let floor = self.outlier_prob / self.max_range;
             (fast_math::ln(peak * fast_math::exp(g) + floor), g)
         } else {
+            // The exact rays test the body's height themselves; the wedge needs the check.
             let zc = b.o[2] + t * b.dz;
             let slack = t * self.cone_half_angle.sin();
-            let visible = zc - slack <= self.body_height && zc + slack >= 0.0;
+            let visible = b.n_rays > 0 || (zc - slack <= self.body_height && zc + slack >= 0.0);
             let ramp = ((b.d - b.sigma - t) / (2.0 * b.sigma)).clamp(0.0, 1.0);
             let p = self.hit_prob * fast_math::exp(-0.5 * zl * zl) * ramp;
             let p = if visible { p } else { 0.0 };
@@ -251,11 +436,9 @@ impl RayModel {
 
     /// `ln p(readings | person at (x, y))` up to a constant (the same for every position).
     pub fn log_likelihood(&self, readings: &[Reading], x: f32, y: f32) -> f32 {
-        readings
-            .iter()
-            .filter_map(|r| self.beam(r))
-            .map(|b| self.beam_log_likelihood(&b, x, y).0)
-            .sum()
+        let mut l = [0.0f32];
+        self.prepare(readings).add(&[x], &[y], &mut l);
+        l[0]
     }
 
     /// The person's centre implied by the `Human` readings: each return's floor point pushed
@@ -265,7 +448,7 @@ impl RayModel {
         for b in readings
             .iter()
             .filter(|r| r.is_human())
-            .filter_map(|r| self.beam(r))
+            .filter_map(|r| self.beam(r, None))
         {
             let reach = b.d / b.inv_h + self.body_radius;
             sx += b.o[0] + reach * b.u[0];
@@ -276,7 +459,12 @@ impl RayModel {
     }
 
     pub(crate) fn prepare(&self, readings: &[Reading]) -> Beams {
-        let beams: Vec<Beam> = readings.iter().filter_map(|r| self.beam(r)).collect();
+        let axes = self.ring_axes(readings);
+        let beams: Vec<Beam> = readings
+            .iter()
+            .zip(axes)
+            .filter_map(|(r, up)| self.beam(r, up))
+            .collect();
         let humans = beams.iter().filter(|b| b.human).count();
         Beams {
             model: *self,
@@ -322,20 +510,31 @@ impl Likelihood for Beams {
         } else {
             Vec::new()
         };
+        let (mut t, mut miss, mut ts) = (vec![0.0f32; n], vec![0.0f32; n], vec![0.0f32; n]);
+        let m = &self.model;
         for b in &self.beams {
-            if b.human {
-                for i in 0..n {
-                    let (l, g) = self.model.beam_log_likelihood(b, x[i], y[i]);
-                    logw[i] += l;
-                    gate[i] += g;
-                }
-            } else {
+            if !b.human {
                 let r = &b.reach;
                 if r[1] < bb[0] || r[0] > bb[1] || r[3] < bb[2] || r[2] > bb[3] {
                     continue;
                 }
+            }
+            if b.n_rays > 0 {
+                m.geometry_rays(b, x, y, &mut t, &mut miss, &mut ts);
+            } else {
                 for i in 0..n {
-                    logw[i] += self.model.beam_log_likelihood(b, x[i], y[i]).0;
+                    (t[i], miss[i]) = m.geometry(b, x[i], y[i]);
+                }
+            }
+            if b.human {
+                for i in 0..n {
+                    let (l, g) = m.beam_log_likelihood(b, t[i], miss[i]);
+                    logw[i] += l;
+                    gate[i] += g;
+                }
+            } else {
+                for i in 0..n {
+                    logw[i] += m.beam_log_likelihood(b, t[i], miss[i]).0;
                 }
             }
         }

@@ -15,12 +15,21 @@ const SIGMA: f32 = 0.035;
 fn run_walk(seed: u64, scheme: Resampling) -> (f32, f32, f32) {
     let path = walk(seed, 3000, 1.0, 1.0);
     let mut rng = StdRng::seed_from_u64(seed + 100);
+    // Filters tuned to this world's known, independent 3.5 cm noise (the defaults are wider,
+    // for the env detector's larger and frame-to-frame correlated errors).
     let cfg = PfConfig {
         resampling: scheme,
+        meas_sigma: 0.05,
+        accel_sigma: 0.7,
         ..PfConfig::default()
     };
     let mut pf = ParticleFilter::new(cfg, &mut rng).unwrap();
-    let mut kf = KalmanFilter::new(KfConfig::default()).unwrap();
+    let mut kf = KalmanFilter::new(KfConfig {
+        meas_sigma: 0.05,
+        accel_sigma: 0.7,
+        ..KfConfig::default()
+    })
+    .unwrap();
     let (mut raw, mut pe, mut ke) = (vec![], vec![], vec![]);
     for (k, p) in path.iter().enumerate() {
         let seen = rng.random::<f32>() < 0.75;

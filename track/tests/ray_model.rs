@@ -80,3 +80,55 @@ fn no_return_is_evidence_of_absence() {
     let unseen = model.log_likelihood(&readings, 1.9, 1.9);
     assert!(unseen - seen > 1.5, "seen {seen}, unseen {unseen}");
 }
+
+#[test]
+fn cone_pattern_matches_the_env() {
+    use insideout_env::tof::cone_directions;
+    use rapier3d::prelude::Vector as Vec3;
+    let axis = Vec3::new(0.6, 0.8, 0.0);
+    let up = Vec3::new(0.0, 0.0, 1.0);
+    let env = cone_directions(axis, up, 12.5f32.to_radians(), 9);
+    let ours = insideout_track::ray_model::cone_rays(
+        axis.to_array(),
+        up.to_array(),
+        12.5f32.to_radians(),
+        9,
+    );
+    for (a, b) in env.iter().zip(&ours) {
+        let d = (a.x - b[0]).abs() + (a.y - b[1]).abs() + (a.z - b[2]).abs();
+        assert!(d < 1e-5, "{a:?} vs {b:?}");
+    }
+}
+
+#[test]
+fn exact_cone_rays_locate_the_person_better_than_the_wedge() {
+    // Single-frame likelihood peaks over env-like ring frames: the exact rays know which
+    // directions of the cone were sampled, the wedge only its outline.
+    let exact = RayModel::default();
+    let wedge = RayModel {
+        rays_per_sensor: 0,
+        ..RayModel::default()
+    };
+    let (mut e_exact, mut e_wedge, mut n) = (0.0f32, 0.0f32, 0);
+    for k in 0..12 {
+        let a = 0.5 * k as f32;
+        let r = 0.9 + 0.08 * k as f32;
+        let truth = [r * a.cos(), r * a.sin()];
+        let readings = ring_readings([0.0, 0.0], 1.0, truth[0], truth[1]);
+        if !readings.iter().any(|r| r.is_human()) {
+            continue;
+        }
+        for (m, e) in [(&exact, &mut e_exact), (&wedge, &mut e_wedge)] {
+            let p = argmax(m, &readings, truth);
+            *e += (p[0] - truth[0]).powi(2) + (p[1] - truth[1]).powi(2);
+        }
+        n += 1;
+    }
+    assert!(n >= 10, "{n} frames with a return");
+    let (exact, wedge) = ((e_exact / n as f32).sqrt(), (e_wedge / n as f32).sqrt());
+    // Measured: exact 0.061 m, wedge 0.108 m. A single frame with one to three returns
+    // leaves the bearing inside a cone ambiguous, so even the exact model errs by ~6 cm; the
+    // filter's motion model and neighbouring frames do the rest.
+    assert!(exact < 0.75 * wedge, "exact {exact} m vs wedge {wedge} m");
+    assert!(exact < 0.075, "exact {exact} m, wedge {wedge} m");
+}
