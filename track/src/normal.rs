@@ -16,17 +16,67 @@ use crate::fast_math;
 /// `2^-24`.
 const INV_2_24: f32 = 1.0 / 16_777_216.0;
 
-/// Fills `a` and `b` (equal lengths) with independent standard normal draws from `rng`: one
-/// 64-bit draw per pair `(a[i], b[i])`.
+/// Generator lanes: independent xoshiro256++ streams stepped together, so the 64-bit
+/// shifts, rotations and additions run in SIMD registers rather than one draw at a time.
+const LANES: usize = 4;
+
+/// Fills `a` and `b` (equal lengths) with independent standard normal draws: one 64-bit draw
+/// per pair `(a[i], b[i])`, from four xoshiro256++ streams seeded from `rng`.
 pub fn fill_pairs<R: Rng + ?Sized>(rng: &mut R, a: &mut [f32], b: &mut [f32]) {
     debug_assert_eq!(a.len(), b.len());
-    // First the raw uniforms (the generator is sequential), then the transform in a separate
-    // loop the compiler can vectorise.
-    for (ai, bi) in a.iter_mut().zip(b.iter_mut()) {
-        let r = rng.next_u64();
+    let n = a.len().min(b.len());
+    let (a, b) = (&mut a[..n], &mut b[..n]);
+    // State word k of lane l in st[k][l]; an all-zero state would be stuck at zero.
+    let mut st = [[0u64; LANES]; 4];
+    for word in st.iter_mut() {
+        for v in word.iter_mut() {
+            *v = rng.next_u64();
+        }
+    }
+    for l in 0..LANES {
+        if st.iter().all(|w| w[l] == 0) {
+            st[0][l] = 1;
+        }
+    }
+    // First the raw uniforms, then the transform in a separate loop the compiler can
+    // vectorise.
+    let put = |ai: &mut f32, bi: &mut f32, r: u64| {
         *ai = f32::from_bits((r >> 40) as u32);
         *bi = f32::from_bits(((r >> 8) & 0x00ff_ffff) as u32);
-        // (As i32 below: the signed conversion is one SSE2 instruction, the unsigned one not.)
+    };
+    let next = |st: &mut [[u64; LANES]; 4]| -> [u64; LANES] {
+        let mut out = [0u64; LANES];
+        for l in 0..LANES {
+            out[l] = st[0][l]
+                .wrapping_add(st[3][l])
+                .rotate_left(23)
+                .wrapping_add(st[0][l]);
+            let t = st[1][l] << 17;
+            st[2][l] ^= st[0][l];
+            st[3][l] ^= st[1][l];
+            st[1][l] ^= st[2][l];
+            st[0][l] ^= st[3][l];
+            st[2][l] ^= t;
+            st[3][l] = st[3][l].rotate_left(45);
+        }
+        out
+    };
+    let mut ca = a.chunks_exact_mut(LANES);
+    let mut cb = b.chunks_exact_mut(LANES);
+    for (xa, xb) in (&mut ca).zip(&mut cb) {
+        let r = next(&mut st);
+        for l in 0..LANES {
+            put(&mut xa[l], &mut xb[l], r[l]);
+        }
+    }
+    let r = next(&mut st);
+    for ((ai, bi), r) in ca
+        .into_remainder()
+        .iter_mut()
+        .zip(cb.into_remainder())
+        .zip(r)
+    {
+        put(ai, bi, r);
     }
     for (ai, bi) in a.iter_mut().zip(b.iter_mut()) {
         // 24-bit integers stored in the bit patterns above, recovered exactly.

@@ -75,8 +75,20 @@ fn gap_keeps_predicting_along_the_velocity() {
     // then a 0.6 s gap.
     let v = [0.8f32, 0.3];
     let mut rng = StdRng::seed_from_u64(4);
-    let mut pf = ParticleFilter::new(PfConfig::default(), &mut rng).unwrap();
-    let mut kf = KalmanFilter::new(KfConfig::default()).unwrap();
+    // Configured for this test's 3.5 cm noise and q = 0.5 m²/s³, as the tolerances below
+    // assume (the defaults are wider, for the env detector).
+    let pf_cfg = PfConfig {
+        meas_sigma: 0.05,
+        accel_sigma: 0.7,
+        ..PfConfig::default()
+    };
+    let mut pf = ParticleFilter::new(pf_cfg, &mut rng).unwrap();
+    let mut kf = KalmanFilter::new(KfConfig {
+        meas_sigma: 0.05,
+        accel_sigma: 0.7,
+        ..KfConfig::default()
+    })
+    .unwrap();
     let truth = |k: usize| {
         [
             -1.5 + v[0] * DT * k as f32,
