@@ -24,7 +24,21 @@
 //! All filters share the motion model ([`Motion`]: constant velocity with optional velocity
 //! damping), the [`Workspace`] (particles reflect at the walls; measurements far outside are
 //! rejected), the [`Estimate`] type (mean, covariance, 95% region) and the step outcomes
-//! ([`Update`], [`FilterStats`]).
+//! ([`Update`], [`FilterStats`]). The particle filters can instead move particles by the
+//! [`RandomTurn`] walk (heading random walk, speed relaxing to a mean: the env walker's law),
+//! the ray filter's default: it predicts the gaps between returns better than constant
+//! velocity and keeps the cloud's spread honest.
+//!
+//! Speed: every per-particle loop is a plain map over the arrays or a reduction into fixed
+//! lanes, so it vectorises; process noise comes from [`normal::fill_pairs`] (Box–Muller on
+//! four xoshiro lanes, branch-free `ln`/`sqrt`/sine), and the estimate's moments are taken in
+//! the same pass that normalises the weights. A 1,000-particle update takes ~14 us, and
+//! 10^6 particles run at ~140 M particle-updates/s on two threads (`examples/filter_timing`).
+//!
+//! Calibration: the defaults widen every noise the data showed to be correlated from frame to
+//! frame (detector errors, the ray model's leftovers), because a filter that treats them as
+//! independent averages them away and reports a 95% region that holds the truth half the
+//! time.
 
 pub mod chunk;
 pub mod error;

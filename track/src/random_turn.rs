@@ -30,9 +30,9 @@ pub struct RandomTurn {
     /// Default 1.5.
     pub speed_max: f32,
     /// White position noise (m/√s) for what the walk leaves out (wall and disc turns, a
-    /// mismatched speed law) and to keep resampled copies apart. Default 0.15: 2.6 cm per
-    /// 30 ms step (on the env's ray filter 0.05 held the truth in the 95% region 75% of the
-    /// time, 0.15–0.3 over 90%, at the same error).
+    /// mismatched speed law) and to keep resampled copies apart. Default 0.1: 1.7 cm per
+    /// 30 ms step (on the env's ray filter, `track_env`, 0.05 held the truth in the 95% region
+    /// 75% of the time, 0.1–0.3 over 90%, at about the same error).
     pub pos_sigma: f32,
 }
 
@@ -45,7 +45,7 @@ impl Default for RandomTurn {
             speed_tau: 2.0,
             speed_min: 0.5,
             speed_max: 1.5,
-            pos_sigma: 0.15,
+            pos_sigma: 0.1,
         }
     }
 }

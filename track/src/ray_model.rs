@@ -1,15 +1,23 @@
 //! The measurement model of the ray filter: how likely a set of raw ToF readings is if the
 //! person (a vertical capsule of known radius and height) stands at a floor point.
 //!
-//! Geometry. Each reading is one sensor's nearest return inside its cone. Rays run close to
-//! horizontal and the capsule is vertical, so the model works in the floor plane: the cone
-//! becomes a wedge around the centre ray's horizontal direction (half-angle widened by
-//! `1 / cos(elevation)`), and the expected range is the distance from the sensor to the nearest
-//! capsule point inside the wedge (`D - r` when the capsule's centre is inside the wedge,
-//! the edge ray's hit otherwise), converted back to a 3-D range along the centre ray's
-//! elevation. A capsule beside the wedge gets a lateral miss distance instead of a range.
-//! Modelling the cone matters: with a 25° cone the nearest return often comes from an edge
-//! ray, and a centre-ray-only model would place the person on the centre line.
+//! Geometry. Each reading is one sensor's nearest return inside its cone, and the env samples
+//! each cone with a fixed pattern of rays (9 in a sunflower, [`cone_rays`]). Given whole rings
+//! of readings (as the env emits them) the model recovers each ring's axis from neighbouring
+//! sensors' centre rays, rebuilds the pattern and casts its exact rays against the body's
+//! vertical cylinder: the expected range is the nearest ray's hit, and a capsule that no ray
+//! meets gets the floor-plane distance to the nearest ray as a lateral miss. This matters:
+//! with a 25° cone the return usually comes from an off-axis ray, and on the env the exact
+//! rays halved the ray filter's error (0.079 -> 0.043 m on frames with returns) against the
+//! fallback below.
+//!
+//! Fallback (single readings, or `rays_per_sensor = 0`): a floor-plane wedge. Rays run close
+//! to horizontal and the capsule is vertical, so the cone becomes a wedge around the centre
+//! ray's horizontal direction (half-angle widened by `1 / cos(elevation)`), and the expected
+//! range is the distance from the sensor to the nearest capsule point inside the wedge (`D - r`
+//! when the capsule's centre is inside the wedge, the edge ray's hit otherwise), converted back
+//! to a 3-D range along the centre ray's elevation. A capsule beside the wedge gets a lateral
+//! miss distance instead of a range.
 //!
 //! Beam model (Thrun et al., *Probabilistic Robotics*, 6.3), per reading at distance `d`:
 //! - `Human`: Gaussian in `d` around the expected range (sensor noise plus a model-error
@@ -40,12 +48,13 @@ pub struct RayModel {
     pub cone_half_angle: f32,
     /// Sensor range (m); also the outlier floor's support. Default 2.0.
     pub max_range: f32,
-    /// Range standard deviation floor (m). Default 0.04: the sensor's 5 mm plus what the
+    /// Range standard deviation floor (m). Default 0.03: the sensor's 5 mm plus what the
     /// model leaves out (the capsule's rounded ends; with the wedge model also the cone's
     /// discrete rays), errors that repeat from frame to frame, so a tight value makes the
-    /// filter overconfident. On the env (`track_env`, 6 episodes) with the exact rays, 0.04
-    /// gave RMSE 0.043 m on frames with returns and a 95% region holding the truth 99% of the
-    /// time; with the wedge, 0.05 held it 70% of the time and 0.07 94%.
+    /// filter overconfident. End to end (`insideout paper --episodes 20`, exact rays, turn
+    /// position noise 0.1) 0.03 gave RMSE 0.047 m on frames with returns and a 95% region
+    /// holding the truth 98.7% of the time (0.04 with position noise 0.15: 0.051 m, 99.2%);
+    /// with the wedge model 0.05 held it only 70% of the time and 0.07 94%.
     pub range_sigma_abs: f32,
     /// Range standard deviation proportional to the range. Default 0.015 (the sensor's 1.5%).
     pub range_sigma_rel: f32,
@@ -128,7 +137,7 @@ impl Default for RayModel {
             body_height: 1.75,
             cone_half_angle: 12.5f32.to_radians(),
             max_range: 2.0,
-            range_sigma_abs: 0.04,
+            range_sigma_abs: 0.03,
             range_sigma_rel: 0.015,
             lateral_sigma: 0.05,
             outlier_prob: 0.02,
