@@ -75,7 +75,7 @@ pub fn trajectory_figure(frames: &[Frame], trackers: &[String], half: f32, title
         entries.push((name.clone(), TRACK_COLORS[k % TRACK_COLORS.len()]));
     }
     for (i, (name, color)) in entries.iter().enumerate() {
-        let x = -half - 0.2 + i as f32 * 0.85;
+        let x = -half - 0.2 + i as f32 * 0.78;
         fig.shapes.push(Shape::Line {
             a: [x, top],
             b: [x + 0.15, top],

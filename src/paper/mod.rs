@@ -23,8 +23,11 @@ use serde::{Deserialize, Serialize};
 use metrics::{Frame, FrameSet, Scores, TrackPoint};
 
 /// The trackers compared, in table order: the paper's particle filter on the detector's output,
-/// a constant-velocity Kalman filter on the same, and the particle filter on the raw rays.
-pub const TRACKERS: [&str; 3] = ["pf", "kf", "ray_pf"];
+/// a constant-velocity Kalman filter on the same, the particle filter on the raw rays with a
+/// continuous-cone sensor model (what a real VL53L0X allows), and the same filter given the
+/// simulator's exact 9-ray cone pattern (a model-matched upper bound that would not transfer
+/// to a real sensor).
+pub const TRACKERS: [&str; 4] = ["pf", "kf", "ray_pf", "ray_pf_exact"];
 
 /// Everything the experiment depends on; `Default` is the paper's scenario at our scale.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -44,8 +47,10 @@ pub struct PaperConfig {
     pub pf: PfConfig,
     /// Kalman filter.
     pub kf: KfConfig,
-    /// The ray filter.
+    /// The ray filter, continuous-cone model (`model.rays_per_sensor = 0`).
     pub ray_pf: RayPfConfig,
+    /// The ray filter that knows the simulator's exact cone rays.
+    pub ray_pf_exact: RayPfConfig,
     /// Worker threads for simulation (0 = one per core).
     pub threads: usize,
     /// Give every detector and tracker the true hit of the cone ray that returned (its point and
@@ -61,7 +66,8 @@ impl Default for PaperConfig {
         PaperConfig {
             pf: PfConfig::for_human(&env.human),
             kf: KfConfig::for_human(&env.human),
-            ray_pf: RayPfConfig::for_env(&env.human, &env.sensors),
+            ray_pf: continuous_cone(RayPfConfig::for_env(&env.human, &env.sensors)),
+            ray_pf_exact: RayPfConfig::for_env(&env.human, &env.sensors),
             episodes: 100,
             split: SplitConfig::default(),
             train: TrainConfig::default(),
@@ -101,7 +107,10 @@ impl PaperConfig {
             cfg.kf = KfConfig::for_human(&cfg.env.human);
         }
         if !has("ray_pf") {
-            cfg.ray_pf = RayPfConfig::for_env(&cfg.env.human, &cfg.env.sensors);
+            cfg.ray_pf = continuous_cone(RayPfConfig::for_env(&cfg.env.human, &cfg.env.sensors));
+        }
+        if !has("ray_pf_exact") {
+            cfg.ray_pf_exact = RayPfConfig::for_env(&cfg.env.human, &cfg.env.sensors);
         }
         cfg.validate()?;
         Ok(cfg)
@@ -283,6 +292,7 @@ pub fn run(
         let mut pf = ParticleFilter::new(cfg.pf.clone(), &mut rng)?;
         let mut kf = KalmanFilter::new(cfg.kf.clone())?;
         let mut ray = RayParticleFilter::new(cfg.ray_pf.clone(), &mut rng)?;
+        let mut exact = RayParticleFilter::new(cfg.ray_pf_exact.clone(), &mut rng)?;
         let mut frames = Vec::with_capacity(range.len());
         for i in range.clone() {
             splits.test.observation_into(i, &mut obs);
@@ -291,6 +301,7 @@ pub fn run(
             pf.step(dt, z, &mut rng)?;
             kf.step(dt, z)?;
             ray.step(dt, &obs.readings, &mut rng)?;
+            exact.step(dt, &obs.readings, &mut rng)?;
             let point = |mean: [f32; 2], inside: bool| TrackPoint {
                 mean,
                 inside95: inside,
@@ -303,6 +314,7 @@ pub fn run(
                     point(pf.estimate().position(), pf.contains95(truth)),
                     point(kf.estimate().position(), kf.contains95(truth)),
                     point(ray.estimate().position(), ray.contains95(truth)),
+                    point(exact.estimate().position(), exact.contains95(truth)),
                 ],
             });
         }
@@ -319,9 +331,14 @@ pub fn run(
             .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
         // Start at the first detection, as the trackers' scores do.
         let first = frames.iter().position(|f| f.has_input).unwrap_or(0);
-        let names: Vec<String> = ["particle filter", "Kalman filter", "ray particle filter"]
-            .map(String::from)
-            .to_vec();
+        let names: Vec<String> = [
+            "particle filter",
+            "Kalman filter",
+            "ray PF",
+            "ray PF, exact cone rays",
+        ]
+        .map(String::from)
+        .to_vec();
         let title = format!(
             "held-out episode, {:.0} s, seed {seed}",
             frames.len() as f32 * dt
@@ -347,6 +364,16 @@ pub fn run(
         seconds: start.elapsed().as_secs_f64(),
         figures,
     })
+}
+
+/// The ray filter with the continuous-cone (wedge) sensor model: it does not know how the
+/// simulator samples the cone. Its range σ is wider because the wedge leaves out the
+/// discrete rays: at 0.07 m its 95% region held the truth 89.5% of the time over 30 episodes
+/// (`insideout paper --episodes 30`), at 0.05 m about 70%.
+pub fn continuous_cone(mut c: RayPfConfig) -> RayPfConfig {
+    c.model.rays_per_sensor = 0;
+    c.model.range_sigma_abs = 0.08;
+    c
 }
 
 /// Replaces every return's centre-ray point and direction by the true hit of the cone ray that
