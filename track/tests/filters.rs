@@ -177,3 +177,49 @@ fn long_run_without_input_stays_finite_inside_with_growing_uncertainty() {
     assert!(traces[2].0 > 1.5, "{traces:?}");
     assert!(pf.particles().x.iter().all(|x| x.abs() <= 2.0));
 }
+
+#[test]
+fn random_turn_tracks_and_covers_the_gaps() {
+    // The synthetic walker is the random-turn walk at 1 m/s and 1 rad/√s; seen 1 s, then
+    // blind 1 s, repeatedly. The random-turn PF must track as well as constant velocity and
+    // its 95% region must hold the truth in the gaps about as often as it claims.
+    let (mut cv_e, mut rt_e, mut covered, mut n) = (vec![], vec![], 0, 0);
+    for seed in 20..24 {
+        let path = walk(seed, 2000, 1.0, 1.0);
+        let mut rng = StdRng::seed_from_u64(seed);
+        let base = PfConfig {
+            meas_sigma: 0.05,
+            accel_sigma: 0.7,
+            ..PfConfig::default()
+        };
+        let rt_cfg = PfConfig {
+            random_turn: Some(RandomTurn::default()),
+            ..base.clone()
+        };
+        let mut cv = ParticleFilter::new(base, &mut rng).unwrap();
+        let mut rt = ParticleFilter::new(rt_cfg, &mut rng).unwrap();
+        for (k, p) in path.iter().enumerate() {
+            let seen = (k / 33) % 2 == 0;
+            let z = seen.then(|| noisy(*p, SIGMA, &mut rng));
+            cv.step(DT, z, &mut rng).unwrap();
+            rt.step(DT, z, &mut rng).unwrap();
+            if !seen && k > 66 {
+                let t = [p[0], p[1]];
+                cv_e.push((cv.estimate().position(), t));
+                rt_e.push((rt.estimate().position(), t));
+                covered += rt.contains95(t) as usize;
+                n += 1;
+            }
+        }
+    }
+    let (cv, rt) = (rmse(&cv_e), rmse(&rt_e));
+    let cover = covered as f32 / n as f32;
+    assert!(
+        rt < 1.05 * cv,
+        "gap RMSE: random turn {rt} m, constant velocity {cv} m"
+    );
+    assert!(
+        (0.85..=0.995).contains(&cover),
+        "random-turn cover95 in gaps {cover}"
+    );
+}
