@@ -61,17 +61,17 @@ impl Trackers {
 const NAMES: [&str; 3] = ["pf", "kf", "ray_pf"];
 
 fn assert_sane(o: &[Out; 3], h: &HumanConfig, what: &str) {
-    for (k, t) in o.iter().enumerate() {
+    for (t, name) in o.iter().zip(NAMES) {
         assert!(
             t.pos.iter().all(|v| v.is_finite()) && t.var.is_finite(),
             "{what}: {} not finite: {t:?}",
-            NAMES[k]
+            name
         );
         let m = h.workspace_half + 1e-3;
         assert!(
             t.pos[0].abs() <= m && t.pos[1].abs() <= m,
             "{what}: {} left the workspace: {t:?}",
-            NAMES[k]
+            name
         );
     }
 }
@@ -119,13 +119,13 @@ fn dropout_for_seconds_grows_uncertainty() {
             r.distance = 2.0;
         }
     });
-    for k in 0..3 {
+    for (k, name) in NAMES.iter().enumerate() {
         let before = mean_var(&outs[150..200], k);
         let late = mean_var(&outs[300..333], k);
         assert!(
             late > 4.0 * before,
             "{}: variance {before} before vs {late} late in the dropout",
-            NAMES[k]
+            name
         );
     }
 }
@@ -141,13 +141,13 @@ fn all_sensors_seeing_nothing_keeps_trackers_in_the_room() {
     });
     // The detector-fed filters have no input: their uncertainty grows. The ray filter learns the
     // person is beyond every sensor's reach, which still leaves far more room than one detection.
-    for k in 0..3 {
+    for (k, name) in NAMES.iter().enumerate() {
         let before = mean_var(&outs[150..200], k);
         let late = mean_var(&outs[300..333], k);
         assert!(
             late > 2.0 * before,
             "{}: variance {before} before vs {late} late",
-            NAMES[k]
+            name
         );
     }
 }
@@ -175,12 +175,12 @@ fn a_stuck_sensor_does_not_derail_the_trackers() {
             / n)
             .sqrt()
     };
-    for k in 0..3 {
+    for (k, name) in NAMES.iter().enumerate() {
         let (c, s) = (rmse(&clean, k), rmse(&stuck, k));
         assert!(
             s.is_finite() && s < 1.5,
             "{}: RMSE {s} with a stuck sensor (clean {c})",
-            NAMES[k]
+            name
         );
     }
 }
@@ -191,7 +191,7 @@ fn ten_times_the_noise_stays_finite_and_bounded() {
     cfg.sensors.noise_abs *= 10.0;
     cfg.sensors.noise_rel *= 10.0;
     let (outs, truths) = run(&cfg, 300, 0..0, &|_| {});
-    for k in 0..3 {
+    for (k, name) in NAMES.iter().enumerate() {
         let n = outs.len() as f32;
         let rmse = (outs
             .iter()
@@ -200,6 +200,6 @@ fn ten_times_the_noise_stays_finite_and_bounded() {
             .sum::<f32>()
             / n)
             .sqrt();
-        assert!(rmse < 1.0, "{}: RMSE {rmse} m at 10x noise", NAMES[k]);
+        assert!(rmse < 1.0, "{}: RMSE {rmse} m at 10x noise", name);
     }
 }

@@ -4,8 +4,10 @@
 use insideout::paper::{self, PaperConfig};
 
 fn small() -> PaperConfig {
-    let mut cfg = PaperConfig::default();
-    cfg.episodes = 6;
+    let mut cfg = PaperConfig {
+        episodes: 6,
+        ..PaperConfig::default()
+    };
     cfg.env.episode.max_steps = 300;
     cfg.train.epochs = 3;
     cfg
