@@ -75,7 +75,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut rcfg = RayPfConfig::for_env(&cfg.human, &cfg.sensors);
         // Quick what-ifs without recompiling: RAY_SIGMA, RAY_LAT, RAY_HIT, RAY_ACCEL, RAY_CV
         // (constant velocity instead of the random turn), RAY_POS (its position noise), RAY_WEDGE
-        // (the floor-plane wedge instead of the exact cone rays).
+        // (the floor-plane wedge instead of the exact cone rays), RAY_N (particles).
         let var = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f32>().ok());
         if let Some(v) = var("RAY_SIGMA") {
             rcfg.model.range_sigma_abs = v;
@@ -88,6 +88,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         if let Some(v) = var("RAY_ACCEL") {
             rcfg.accel_sigma = v;
+        }
+        if let Some(v) = var("RAY_N") {
+            rcfg.num_particles = v as usize;
         }
         if std::env::var("RAY_WEDGE").is_ok() {
             rcfg.model.rays_per_sensor = 0;
