@@ -82,6 +82,25 @@ impl RayPfConfig {
         }
     }
 
+    /// The defaults for the env with a continuous-cone sensor model (the floor-plane wedge,
+    /// `model.rays_per_sensor = 0`): what a real single-zone sensor allows, since it does not
+    /// sample its cone with the simulator's 9 rays. The wedge model leaves more unexplained
+    /// (the nearest of 9 sampled rays lies beyond the cone's nearest point), so its range
+    /// sigma and position noise are wider and its lateral edge sharper. On the env
+    /// (`track_env`, 6 episodes, wedge): range sigma 0.08 m, turn position noise 0.25 m/√s,
+    /// lateral sigma 0.02 m gave 0.070 m on frames with returns, 0.213 m within 1 s gaps and
+    /// 97% coverage, against 0.081 m / 0.222 m / 90% with range sigma 0.08 alone.
+    pub fn continuous_cone_for_env(human: &HumanConfig, tof: &TofConfig) -> Self {
+        let mut c = RayPfConfig::for_env(human, tof);
+        c.model.rays_per_sensor = 0;
+        c.model.range_sigma_abs = 0.08;
+        c.model.lateral_sigma = 0.02;
+        if let Some(t) = c.random_turn.as_mut() {
+            t.pos_sigma = 0.25;
+        }
+        c
+    }
+
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), TrackError> {
         validate_common(

@@ -39,28 +39,37 @@ fn ray_pf_tracks_a_synthetic_person() {
 #[test]
 fn ray_pf_on_the_env_is_finite_and_locks() {
     let cfg = EnvConfig::default();
-    let mut env = Env::new(cfg.clone()).unwrap();
-    env.reset(Some(21));
-    let mut rng = StdRng::seed_from_u64(21);
-    let mut f =
-        RayParticleFilter::new(RayPfConfig::for_env(&cfg.human, &cfg.sensors), &mut rng).unwrap();
-    let mut errs = vec![];
-    for _ in 0..600 {
-        let s = env.step(&Action::Auto).unwrap();
-        f.step(cfg.physics.sensor_period, &s.observation.readings, &mut rng)
-            .unwrap();
-        let e = f.estimate();
-        assert!(
-            e.is_finite() && e.mean[0].abs() <= 2.0 && e.mean[1].abs() <= 2.0,
-            "{e:?}"
-        );
-        if f.is_locked() && s.observation.human_returns() > 0 {
-            errs.push((e.position(), [s.info.human.x, s.info.human.y]));
+    let exact = RayPfConfig::for_env(&cfg.human, &cfg.sensors);
+    let wedge = RayPfConfig::continuous_cone_for_env(&cfg.human, &cfg.sensors);
+    assert_eq!(wedge.model.rays_per_sensor, 0);
+    // Bounds: measured 0.04-0.05 m (exact rays) and 0.07-0.09 m (continuous cone) over
+    // whole episodes; a 600-frame stretch is noisier.
+    for (name, rcfg, bound) in [("exact", exact, 0.12), ("continuous", wedge, 0.2)] {
+        let mut env = Env::new(cfg.clone()).unwrap();
+        env.reset(Some(21));
+        let mut rng = StdRng::seed_from_u64(21);
+        let mut f = RayParticleFilter::new(rcfg, &mut rng).unwrap();
+        let mut errs = vec![];
+        for _ in 0..600 {
+            let s = env.step(&Action::Auto).unwrap();
+            f.step(cfg.physics.sensor_period, &s.observation.readings, &mut rng)
+                .unwrap();
+            let e = f.estimate();
+            assert!(
+                e.is_finite() && e.mean[0].abs() <= 2.0 && e.mean[1].abs() <= 2.0,
+                "{name}: {e:?}"
+            );
+            if f.is_locked() && s.observation.human_returns() > 0 {
+                errs.push((e.position(), [s.info.human.x, s.info.human.y]));
+            }
         }
+        assert!(f.is_locked(), "{name}");
+        let e = rmse(&errs);
+        assert!(
+            e < bound,
+            "{name}: ray PF RMSE on env frames with returns {e} m"
+        );
     }
-    assert!(f.is_locked());
-    let e = rmse(&errs);
-    assert!(e < 0.2, "ray PF RMSE on env frames with returns {e} m");
 }
 
 #[test]
