@@ -16,7 +16,7 @@ pub struct Args {
     /// sections and `episodes`; left-out parts keep the defaults.
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// Where the figure goes.
+    /// Where the figure (trajectory.png, trajectory.svg) and report.json go.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Episodes to simulate (overrides the config).
@@ -55,6 +55,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let report = paper::run(&cfg, args.seed, Some(&args.out), &mut progress)?;
     bar.finish_and_clear();
+    let json_path = args.out.join("report.json");
+    std::fs::write(
+        &json_path,
+        serde_json::to_string_pretty(&report.to_json())? + "\n",
+    )
+    .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", json_path.display()))?;
     if args.json {
         println!("{}", serde_json::to_string(&report.to_json())?);
     } else {

@@ -329,8 +329,9 @@ pub fn run(
     if let (Some(dir), Some(frames)) = (out, figure_episode) {
         std::fs::create_dir_all(dir)
             .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
-        // Start at the first detection, as the trackers' scores do.
+        // Start at the first detection, as the trackers' scores do; 20 s keep the paths readable.
         let first = frames.iter().position(|f| f.has_input).unwrap_or(0);
+        let last = (first + (20.0 / dt).round() as usize).min(frames.len());
         let names: Vec<String> = [
             "particle filter",
             "Kalman filter",
@@ -340,11 +341,11 @@ pub fn run(
         .map(String::from)
         .to_vec();
         let title = format!(
-            "held-out episode, {:.0} s, seed {seed}",
-            frames.len() as f32 * dt
+            "first held-out episode, {:.0} s from the first detection, seed {seed}",
+            (last - first) as f32 * dt
         );
         let fig = figure::trajectory_figure(
-            &frames[first..],
+            &frames[first..last],
             &names,
             cfg.env.human.workspace_half,
             &title,
