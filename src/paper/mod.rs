@@ -66,7 +66,7 @@ impl Default for PaperConfig {
         PaperConfig {
             pf: PfConfig::for_human(&env.human),
             kf: KfConfig::for_human(&env.human),
-            ray_pf: continuous_cone(RayPfConfig::for_env(&env.human, &env.sensors)),
+            ray_pf: RayPfConfig::continuous_cone_for_env(&env.human, &env.sensors),
             ray_pf_exact: RayPfConfig::for_env(&env.human, &env.sensors),
             episodes: 100,
             split: SplitConfig::default(),
@@ -107,7 +107,7 @@ impl PaperConfig {
             cfg.kf = KfConfig::for_human(&cfg.env.human);
         }
         if !has("ray_pf") {
-            cfg.ray_pf = continuous_cone(RayPfConfig::for_env(&cfg.env.human, &cfg.env.sensors));
+            cfg.ray_pf = RayPfConfig::continuous_cone_for_env(&cfg.env.human, &cfg.env.sensors);
         }
         if !has("ray_pf_exact") {
             cfg.ray_pf_exact = RayPfConfig::for_env(&cfg.env.human, &cfg.env.sensors);
@@ -365,16 +365,6 @@ pub fn run(
         seconds: start.elapsed().as_secs_f64(),
         figures,
     })
-}
-
-/// The ray filter with the continuous-cone (wedge) sensor model: it does not know how the
-/// simulator samples the cone. Its range σ is wider because the wedge leaves out the
-/// discrete rays: at 0.07 m its 95% region held the truth 89.5% of the time over 30 episodes
-/// (`insideout paper --episodes 30`), at 0.05 m about 70%.
-pub fn continuous_cone(mut c: RayPfConfig) -> RayPfConfig {
-    c.model.rays_per_sensor = 0;
-    c.model.range_sigma_abs = 0.08;
-    c
 }
 
 /// Replaces every return's centre-ray point and direction by the true hit of the cone ray that
