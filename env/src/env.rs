@@ -167,6 +167,21 @@ pub struct Env {
     done: bool,
 }
 
+/// Errors unless every joint target is a number inside the configured range (NaN fails too).
+fn check_targets(r: &crate::robot::RobotConfig, q: &[f32; NUM_JOINTS]) -> Result<(), EnvError> {
+    for (j, &v) in q.iter().enumerate() {
+        if !(v >= r.joint_low[j] && v <= r.joint_high[j]) {
+            return Err(EnvError::Action {
+                joint: j,
+                value: v,
+                low: r.joint_low[j],
+                high: r.joint_high[j],
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Derives independent stream seeds from one episode seed (SplitMix64 finaliser).
 fn stream_seed(seed: u64, stream: u64) -> u64 {
     let mut z = seed.wrapping_add(stream.wrapping_mul(0x9E37_79B9_7F4A_7C15));
@@ -313,17 +328,8 @@ impl Env {
         x: f32,
         y: f32,
     ) -> Result<&Observation, EnvError> {
+        check_targets(&self.cfg.robot, &q)?;
         let r = &self.cfg.robot;
-        for (j, &v) in q.iter().enumerate() {
-            if !(v >= r.joint_low[j] && v <= r.joint_high[j]) {
-                return Err(EnvError::Action {
-                    joint: j,
-                    value: v,
-                    low: r.joint_low[j],
-                    high: r.joint_high[j],
-                });
-            }
-        }
         if !(x.is_finite() && y.is_finite() && self.cfg.human.contains(x, y)) {
             return Err(EnvError::Config(ConfigError::invalid(
                 "human position",
@@ -386,17 +392,7 @@ impl Env {
                 }
             }
             Action::JointTargets(q) => {
-                let r = &self.cfg.robot;
-                for (j, &v) in q.iter().enumerate() {
-                    if !(v >= r.joint_low[j] && v <= r.joint_high[j]) {
-                        return Err(EnvError::Action {
-                            joint: j,
-                            value: v,
-                            low: r.joint_low[j],
-                            high: r.joint_high[j],
-                        });
-                    }
-                }
+                check_targets(&self.cfg.robot, q)?;
                 self.automatic = false;
                 self.targets.goal = *q;
             }

@@ -87,28 +87,12 @@ pub const MAX_CONE_RAYS: usize = 16;
 /// The env's sunflower cone pattern: `n` unit rays within `half` (rad) of `axis`; ray 0 on the
 /// axis, ray `k` at polar angle `half·sqrt(k/(n-1))` and azimuth `k` golden angles measured
 /// from `up` (the ring's axis) in the plane normal to `axis`. Mirrors
-/// `insideout_env::tof::cone_directions` (a test holds them equal).
+/// through [`insideout_env::tof::cone_directions`], the env's own pattern.
 pub fn cone_rays(axis: [f32; 3], up: [f32; 3], half: f32, n: usize) -> Vec<[f32; 3]> {
-    let norm = |v: [f32; 3]| {
-        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        [v[0] / l, v[1] / l, v[2] / l]
-    };
-    let e1 = norm(up);
-    let e2 = cross(axis, e1);
-    let golden = std::f32::consts::PI * (3.0 - 5.0_f32.sqrt());
-    (0..n)
-        .map(|k| {
-            if k == 0 {
-                return axis;
-            }
-            let theta = half * (k as f32 / (n - 1) as f32).sqrt();
-            let phi = golden * k as f32;
-            let (st, ct) = theta.sin_cos();
-            let (sp, cp) = phi.sin_cos();
-            norm(std::array::from_fn(|i| {
-                axis[i] * ct + (e1[i] * cp + e2[i] * sp) * st
-            }))
-        })
+    use insideout_env::rapier3d::prelude::Vector;
+    insideout_env::tof::cone_directions(Vector::from(axis), Vector::from(up), half, n)
+        .into_iter()
+        .map(|v| v.to_array())
         .collect()
 }
 
