@@ -29,13 +29,29 @@ enum Cmd {
     Bench(cmd::bench::Args),
 }
 
-fn main() -> anyhow::Result<()> {
-    match Cli::parse().cmd {
+fn main() -> std::process::ExitCode {
+    let result = match Cli::parse().cmd {
         Cmd::Demo(a) => cmd::demo::run(a),
         Cmd::Generate(a) => cmd::generate::run(a),
         Cmd::Train(a) => cmd::train::run(a),
         Cmd::Eval(a) => cmd::eval::run(a),
         Cmd::Paper(a) => cmd::paper::run(a),
         Cmd::Bench(a) => cmd::bench::run(a),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            // The error chain in one line, each cause once (typed errors already quote their
+            // source); a user's bad input is not a crash, so no backtrace.
+            let mut msg = e.to_string();
+            for cause in e.chain().skip(1) {
+                let c = cause.to_string();
+                if !msg.contains(&c) {
+                    msg = format!("{msg}: {c}");
+                }
+            }
+            eprintln!("error: {msg}");
+            std::process::ExitCode::FAILURE
+        }
     }
 }
