@@ -20,8 +20,12 @@ fn check(result: Result<EnvConfig, ConfigError>) {
             cfg.validate().expect("an accepted config must validate");
             let mut env = Env::new(cfg).expect("an accepted config must build an env");
             env.reset(Some(0));
-            // A handful of steps: accepted configs simulate without NaN.
+            // A handful of steps: accepted configs simulate without NaN (a config may set a
+            // very short episode, after which a reset is due).
             for _ in 0..3 {
+                if env.is_done() {
+                    env.reset(None);
+                }
                 let s = env.step(&Action::Auto).expect("step");
                 assert!(s.reward.is_finite());
             }
