@@ -7,18 +7,9 @@
 //! `cargo bench --bench env_step`
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use insideout::env::bench_scene::per_physics_step;
 use insideout::env::caster::CasterKind;
 use insideout::env::prelude::*;
-
-/// The MuJoCo comparison's config: one env step = one 2 ms physics step, 48 single rays.
-fn per_physics_step(caster: CasterKind) -> EnvConfig {
-    let mut cfg = EnvConfig::default();
-    cfg.physics.sensor_period = cfg.physics.dt;
-    cfg.sensors.rays_per_sensor = 1;
-    cfg.sensors.caster = caster;
-    cfg.episode.max_steps = u32::MAX;
-    cfg
-}
 
 fn env(cfg: EnvConfig) -> Env {
     let mut env = Env::new(cfg).expect("the config is valid");

@@ -6,20 +6,14 @@
 //! `cargo bench --bench raycast`
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use insideout::env::bench_scene::mid_episode;
 use insideout::env::caster::CasterKind;
 use insideout::env::prelude::*;
 use insideout::env::rapier3d::prelude::Vector;
 
-/// A mid-episode env whose sensors cast `rays` rays each.
+/// A mid-episode env whose sensors cast `rays` rays each (the default, analytic caster).
 fn env_with(rays: usize) -> Env {
-    let mut cfg = EnvConfig::default();
-    cfg.sensors.rays_per_sensor = rays;
-    let mut env = Env::new(cfg).expect("the default config is valid");
-    env.reset(Some(7));
-    for _ in 0..20 {
-        env.step(&Action::Auto).expect("a fresh episode steps");
-    }
-    env
+    mid_episode(rays, CasterKind::Analytic).expect("the default scene steps")
 }
 
 fn one_ray(c: &mut Criterion) {

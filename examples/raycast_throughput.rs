@@ -7,26 +7,14 @@
 
 use std::time::{Duration, Instant};
 
+use insideout::env::bench_scene::mid_episode;
 use insideout::env::caster::CasterKind;
 use insideout::env::prelude::*;
-
-/// A mid-episode env whose sensors cast `rays` rays each.
-fn env_with(rays: usize, caster: CasterKind) -> Result<Env, Box<dyn std::error::Error>> {
-    let mut cfg = EnvConfig::default();
-    cfg.sensors.rays_per_sensor = rays;
-    cfg.sensors.caster = caster;
-    let mut env = Env::new(cfg)?;
-    env.reset(Some(7));
-    for _ in 0..20 {
-        env.step(&Action::Auto)?;
-    }
-    Ok(env)
-}
 
 /// Rays per second of batches of `batch` rays (1, 48 or 432) on one thread for `secs`.
 fn rays_per_s(batch: usize, caster: CasterKind, secs: f64) -> Result<f64, String> {
     let rays = if batch == 48 * 9 { 9 } else { 1 };
-    let mut env = env_with(rays, caster).map_err(|e| e.to_string())?;
+    let mut env = mid_episode(rays, caster).map_err(|e| e.to_string())?;
     let max = env.config().sensors.max_range;
     let (o, d) = {
         let r = &env.observation().readings[0];

@@ -13,7 +13,7 @@
 //! Layout: `config.rs` (timing and the aggregate config), `robot.rs` (UR10 kinematics and joint
 //! targets), `human.rs` (the walk), `tof.rs` (the rangers), `world.rs` (the rapier scene and
 //! ray casts), `env.rs` (the Gymnasium contract), `vec_env.rs`, `samples.rs`, `space.rs`,
-//! `capsule.rs` (capsule distances and ray casts), `caster.rs` (the sensors' analytic ray caster), `render.rs` (top-down figures).
+//! `capsule.rs` (capsule distances and ray casts), `caster.rs` (the sensors' analytic ray caster), `bench_scene.rs` (the scenes benchmarks share), `render.rs` (top-down figures).
 //!
 //! ```no_run
 //! use insideout_env::prelude::*;
@@ -29,6 +29,7 @@
 
 #![warn(missing_docs)]
 
+pub mod bench_scene;
 pub mod capsule;
 pub mod caster;
 pub mod config;

@@ -10,6 +10,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
+use insideout::env::bench_scene::{mid_episode, per_physics_step};
 use insideout::env::caster::CasterKind;
 use insideout::env::prelude::*;
 use insideout::learn::{Dataset, Detector, DetectorKind, TrainConfig};
@@ -81,26 +82,13 @@ fn rate(secs: f64, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<
     Ok(n as f64 / start.elapsed().as_secs_f64())
 }
 
-/// A mid-episode env with `rays` rays per sensor cast by `caster`.
-fn env_with(rays: usize, caster: CasterKind) -> anyhow::Result<Env> {
-    let mut cfg = EnvConfig::default();
-    cfg.sensors.rays_per_sensor = rays;
-    cfg.sensors.caster = caster;
-    let mut env = Env::new(cfg)?;
-    env.reset(Some(7));
-    for _ in 0..20 {
-        env.step(&Action::Auto)?;
-    }
-    Ok(env)
-}
-
 /// Rays per second of full scans (48 sensors × `rays`) on `threads` threads, one env each.
 fn scan_rate(rays: usize, caster: CasterKind, threads: usize, secs: f64) -> anyhow::Result<f64> {
     std::thread::scope(|s| {
         let workers: Vec<_> = (0..threads)
             .map(|_| {
                 s.spawn(move || -> anyhow::Result<f64> {
-                    let mut env = env_with(rays, caster)?;
+                    let mut env = mid_episode(rays, caster)?;
                     let per_scan = (env.sensors().len() * rays) as f64;
                     let mut out = Vec::new();
                     let r = rate(secs, || {
@@ -144,7 +132,7 @@ fn rays(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
         json!(scan_rate(9, Rapier, 1, secs)?),
     );
     // One ray against the scene, the scene already gathered.
-    let mut env = env_with(1, Analytic)?;
+    let mut env = mid_episode(1, Analytic)?;
     let max = env.config().sensors.max_range;
     let r = &env.observation().readings[0];
     let (o, d) = (r.origin.into(), r.direction.into());
@@ -161,16 +149,6 @@ fn rays(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
     })?;
     f.insert("ray_single_rapier_ns".into(), json!(1e9 / one_rapier));
     Ok(())
-}
-
-/// The MuJoCo anchor's job: one env step = one 2 ms physics step and 48 single rays.
-fn per_physics_step(caster: CasterKind) -> EnvConfig {
-    let mut cfg = EnvConfig::default();
-    cfg.physics.sensor_period = cfg.physics.dt;
-    cfg.sensors.rays_per_sensor = 1;
-    cfg.sensors.caster = caster;
-    cfg.episode.max_steps = u32::MAX;
-    cfg
 }
 
 /// Steps per second of the 2 ms physics step alone (targets, walk and rapier; no sensing).

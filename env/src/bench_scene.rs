@@ -1,0 +1,32 @@
+//! The scenes every throughput measurement uses (the `insideout bench` command, the criterion
+//! benches, the raycast example), defined once so their figures measure the same work.
+
+use crate::caster::CasterKind;
+use crate::config::EnvConfig;
+use crate::env::{Action, Env};
+use crate::error::EnvError;
+
+/// The MuJoCo anchor's job: one env step is one 2 ms physics step with 48 single rays cast
+/// after it, by `caster`, in an episode that never truncates.
+pub fn per_physics_step(caster: CasterKind) -> EnvConfig {
+    let mut cfg = EnvConfig::default();
+    cfg.physics.sensor_period = cfg.physics.dt;
+    cfg.sensors.rays_per_sensor = 1;
+    cfg.sensors.caster = caster;
+    cfg.episode.max_steps = u32::MAX;
+    cfg
+}
+
+/// The default scene with `rays` rays per sensor cast by `caster`, reset with seed 7 and
+/// stepped 20 times so the arm and the person are mid-motion.
+pub fn mid_episode(rays: usize, caster: CasterKind) -> Result<Env, EnvError> {
+    let mut cfg = EnvConfig::default();
+    cfg.sensors.rays_per_sensor = rays;
+    cfg.sensors.caster = caster;
+    let mut env = Env::new(cfg)?;
+    env.reset(Some(7));
+    for _ in 0..20 {
+        env.step(&Action::Auto)?;
+    }
+    Ok(env)
+}
