@@ -58,7 +58,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::action::{Action, check_scale, check_targets};
 use crate::capsule::segment_distance;
-use crate::caster::Caster;
+use crate::caster::{Caster, CasterKind};
 use crate::config::EnvConfig;
 use crate::error::{ConfigError, EnvError};
 use crate::human::{HumanPose, Walker};
@@ -386,6 +386,9 @@ impl Env {
 
     /// Casts the rays and fills the observation and ground truth from the current world.
     fn sense(&mut self) {
+        if self.cfg.sensors.caster == CasterKind::Rapier {
+            self.world.refresh_queries();
+        }
         let poses = self.world.link_poses();
         let (sensors, layout, obs, info, rng) = (
             &self.sensors,

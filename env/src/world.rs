@@ -12,9 +12,11 @@
 //! the DH forward kinematics of the commanded trajectory (kinematic). Either way its links are
 //! the same colliders with the same labels in the same rapier world: the casters, the own-link
 //! exclusion and the reference query pipeline cannot tell the modes apart. In kinematic mode
-//! nothing in the world is dynamic: [`World::step`] places the links and the person where they
-//! were commanded and runs only rapier's collision-detection update (the colliders follow their
-//! bodies and the broad phase is refitted for rapier's queries), once per sensor period.
+//! nothing in the world is dynamic: [`World::step`] places the links' and the person's colliders
+//! where their bodies were commanded, once per sensor period, and nothing else. Rapier's
+//! broad phase, which only its query pipeline (the reference caster, [`World::cast`]) reads, is
+//! refitted on demand by [`World::refresh_queries`]: its collision-detection update allocates
+//! (about 16 blocks a call), and the default caster never needs it.
 //!
 //! Every change of pose gives the world a new [`World::stamp`], unique across worlds: a caster
 //! that keeps the scene's layout between scans re-reads the poses only when the stamp moved.
@@ -71,6 +73,8 @@ pub struct World {
     id: u64,
     /// Changes whenever a pose may have changed (see the module docs).
     stamp: u64,
+    /// Kinematic mode: colliders moved since rapier's broad phase was last refitted.
+    queries_stale: bool,
 }
 
 impl World {
@@ -135,6 +139,7 @@ impl World {
             qd: [0.0; NUM_JOINTS],
             id,
             stamp: id,
+            queries_stale: true,
         };
         world.set_joint_angles(q0);
         world
@@ -244,16 +249,48 @@ impl World {
         }
     }
 
-    /// Dynamic: one rapier physics step of `dt`. Kinematic: rapier's collision-detection update
-    /// only, which brings the colliders and the broad phase to the poses set since (nothing is
-    /// simulated: every moving body is placed).
+    /// Dynamic: one rapier physics step of `dt`. Kinematic: the moving bodies' colliders are
+    /// placed at their bodies' poses set since (nothing is simulated: every moving body is
+    /// placed); rapier's broad phase waits for [`World::refresh_queries`].
     pub fn step(&mut self) {
         if self.joints.is_some() {
             self.physics.step();
         } else {
-            self.physics.detect_collisions(&(), &());
+            self.place_colliders();
+            self.queries_stale = true;
         }
         self.touch();
+    }
+
+    /// Brings rapier's broad phase (the bounding-volume tree its query pipeline walks) up to
+    /// the colliders' poses: needed before [`World::cast`] or [`World::cast_ray`] after a
+    /// kinematic [`World::step`], a no-op otherwise. [`crate::Env`] calls it before every
+    /// scan with [`crate::CasterKind::Rapier`], as [`crate::low_level::world`] does.
+    pub fn refresh_queries(&mut self) {
+        if self.queries_stale {
+            self.physics.detect_collisions(&(), &());
+            self.queries_stale = false;
+        }
+    }
+
+    /// Kinematic mode: each moving body's colliders at the body's pose (what rapier's
+    /// collision-detection update would do first), without allocating.
+    fn place_colliders(&mut self) {
+        let PhysicsWorld {
+            bodies, colliders, ..
+        } = &mut self.physics;
+        for handle in self.links[1..].iter().chain([&self.human]) {
+            let Some(body) = bodies.get(*handle) else {
+                continue;
+            };
+            let pose = *body.position();
+            for c in body.colliders() {
+                if let Some(co) = colliders.get_mut(*c) {
+                    let local = co.position_wrt_parent().copied().unwrap_or(Pose::IDENTITY);
+                    co.set_position(pose * local);
+                }
+            }
+        }
     }
 
     /// Joint angles (rad).
@@ -300,7 +337,8 @@ impl World {
         std::array::from_fn(|i| self.link_pose(i))
     }
 
-    /// The nearest return of one sensor among its cone rays, as of the last physics step.
+    /// The nearest return of one sensor among its cone rays, as of the last physics step
+    /// (kinematic mode: of the last [`World::refresh_queries`]).
     pub fn cast(&self, sensor: &Sensor, link_pose: &Pose, max_range: f32) -> Option<Return> {
         let filter = QueryFilter::default().exclude_rigid_body(self.links[sensor.link]);
         let qp = self.physics.broad_phase.as_query_pipeline(
@@ -329,7 +367,7 @@ impl World {
 
     /// The first hit of one world-frame ray (unit `dir`) within `max_range`, through rapier's
     /// query pipeline, ignoring the colliders of link `exclude_link` (0..=6; any other value
-    /// excludes nothing).
+    /// excludes nothing). Kinematic mode: as of the last [`World::refresh_queries`].
     pub fn cast_ray(
         &self,
         origin: Vector,

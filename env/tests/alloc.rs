@@ -1,7 +1,7 @@
 //! Heap use per step after reset, counted by a global allocator that tallies every allocation.
 //!
 //! The env's own work — targets, walk, both ray casters, readings, the observation copy — allocates
-//! nothing per step. Rapier's `PhysicsPipeline::step` does, and that cannot be changed from here:
+//! nothing per step, and a kinematic-mode step allocates nothing at all. Rapier's `PhysicsPipeline::step` does, and that cannot be changed from here:
 //! its multibody solver builds nalgebra `DVector`s (clones, `from_element`, matrix-vector
 //! products) and its island solver a cursor `Vec`, about 15 allocations (~0.8 kB) per 2 ms
 //! physics step on this scene. The tests pin both facts: sensing allocates exactly nothing,
@@ -140,10 +140,10 @@ fn sensing_allocates_nothing_and_rapier_allocates_what_was_measured() {
 }
 
 #[test]
-fn a_kinematic_step_allocates_what_was_measured() {
-    // Kinematic arm: no multibody; one rapier collision-detection update per frame. Measured
-    // 15.6 allocations, 15.3 kB per env.step() (rapier's update; the scan allocates nothing,
-    // see above): the target of zero is missed, and this pins the ceiling.
+fn a_kinematic_step_allocates_nothing() {
+    // Kinematic arm: no multibody, and the links' colliders are placed directly; rapier's
+    // collision-detection update (about 16 allocations, 15 kB a call) runs only for rapier's
+    // own queries, which the default caster never makes.
     const STEPS: usize = 300;
     let mut cfg = EnvConfig::default();
     cfg.robot.mode = insideout_env::ArmMode::Kinematic;
@@ -153,19 +153,24 @@ fn a_kinematic_step_allocates_what_was_measured() {
     for _ in 0..20 {
         env.step_into(&Action::Auto, &mut out).unwrap();
     }
-    let (n, bytes) = counted(|| {
+    let counts = counted(|| {
         for _ in 0..STEPS {
             env.step_into(&Action::Auto, &mut out).unwrap();
         }
     });
-    eprintln!(
-        "kinematic: {:.2} allocations, {:.0} B per env.step()",
-        n as f64 / STEPS as f64,
-        bytes as f64 / STEPS as f64
+    assert_eq!(
+        counts,
+        (0, 0),
+        "a kinematic env.step() allocated ((count, bytes) over {STEPS} steps)"
     );
-    let steps = STEPS as u64;
-    assert!(
-        n <= 20 * steps && bytes <= 20_000 * steps,
-        "a kinematic env.step() allocates more than measured: {n} allocations, {bytes} B in {STEPS} steps"
-    );
+    // A reset episode allocates nothing either once warm (the walk and the readings reuse
+    // their buffers).
+    env.reset_in_place(Some(5));
+    env.step_into(&Action::Auto, &mut out).unwrap();
+    let again = counted(|| {
+        for _ in 0..STEPS {
+            env.step_into(&Action::Auto, &mut out).unwrap();
+        }
+    });
+    assert_eq!(again, (0, 0), "after a reset");
 }

@@ -1,10 +1,10 @@
 //! The analytic ray caster against rapier's query pipeline: the same labels and distances
-//! (within 1e-4 m) over thousands of frames of random arm motion, random teleported poses,
+//! (within 1e-4 m) over thousands of frames of random arm motion (dynamic and kinematic), random teleported poses,
 //! sensor origins inside the person, and random free rays from inside and outside every shape.
 
 use insideout_env::low_level::{self, Return, World};
 use insideout_env::prelude::*;
-use insideout_env::{CasterKind, NUM_JOINTS};
+use insideout_env::{ArmMode, CasterKind, NUM_JOINTS};
 use rand::{RngExt, SeedableRng, rngs::StdRng};
 use rapier3d::prelude::{QueryFilter, Ray, Vector};
 
@@ -184,14 +184,22 @@ fn casters_agree_over_random_episodes_single_rays_and_cones() {
     let mut tally = Tally::default();
     let mut labels = [0usize; 4];
     let mut frames = 0;
-    for (rays, seed) in [(1, 11u64), (9, 12), (1, 13)] {
+    // The kinematic arm places its colliders itself and refits rapier's broad phase only for
+    // rapier's queries: both casters must still see the same scene.
+    for (rays, seed, mode) in [
+        (1, 11u64, ArmMode::Dynamic),
+        (9, 12, ArmMode::Dynamic),
+        (1, 13, ArmMode::Dynamic),
+        (9, 14, ArmMode::Kinematic),
+    ] {
         let mut cfg = EnvConfig::default();
         cfg.sensors.rays_per_sensor = rays;
+        cfg.robot.mode = mode;
         let mut env = Env::new(cfg).unwrap();
         env.reset(Some(seed));
         for _ in 0..800 {
             env.step(&Action::Auto).unwrap();
-            let what = format!("rays {rays} seed {seed}");
+            let what = format!("rays {rays} seed {seed} {mode:?}");
             compare_frame(&mut env, &mut a, &mut r, &mut tally, &what);
             for x in a.iter().flatten() {
                 labels[x.label as usize] += 1;
@@ -199,7 +207,7 @@ fn casters_agree_over_random_episodes_single_rays_and_cones() {
             frames += 1;
         }
     }
-    assert_eq!(frames, 2400);
+    assert_eq!(frames, 3200);
     assert_mostly_exact(&tally);
     // The frames exercise every kind of return.
     let [_, human, robot, stat] = labels;

@@ -1,7 +1,8 @@
 //! Sensor kinds and measured effects: every reading reports the status and sigma its model
 //! says (single-zone and 8×8 multizone), a multizone sensor gives one reading per zone whose
 //! direction lies in that zone's cell, the range bias follows its formula, and a multizone
-//! config whose step is shorter than the frame is an error naming the field.
+//! config whose step is shorter than the frame is an error naming the field, and a small
+//! target placed on one zone's centre ray returns in that zone only, at the analytic distance.
 
 use insideout_env::prelude::*;
 use insideout_env::{SensorKind, Status};
@@ -158,4 +159,98 @@ fn a_step_shorter_than_the_multizone_frame_names_the_field() {
     let e = cfg.validate().unwrap_err().to_string();
     assert!(Env::new(cfg).is_err());
     assert!(e.contains("physics.sensor_period"), "{e}");
+}
+
+/// The noise-free 8×8 layout with a 2 cm ball for a person (a capsule as tall as it is wide),
+/// four sensors a ring so one of each ring faces the floor, and a small keep-out disc so balls
+/// may lie under the arm. The arm is kinematic, so that a teleport puts it exactly where it
+/// was before (a dynamic arm's first step after one depends on the solver's warm start).
+fn ball_scene() -> EnvConfig {
+    let mut cfg = multizone();
+    cfg.robot.mode = insideout_env::ArmMode::Kinematic;
+    cfg.sensors.sensors_per_ring = 4;
+    let mz = &mut cfg.sensors.multizone;
+    (mz.noise_abs, mz.noise_rel, mz.bias_abs, mz.bias_rel) = (0.0, 0.0, 0.0, 0.0);
+    (mz.invalid, mz.dropout) = (0.0, 0.0);
+    cfg.human.body.radius = 0.02;
+    cfg.human.body.height = 0.04;
+    cfg.room.keep_out = 0.1;
+    cfg
+}
+
+/// The distance along unit ray (`o`, `d`) to the sphere of radius `r` about `c`, if it hits.
+fn ray_sphere(o: [f32; 3], d: [f32; 3], c: [f32; 3], r: f32) -> Option<f32> {
+    let oc: Vec<f64> = (0..3).map(|i| (o[i] - c[i]) as f64).collect();
+    let b: f64 = (0..3).map(|i| oc[i] * d[i] as f64).sum();
+    let cc: f64 = oc.iter().map(|v| v * v).sum::<f64>() - (r as f64).powi(2);
+    let disc = b * b - cc;
+    (disc >= 0.0).then(|| (-b - disc.sqrt()) as f32)
+}
+
+#[test]
+fn a_target_placed_in_one_zone_returns_in_that_zone_only_at_the_analytic_distance() {
+    let cfg = ball_scene();
+    let (r, z0) = (cfg.human.body.radius, cfg.human.body.radius);
+    let n = cfg.sensors.multizone.zones;
+    let zones = n * n;
+    let mut env = Env::new(cfg).unwrap();
+    env.reset(Some(1));
+    let mut tested = std::collections::BTreeSet::new();
+    // Arm poses that hold the forearm level at different heights and headings; the ball
+    // parked in a corner first, where no downward zone sees it.
+    let poses = [
+        [0.0, -1.2, 1.2, -1.57, -1.57, 0.0],
+        [1.0, -1.0, 1.0, -1.0, -1.57, 0.0],
+        [-2.0, -1.1, 1.1, -1.2, -1.57, 0.0],
+    ];
+    for q in poses {
+        let obs = env.set_state(q, 1.9, 1.9).unwrap().clone();
+        for (k, zone) in obs.readings.iter().enumerate() {
+            // A zone that sees the bare floor (not the arm) at 0.6 m or more: put the ball on
+            // its centre ray, resting on the floor.
+            let (o, d) = (zone.origin, zone.direction);
+            let floor_hit = zone.label == Label::Static && zone.point[2].abs() < 1e-3;
+            if !floor_hit || d[2] > -0.3 || zone.distance < 0.6 || zone.distance > 3.0 {
+                continue;
+            }
+            let t = (z0 - o[2]) / d[2];
+            let c = [o[0] + t * d[0], o[1] + t * d[1], z0];
+            if c[0].abs() > 1.9 || c[1].abs() > 1.9 || c[0].hypot(c[1]) < 0.2 {
+                continue;
+            }
+            let seen = env.set_state(q, c[0], c[1]).unwrap().clone();
+            let block = k - k % zones;
+            for (m, other) in seen.readings[block..block + zones].iter().enumerate() {
+                if block + m == k {
+                    assert_eq!((other.origin, other.direction), (o, d));
+                    let want = ray_sphere(o, d, c, r).expect("the centre ray hits the ball");
+                    assert_eq!(
+                        other.label,
+                        Label::Human,
+                        "zone {m} of reading block {block}"
+                    );
+                    assert!(
+                        (other.distance - want).abs() < 1e-4,
+                        "zone {m}: {} m, analytic {want} m",
+                        other.distance
+                    );
+                } else {
+                    assert_ne!(
+                        other.label,
+                        Label::Human,
+                        "zone {m} sees the ball placed in zone {}",
+                        k % zones
+                    );
+                }
+            }
+            tested.insert((q.map(|v| v.to_bits()), k % zones));
+        }
+    }
+    // Enough different zones (the downward sensors' footprints on three poses) to mean it.
+    eprintln!("{} placements tested", tested.len());
+    assert!(
+        tested.len() >= 40,
+        "only {} placements tested",
+        tested.len()
+    );
 }

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use insideout::paper::metrics::FrameSet;
-use insideout::paper::{self, PaperConfig, PaperReport};
+use insideout::paper::{self, PaperConfig, PaperReport, TrackSplit};
 
 use super::progress::StageProgress;
 
@@ -35,6 +35,10 @@ pub struct Args {
     /// of their own priors for any adult.
     #[arg(long)]
     pub matched_priors: bool,
+    /// Run and score the trackers on the validation episodes instead of the held-out test
+    /// episodes: for tuning tracker parameters (`track_split = "validation"` in a config).
+    #[arg(long)]
+    pub validation: bool,
 }
 
 /// Runs the command.
@@ -48,6 +52,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     cfg.oracle_hits |= args.oracle_hits;
     cfg.matched_priors |= args.matched_priors;
+    if args.validation {
+        cfg.track_split = TrackSplit::Validation;
+    }
     let mut bar = StageProgress::new();
     let report = paper::run(&cfg, args.seed, Some(&args.out), &mut |s, d, t| {
         bar.update(s, d, t)
@@ -76,8 +83,12 @@ fn print_tables(r: &PaperReport) {
             "-".into()
         }
     };
+    let split = match r.track_split {
+        TrackSplit::Test => "held-out",
+        TrackSplit::Validation => "validation",
+    };
     println!(
-        "insideout paper: {} held-out episodes, {} frames, {:.1}% with a human return, {:.0} s \
+        "insideout paper: {} {split} episodes, {} frames, {:.1}% with a human return, {:.0} s \
          (simulate {:.0}, train {:.0}, track {:.0})",
         r.test_episodes,
         s.frames,
@@ -88,7 +99,10 @@ fn print_tables(r: &PaperReport) {
         r.stages.track
     );
     println!();
-    println!("RMSE (m, 2-D), held-out frames with >= 1 human return   paper    ours");
+    println!(
+        "{:<55}paper    ours",
+        format!("RMSE (m, 2-D), {split} frames with >= 1 human return")
+    );
     println!(
         "  neural network (detector)                              0.1196   {}",
         f(s.detector.value())

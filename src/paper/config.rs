@@ -58,6 +58,40 @@ pub struct PaperConfig {
     /// Tell the detectors and trackers the simulated person's body and walk statistics
     /// exactly (the simulator's own values), instead of their own priors. Default false.
     pub matched_priors: bool,
+    /// Which episodes the trackers run on and are scored over. Default
+    /// [`TrackSplit::Test`] (the held-out table); [`TrackSplit::Validation`] is for tuning a
+    /// tracker's parameters without looking at the test episodes.
+    pub track_split: TrackSplit,
+    /// Fit the detector-fed filters' measurement noise to the detector they are given: with
+    /// `k`, `pf.meas_sigma` and `kf.meas_sigma` become `k` × the chosen detector's
+    /// *validation* RMSE per axis (RMSE / √2), in place of their own values. For layouts whose
+    /// detector errs far less or far more than the paper's (multizone rangers, fewer sensors):
+    /// a fixed 0.15 m makes the filters lag a 0.02 m detector and trust a 0.25 m one. In
+    /// (0, 100]. Default unset: the filters' own 0.15 m, which is 2.1 × the paper run's
+    /// detector per axis (validation RMSE 0.102 m); the layout study sets 2.1.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub meas_sigma_per_detector_rmse: Option<f32>,
+}
+
+/// The split the trackers are run and scored on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrackSplit {
+    /// The held-out test episodes: the numbers a report quotes.
+    #[default]
+    Test,
+    /// The validation episodes: for calibrating tracker parameters.
+    Validation,
+}
+
+impl TrackSplit {
+    /// The snake-case name used in configs and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrackSplit::Test => "test",
+            TrackSplit::Validation => "validation",
+        }
+    }
 }
 
 impl Default for PaperConfig {
@@ -76,6 +110,8 @@ impl Default for PaperConfig {
             threads: 0,
             oracle_hits: false,
             matched_priors: false,
+            track_split: TrackSplit::Test,
+            meas_sigma_per_detector_rmse: None,
         }
     }
 }
@@ -132,7 +168,31 @@ impl PaperConfig {
                 format!("{}: at most 1024 (0 = one per core)", self.threads),
             ));
         }
+        if let Some(k) = self.meas_sigma_per_detector_rmse
+            && !(k > 0.0 && k <= 100.0)
+        {
+            return Err(Error::invalid(
+                "meas_sigma_per_detector_rmse",
+                format!("{k}: must be in (0, 100] (or left out)"),
+            ));
+        }
         Ok(())
+    }
+
+    /// This config with the detector-fed filters' `meas_sigma` fitted to a detector of
+    /// validation RMSE `val_rmse` (m, 2-D) when `meas_sigma_per_detector_rmse` asks for it
+    /// (and the RMSE is a positive number); otherwise unchanged.
+    pub fn for_detector(&self, val_rmse: f32) -> PaperConfig {
+        let mut cfg = self.clone();
+        if let Some(k) = self.meas_sigma_per_detector_rmse
+            && val_rmse.is_finite()
+            && val_rmse > 0.0
+        {
+            let sigma = k * val_rmse / std::f32::consts::SQRT_2;
+            cfg.pf.meas_sigma = sigma;
+            cfg.kf.meas_sigma = sigma;
+        }
+        cfg
     }
 
     /// The detectors' body prior: their own, or the simulated person's with `matched_priors`.

@@ -188,4 +188,58 @@ mod tests {
         assert!((s.cover95(0) - 0.75).abs() < 1e-9);
         assert!((s.coverage() - 0.2).abs() < 1e-9);
     }
+
+    #[test]
+    fn rmse_is_the_2d_euclidean_error_and_nan_when_empty() {
+        let mut r = Rmse::default();
+        assert!(r.value().is_nan());
+        r.add([3.0, -4.0], [0.0, 0.0]);
+        assert!((r.value() - 5.0).abs() < 1e-9);
+        r.add([1.0, 2.0], [1.0, 2.0]);
+        assert!((r.value() - 12.5f64.sqrt()).abs() < 1e-9);
+        let s = Scores::new(&["pf"]);
+        assert!(s.cover95(0).is_nan() && s.rmse(0, FrameSet::All).is_nan());
+        assert_eq!(s.coverage(), 0.0);
+    }
+
+    #[test]
+    fn a_gap_of_exactly_one_second_counts_and_truth_before_the_first_input_does_not() {
+        let at = |x: f32, y: f32, input: bool, inside: bool| Frame {
+            truth: [0.0, 0.0],
+            has_input: input,
+            detector: input.then_some([0.0, y]),
+            tracks: vec![TrackPoint {
+                mean: [x, y],
+                inside95: inside,
+            }],
+        };
+        // 0.25 s period: a frame before any input (its region holds the truth, but it is not
+        // scored), input at 1, gaps of 0.25, 0.5, 0.75 and exactly 1 s (frames 2-5, in the
+        // gap set), 1.25 s (frame 6, only in all); input at 7 without a detection.
+        let frames = vec![
+            at(0.0, 0.0, false, true),
+            at(0.0, 0.3, true, true),
+            at(0.0, 0.1, false, false),
+            at(0.0, 0.1, false, false),
+            at(0.0, 0.1, false, false),
+            at(0.0, 0.1, false, false),
+            at(0.0, 2.0, false, true),
+            Frame {
+                detector: None,
+                ..at(0.0, 0.4, true, true)
+            },
+        ];
+        let mut s = Scores::new(&["pf"]);
+        s.add_episode(&frames, 0.25);
+        assert_eq!(s.detector.n, 1);
+        assert!((s.detector.value() - 0.3).abs() < 1e-6);
+        assert_eq!(s.tracks[0][FrameSet::WithInput as usize].n, 2);
+        assert!((s.rmse(0, FrameSet::WithInput) - 0.125f64.sqrt()).abs() < 1e-6);
+        assert_eq!(s.tracks[0][FrameSet::Gap1s as usize].n, 4);
+        assert!((s.rmse(0, FrameSet::Gap1s) - 0.1).abs() < 1e-6);
+        assert_eq!(s.tracks[0][FrameSet::All as usize].n, 7);
+        assert!((s.cover95(0) - 3.0 / 7.0).abs() < 1e-9);
+        assert_eq!((s.frames, s.frames_with_input), (8, 2));
+        assert!((s.coverage() - 0.25).abs() < 1e-9);
+    }
 }

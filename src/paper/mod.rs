@@ -18,7 +18,7 @@ mod report;
 mod run;
 mod trackers;
 
-pub use config::PaperConfig;
+pub use config::{PaperConfig, TrackSplit};
 pub use report::{DetectorRow, PaperReport, StageSeconds};
 pub use run::{
     EstimatedEpisode, EstimatedFrame, Progress, Trained, estimate, kind_name, monitored, run,

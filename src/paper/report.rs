@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use insideout_learn::Evaluation;
 use serde::Serialize;
 
+use super::config::TrackSplit;
 use super::metrics::{FrameSet, Scores};
 
 /// Wall time of each stage (s).
@@ -42,8 +43,14 @@ pub struct PaperReport {
     pub detectors: Vec<DetectorRow>,
     /// The chosen detector's evaluation (per number of human returns).
     pub best: Evaluation,
-    /// Held-out episodes.
+    /// Episodes the trackers ran on (held-out test episodes unless `track_split` says
+    /// otherwise).
     pub test_episodes: usize,
+    /// The split the trackers ran on.
+    pub track_split: TrackSplit,
+    /// The measurement standard deviation (m per axis) the detector-fed filters used: their
+    /// own, or fitted to the detector (`meas_sigma_per_detector_rmse`).
+    pub meas_sigma: f32,
     /// Training throughput of the best network (samples/s).
     pub train_samples_per_s: f64,
     /// Wall time (s).
@@ -93,6 +100,11 @@ impl PaperReport {
             "test_episodes".into(),
             serde_json::json!(self.test_episodes),
         );
+        m.insert(
+            "track_split".into(),
+            serde_json::json!(self.track_split.name()),
+        );
+        m.insert("pf_meas_sigma".into(), num(self.meas_sigma as f64));
         m.insert("train_samples_per_s".into(), num(self.train_samples_per_s));
         m.insert("seconds".into(), num(self.seconds));
         m.insert("seconds_simulate".into(), num(self.stages.simulate));

@@ -10,7 +10,7 @@ use insideout_env::{Label, Observation, SensorLayout, SensorMonitor};
 use insideout_learn::{Detector, DetectorKind, Evaluation, Layout, evaluate};
 use insideout_track::{Estimate, FrameInput};
 
-use super::config::PaperConfig;
+use super::config::{PaperConfig, TrackSplit};
 use super::figure;
 use super::metrics::{Frame, Scores, TrackPoint};
 use super::report::{DetectorRow, PaperReport, StageSeconds};
@@ -157,9 +157,12 @@ pub fn run(
         detectors: rows,
         best,
         best_eval,
+        best_val_rmse,
         seconds: stages,
-        ..
     } = simulate_and_train(cfg, seed, &mut *progress)?;
+    // The trackers' settings, with the detector-fed filters' noise fitted to the chosen
+    // detector's validation error when the config asks for it.
+    let cfg = &cfg.for_detector(best_val_rmse);
     let trained = stages.simulate + stages.train;
     let train_samples_per_s = match &best {
         Detector::Network(n) => n.samples_per_second,
@@ -168,9 +171,13 @@ pub fn run(
 
     let layout = cfg.env.sensors.layout();
     let dt = cfg.env.physics.sensor_period;
+    let tracked = match cfg.track_split {
+        TrackSplit::Test => &splits.test,
+        TrackSplit::Validation => &splits.val,
+    };
     let estimates = estimate(
         cfg,
-        &splits.test,
+        tracked,
         &best,
         &layout,
         seed.wrapping_add(2),
@@ -182,14 +189,14 @@ pub fn run(
         .for_each(|(n, _)| names.push(*n));
     let mut scores = Scores::new(&names);
     let mut figure_episode: Option<Vec<Frame>> = None;
-    for ((_, range), episode) in splits.test.episode_ranges().into_iter().zip(&estimates) {
+    for ((_, range), episode) in tracked.episode_ranges().into_iter().zip(&estimates) {
         let frames: Vec<Frame> = range
             .zip(&episode.frames)
             .map(|(i, f)| {
-                let truth = splits.test.truth(i);
+                let truth = tracked.truth(i);
                 Frame {
                     truth,
-                    has_input: splits.test.human_returns[i] > 0,
+                    has_input: tracked.human_returns[i] > 0,
                     detector: f.detection,
                     tracks: f
                         .estimates
@@ -222,7 +229,11 @@ pub fn run(
         .map(String::from)
         .to_vec();
         let title = format!(
-            "first held-out episode, {:.0} s from the first detection, seed {seed}",
+            "first {} episode, {:.0} s from the first detection, seed {seed}",
+            match cfg.track_split {
+                TrackSplit::Test => "held-out",
+                TrackSplit::Validation => "validation",
+            },
             (last - first) as f32 * dt
         );
         let fig =
@@ -239,6 +250,8 @@ pub fn run(
         detectors: rows,
         best: best_eval,
         test_episodes: estimates.len(),
+        track_split: cfg.track_split,
+        meas_sigma: cfg.pf.meas_sigma,
         train_samples_per_s,
         seconds,
         stages: StageSeconds {

@@ -93,7 +93,9 @@ impl LayoutConfig {
 /// Everything the layout study depends on. `Default`: the built-in grid (see
 /// [`StudyConfig::default_layouts`]), [`DEFAULT_EPISODES`] episodes of
 /// [`DEFAULT_EPISODE_SECONDS`] per layout, the paper's detectors and trackers without the
-/// paper's own networks (never chosen: the residual network beats them, and they cost time).
+/// paper's own networks (never chosen: the residual network beats them, and they cost time),
+/// the detector-fed filters' noise fitted to each layout's detector
+/// ([`PaperConfig::meas_sigma_per_detector_rmse`] 2.1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct StudyConfig {
@@ -119,6 +121,9 @@ impl Default for StudyConfig {
             paper: PaperConfig {
                 episodes: DEFAULT_EPISODES,
                 paper_network: false,
+                // Layouts' detectors span 0.02-0.25 m: each layout's filters get noise
+                // fitted to its own detector, at the paper's ratio.
+                meas_sigma_per_detector_rmse: Some(2.1),
                 ..PaperConfig::default()
             },
             episode_seconds: DEFAULT_EPISODE_SECONDS,

@@ -26,7 +26,9 @@
 //! `RT_SPEED_STD`, `RT_SPEED_MIN`, `RT_SPEED_MAX`, `RT_POS` / `RT_POS_EXACT` (ray filters'
 //! walk), `RAY_JITTER`, `RAY_SPREAD`, `RAY_RMIN`, `RAY_RMAX`, `RAY_HEIGHT` (both ray filters), `RAY_MISS`, `RAY_MISS_EXACT`, `RAY_SIGMA`, `RAY_LAT`, `RAY_HIT`, `RAY_N` (continuous cone model),
 //! `RAY_SIGMA_EXACT`, `RAY_LAT_EXACT` (exact cone model), `TRACKERS=pf,kf` (run only those),
-//! `VERBOSE=1` (per-episode outcome counts).
+//! `VERBOSE=1` (per-episode outcome counts). Multizone rangers: `MZ_PER_RING=n` puts `n` 8×8
+//! VL53L5CX-like parts on each of the three rings (the env stepping at their 68 ms frame);
+//! `RAY_ZONE_WEIGHT`, `RAY_ZONE_WEIGHT_EXACT` set the ray models' zone weight.
 
 use std::time::Instant;
 
@@ -113,6 +115,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let seed0 = var("SEED0").map_or(1000, |v| v as u64);
     let mut cfg = EnvConfig::default();
+    if let Some(n) = var("MZ_PER_RING") {
+        cfg.sensors.kind = insideout_env::SensorKind::Multizone;
+        cfg.sensors.sensors_per_ring = n as usize;
+        cfg.physics.sensor_period = 0.068;
+    }
     let h = &mut cfg.human;
     if let Some(v) = var("HUMAN_BODY_RADIUS") {
         h.body.radius = v;
@@ -218,6 +225,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if let Some(v) = var("RAY_RMAX") {
             c.model.body.radius_max = v;
         }
+    }
+    if let Some(v) = var("RAY_ZONE_WEIGHT") {
+        wedge_cfg.model.zone_weight = v;
+    }
+    if let Some(v) = var("RAY_ZONE_WEIGHT_EXACT") {
+        exact_cfg.model.zone_weight = v;
     }
     if let Some(v) = var("RAY_SIGMA_EXACT") {
         exact_cfg.model.range_sigma = v;

@@ -165,6 +165,13 @@ pub struct RayModelConfig {
     /// produced the return, in (0, 1). Default 0.6: the sampled rays leave gaps at the cone's
     /// rim, and a lower value keeps negative evidence from overruling the motion model.
     pub hit_prob: f32,
+    /// Weight of one zone's evidence (the exponent on its likelihood term), in (0, 1]; a
+    /// single-zone reading always weighs 1. The zones of a multizone sensor look at one body
+    /// surface through one lens, and what the model leaves out (the capsule's shape, a square
+    /// zone taken as a round cone, the body-radius prior) errs the same way in neighbouring
+    /// zones: counted as independent, a frame of dozens of zones makes the filter confident
+    /// far beyond its accuracy. Default 1 (ZONE_WEIGHT_CALIBRATION).
+    pub zone_weight: f32,
 }
 
 impl Default for RayModelConfig {
@@ -177,6 +184,7 @@ impl Default for RayModelConfig {
             miss_sigma: 0.02,
             outlier_prob: 0.02,
             hit_prob: 0.6,
+            zone_weight: 1.0,
         }
     }
 }
@@ -189,7 +197,14 @@ impl RayModelConfig {
         check_positive(path(prefix, "lateral_sigma"), self.lateral_sigma, false)?;
         check_positive(path(prefix, "miss_sigma"), self.miss_sigma, false)?;
         check_open_unit(path(prefix, "outlier_prob"), self.outlier_prob)?;
-        check_open_unit(path(prefix, "hit_prob"), self.hit_prob)
+        check_open_unit(path(prefix, "hit_prob"), self.hit_prob)?;
+        if !(self.zone_weight > 0.0 && self.zone_weight <= 1.0) {
+            return Err(TrackError::config(
+                path(prefix, "zone_weight"),
+                format!("must be in (0, 1], got {}", self.zone_weight),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -293,7 +308,13 @@ impl RayModel {
             };
             let sigma = self.cfg.range_sigma.hypot(reported);
             humans += b.human as usize;
+            let weight = if spec.cone.zone.is_some() {
+                self.cfg.zone_weight
+            } else {
+                1.0
+            };
             beams.push(Scored {
+                weight,
                 inv_sigma: 1.0 / sigma,
                 inv_sigma_d: b.d / sigma,
                 peak: (1.0 - self.cfg.outlier_prob) / (sigma * (2.0 * std::f32::consts::PI).sqrt()),
@@ -383,6 +404,8 @@ impl RayModel {
 #[derive(Clone, Debug)]
 struct Scored {
     beam: Beam,
+    /// The exponent on this beam's likelihood term ([`RayModelConfig::zone_weight`]).
+    weight: f32,
     /// 1 / σ and d / σ (σ the range standard deviation at this distance).
     inv_sigma: f32,
     inv_sigma_d: f32,
@@ -503,12 +526,12 @@ impl Likelihood for RayLikelihood {
             if b.human {
                 for i in 0..n {
                     let (l, g) = self.human_term(s, t[i], miss[i]);
-                    logw[i] += l;
+                    logw[i] += s.weight * l;
                     gate[i] += g;
                 }
             } else {
                 for i in 0..n {
-                    logw[i] += self.other_term(s, t[i], miss[i]);
+                    logw[i] += s.weight * self.other_term(s, t[i], miss[i]);
                 }
             }
         }

@@ -290,3 +290,72 @@ fn bad_layouts_and_configs_name_the_field() {
         Some("model.hit_prob")
     );
 }
+
+/// A frame of `cfg`'s env with at least three human returns, and the person's floor point.
+fn frame_seeing_the_person(
+    cfg: insideout_env::EnvConfig,
+) -> (Vec<Reading>, SensorLayout, [f32; 2]) {
+    use insideout_env::{Action, Env};
+    let mut env = Env::new(cfg).unwrap();
+    env.reset(Some(2));
+    for _ in 0..2000 {
+        let s = env.step(&Action::Auto).unwrap();
+        if s.observation.human_returns() >= 3 {
+            let h = s.info.human;
+            return (
+                s.observation.readings,
+                env.sensor_layout().clone(),
+                [h.x, h.y],
+            );
+        }
+    }
+    panic!("the person was never seen");
+}
+
+#[test]
+fn zone_weight_scales_the_evidence_of_zones_and_leaves_single_zone_readings_alone() {
+    use insideout_env::{EnvConfig, SensorKind};
+    let ll = |readings: &[Reading], layout: &SensorLayout, w: f32, p: [f32; 2]| {
+        let cfg = RayModelConfig {
+            zone_weight: w,
+            ..RayModelConfig::default()
+        };
+        let m = RayModel::new(cfg, layout).unwrap();
+        m.log_likelihood(readings, p[0], p[1], 0.2).unwrap()
+    };
+    // 8×8 zones: the log-likelihood ratio of the person's point against one 36 cm away is
+    // the weight times the unweighted ratio (every term of the frame is a zone's).
+    let mut cfg = EnvConfig::default();
+    cfg.sensors.kind = SensorKind::Multizone;
+    cfg.sensors.sensors_per_ring = 4;
+    cfg.physics.sensor_period = 0.068;
+    let (readings, layout, at) = frame_seeing_the_person(cfg);
+    let away = [at[0] + 0.3, at[1] - 0.2];
+    let ratio = |w| ll(&readings, &layout, w, at) - ll(&readings, &layout, w, away);
+    let full = ratio(1.0);
+    assert!(
+        full > 5.0,
+        "the frame barely tells the points apart: {full}"
+    );
+    for w in [0.25f32, 0.5] {
+        let r = ratio(w);
+        assert!(
+            (r - w * full).abs() < 1e-3 * full,
+            "weight {w}: ratio {r}, unweighted {full}"
+        );
+    }
+    // Single-zone readings weigh 1 whatever the zone weight.
+    let (readings, layout, at) = frame_seeing_the_person(EnvConfig::default());
+    assert_eq!(
+        ll(&readings, &layout, 0.25, at),
+        ll(&readings, &layout, 1.0, at)
+    );
+    let bad = RayModelConfig {
+        zone_weight: 0.0,
+        ..RayModelConfig::default()
+    };
+    assert_eq!(
+        RayModel::new(bad, &layout).unwrap_err().field(),
+        Some("model.zone_weight")
+    );
+}

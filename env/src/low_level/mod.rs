@@ -13,8 +13,17 @@ use crate::caster::CasterKind;
 use crate::env::Env;
 use crate::error::EnvError;
 
-/// The env's rapier world, for inspecting or drawing it.
+/// The env's rapier world, for inspecting or drawing it. In kinematic mode its broad phase may
+/// lag the last step: cast through [`queried_world`].
 pub fn world(env: &Env) -> &World {
+    &env.world
+}
+
+/// The env's rapier world with its broad phase refitted to the last step
+/// ([`World::refresh_queries`]): what rapier's own queries ([`World::cast_ray`]) need in
+/// kinematic mode.
+pub fn queried_world(env: &mut Env) -> &World {
+    env.world.refresh_queries();
     &env.world
 }
 
@@ -28,6 +37,9 @@ pub fn sensors(env: &Env) -> &[Sensor] {
 /// resized to fit). For benchmarks and for checking the casters against each other.
 pub fn scan(env: &mut Env, caster: CasterKind, out: &mut Vec<Option<Return>>) {
     out.resize(env.sensors.len(), None);
+    if caster == CasterKind::Rapier {
+        env.world.refresh_queries();
+    }
     let poses = env.world.link_poses();
     let max = env.config().sensors.max_range;
     env.caster
