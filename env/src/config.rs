@@ -63,11 +63,12 @@ impl EnvConfig {
         self.human.validate()?;
         // The walk needs room: an annulus between the keep-out disc and the square that fits the body.
         if !self.room.fits(self.human.body.radius) {
+            // Either field can be the one to change: the error names both.
             return Err(ConfigError::invalid(
-                "room.half",
-                self.room.half,
+                "room.half and human.body.radius",
+                (self.room.half, self.human.body.radius),
                 format!(
-                    "the room is smaller than the person: it must be at least room.keep_out + 2·human.body.radius = {}",
+                    "the room is smaller than the person: room.half must be at least room.keep_out + 2·human.body.radius = {}",
                     self.room.keep_out + 2.0 * self.human.body.radius
                 ),
             ));

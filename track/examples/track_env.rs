@@ -28,7 +28,7 @@
 //! `RAY_SIGMA_EXACT`, `RAY_LAT_EXACT` (exact cone model), `TRACKERS=pf,kf` (run only those),
 //! `VERBOSE=1` (per-episode outcome counts). Multizone rangers: `MZ_PER_RING=n` puts `n` 8×8
 //! VL53L5CX-like parts on each of the three rings (the env stepping at their 68 ms frame);
-//! `RAY_ZONE_WEIGHT`, `RAY_ZONE_WEIGHT_EXACT` set the ray models' zone weight.
+//! `RAY_ZONE_BUDGET`, `RAY_ZONE_BUDGET_EXACT` set the ray models' zone budget.
 
 use std::time::Instant;
 
@@ -226,11 +226,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             c.model.body.radius_max = v;
         }
     }
-    if let Some(v) = var("RAY_ZONE_WEIGHT") {
-        wedge_cfg.model.zone_weight = v;
+    if let Some(v) = var("RAY_ZONE_BUDGET") {
+        wedge_cfg.model.zone_budget = v;
     }
-    if let Some(v) = var("RAY_ZONE_WEIGHT_EXACT") {
-        exact_cfg.model.zone_weight = v;
+    if let Some(v) = var("RAY_ZONE_BUDGET_EXACT") {
+        exact_cfg.model.zone_budget = v;
     }
     if let Some(v) = var("RAY_SIGMA_EXACT") {
         exact_cfg.model.range_sigma = v;

@@ -79,13 +79,17 @@ impl RayPfConfig {
     /// The exact-cone model: knows the simulator's ray pattern (from the layout), so it
     /// explains the readings more tightly — range sigma 0.022 m, lateral sigma 0.05 m, a sharp
     /// edge for negative evidence (`miss_sigma` 0.005 m: the rays are exact), position noise
-    /// 0.06 m/√s. Does not transfer to a real sensor.
+    /// 0.06 m/√s, a frame's zones worth up to 32 readings (`zone_budget`). Does not transfer
+    /// to a real sensor.
     pub fn exact_cone() -> Self {
         let mut c = RayPfConfig::default();
         c.model.cone = ConeModel::Exact;
         c.model.range_sigma = 0.022;
         c.model.lateral_sigma = 0.05;
         c.model.miss_sigma = 0.005;
+        // Its exact rays leave less unmodelled, so a frame's zones may count for more
+        // (calibrated as `RayModelConfig::zone_budget`'s default: 96.1-98.9 % coverage).
+        c.model.zone_budget = 32.0;
         if let MotionModel::RandomTurn(t) = &mut c.motion {
             t.pos_sigma = 0.06;
         }

@@ -165,13 +165,22 @@ pub struct RayModelConfig {
     /// produced the return, in (0, 1). Default 0.6: the sampled rays leave gaps at the cone's
     /// rim, and a lower value keeps negative evidence from overruling the motion model.
     pub hit_prob: f32,
-    /// Weight of one zone's evidence (the exponent on its likelihood term), in (0, 1]; a
-    /// single-zone reading always weighs 1. The zones of a multizone sensor look at one body
-    /// surface through one lens, and what the model leaves out (the capsule's shape, a square
-    /// zone taken as a round cone, the body-radius prior) errs the same way in neighbouring
-    /// zones: counted as independent, a frame of dozens of zones makes the filter confident
-    /// far beyond its accuracy. Default 1 (ZONE_WEIGHT_CALIBRATION).
-    pub zone_weight: f32,
+    /// How many independent readings a frame's `Human` zones count as at most (> 0): when more
+    /// zones than this see the person, every zone term of the frame is weighted by
+    /// `zone_budget / zones seeing the person` (an exponent on its likelihood); a single-zone
+    /// reading always weighs 1. The zones of a multizone sensor look at one body surface
+    /// through one lens, and what the model leaves out (the capsule's shape, a square zone
+    /// taken as a round cone, the body-radius prior) errs the same way in neighbouring zones:
+    /// counted as independent, a frame of dozens of zones makes the filter confident far
+    /// beyond its accuracy, and more so the more zones see the person. Default 8
+    /// ([`crate::RayPfConfig::exact_cone`]: 32), calibrated on validation episodes (reset seeds
+    /// 1000–1002, 3 × 30 s, 8×8 rangers on the paper's rings, 4 and 8 per ring:
+    /// `MZ_PER_RING=4 RAY_ZONE_BUDGET=8 cargo run --release -p insideout-track --example
+    /// track_env -- 3 441`): the 95 % region held the truth 63.5 % of the time with every
+    /// zone counted (4 per ring), 99.2–100 % with a budget of 3, 93.6–94.9 % with 12, and
+    /// 97.6 % (4 per ring) and 98.7 % (8 per ring) with 8, which also tracks a little better
+    /// than counting every zone (0.047 against 0.051 m on frames with input, 4 per ring).
+    pub zone_budget: f32,
 }
 
 impl Default for RayModelConfig {
@@ -184,7 +193,7 @@ impl Default for RayModelConfig {
             miss_sigma: 0.02,
             outlier_prob: 0.02,
             hit_prob: 0.6,
-            zone_weight: 1.0,
+            zone_budget: 8.0,
         }
     }
 }
@@ -198,13 +207,7 @@ impl RayModelConfig {
         check_positive(path(prefix, "miss_sigma"), self.miss_sigma, false)?;
         check_open_unit(path(prefix, "outlier_prob"), self.outlier_prob)?;
         check_open_unit(path(prefix, "hit_prob"), self.hit_prob)?;
-        if !(self.zone_weight > 0.0 && self.zone_weight <= 1.0) {
-            return Err(TrackError::config(
-                path(prefix, "zone_weight"),
-                format!("must be in (0, 1], got {}", self.zone_weight),
-            ));
-        }
-        Ok(())
+        check_positive(path(prefix, "zone_budget"), self.zone_budget, false)
     }
 }
 
@@ -285,7 +288,7 @@ impl RayModel {
         let grow = self.cfg.body.radius_max + 3.0 * self.cfg.lateral_sigma.max(self.cfg.miss_sigma);
         let mut rays = Vec::new();
         let mut beams = Vec::with_capacity(readings.len());
-        let mut humans = 0;
+        let (mut humans, mut zone_humans) = (0, 0);
         for (r, spec) in readings.iter().zip(&self.layout.sensors) {
             if r.is_human()
                 && let Some((room, margin)) = room
@@ -308,13 +311,11 @@ impl RayModel {
             };
             let sigma = self.cfg.range_sigma.hypot(reported);
             humans += b.human as usize;
-            let weight = if spec.cone.zone.is_some() {
-                self.cfg.zone_weight
-            } else {
-                1.0
-            };
+            let zone = spec.cone.zone.is_some();
+            zone_humans += (zone && b.human) as usize;
             beams.push(Scored {
-                weight,
+                weight: 1.0,
+                zone,
                 inv_sigma: 1.0 / sigma,
                 inv_sigma_d: b.d / sigma,
                 peak: (1.0 - self.cfg.outlier_prob) / (sigma * (2.0 * std::f32::consts::PI).sqrt()),
@@ -323,6 +324,13 @@ impl RayModel {
                 inv_ramp: 0.5 / sigma,
                 beam: b,
             });
+        }
+        if zone_humans as f32 > self.cfg.zone_budget {
+            let w = self.cfg.zone_budget / zone_humans as f32;
+            beams
+                .iter_mut()
+                .filter(|b| b.zone)
+                .for_each(|b| b.weight = w);
         }
         Ok(RayLikelihood {
             cfg: self.cfg,
@@ -404,8 +412,10 @@ impl RayModel {
 #[derive(Clone, Debug)]
 struct Scored {
     beam: Beam,
-    /// The exponent on this beam's likelihood term ([`RayModelConfig::zone_weight`]).
+    /// The exponent on this beam's likelihood term ([`RayModelConfig::zone_budget`]).
     weight: f32,
+    /// Whether the reading is a multizone sensor's zone.
+    zone: bool,
     /// 1 / σ and d / σ (σ the range standard deviation at this distance).
     inv_sigma: f32,
     inv_sigma_d: f32,

@@ -313,49 +313,53 @@ fn frame_seeing_the_person(
 }
 
 #[test]
-fn zone_weight_scales_the_evidence_of_zones_and_leaves_single_zone_readings_alone() {
+fn zone_budget_caps_the_evidence_of_zones_and_leaves_single_zone_readings_alone() {
     use insideout_env::{EnvConfig, SensorKind};
-    let ll = |readings: &[Reading], layout: &SensorLayout, w: f32, p: [f32; 2]| {
+    let ll = |readings: &[Reading], layout: &SensorLayout, budget: f32, p: [f32; 2]| {
         let cfg = RayModelConfig {
-            zone_weight: w,
+            zone_budget: budget,
             ..RayModelConfig::default()
         };
         let m = RayModel::new(cfg, layout).unwrap();
         m.log_likelihood(readings, p[0], p[1], 0.2).unwrap()
     };
-    // 8×8 zones: the log-likelihood ratio of the person's point against one 36 cm away is
-    // the weight times the unweighted ratio (every term of the frame is a zone's).
+    // 8×8 zones: with n zones seeing the person and a budget b < n, the log-likelihood ratio
+    // of the person's point against one 36 cm away is b / n times the unweighted one (every
+    // term of the frame is a zone's); a budget of n or more leaves it whole.
     let mut cfg = EnvConfig::default();
     cfg.sensors.kind = SensorKind::Multizone;
     cfg.sensors.sensors_per_ring = 4;
     cfg.physics.sensor_period = 0.068;
     let (readings, layout, at) = frame_seeing_the_person(cfg);
+    let n = readings.iter().filter(|r| r.is_human()).count() as f32;
     let away = [at[0] + 0.3, at[1] - 0.2];
-    let ratio = |w| ll(&readings, &layout, w, at) - ll(&readings, &layout, w, away);
-    let full = ratio(1.0);
+    let ratio = |b| ll(&readings, &layout, b, at) - ll(&readings, &layout, b, away);
+    let full = ratio(n);
     assert!(
         full > 5.0,
         "the frame barely tells the points apart: {full}"
     );
-    for w in [0.25f32, 0.5] {
-        let r = ratio(w);
+    assert_eq!(ratio(10.0 * n), full);
+    for b in [0.25 * n, 0.5 * n] {
+        let r = ratio(b);
+        let want = b / n * full;
         assert!(
-            (r - w * full).abs() < 1e-3 * full,
-            "weight {w}: ratio {r}, unweighted {full}"
+            (r - want).abs() < 1e-3 * full,
+            "budget {b} of {n} zones: ratio {r}, want {want}"
         );
     }
-    // Single-zone readings weigh 1 whatever the zone weight.
+    // Single-zone readings weigh 1 whatever the budget.
     let (readings, layout, at) = frame_seeing_the_person(EnvConfig::default());
     assert_eq!(
-        ll(&readings, &layout, 0.25, at),
-        ll(&readings, &layout, 1.0, at)
+        ll(&readings, &layout, 0.5, at),
+        ll(&readings, &layout, 100.0, at)
     );
     let bad = RayModelConfig {
-        zone_weight: 0.0,
+        zone_budget: 0.0,
         ..RayModelConfig::default()
     };
     assert_eq!(
         RayModel::new(bad, &layout).unwrap_err().field(),
-        Some("model.zone_weight")
+        Some("model.zone_budget")
     );
 }
