@@ -98,7 +98,7 @@ fn tiny_grid_reports_every_key_and_more_sensors_see_the_person_more_often() {
 fn the_default_grid_round_trips_and_a_multizone_step_follows_its_frame() {
     let def = StudyConfig::default();
     def.validate().unwrap();
-    assert_eq!(def.layouts.len(), 4);
+    assert_eq!(def.layouts.len(), 5);
     assert!(!def.paper.paper_network);
     let p = write("full.toml", &toml::to_string(&def).unwrap());
     assert_eq!(StudyConfig::from_file(&p).unwrap(), def);

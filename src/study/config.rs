@@ -12,11 +12,12 @@ use crate::config_file::read_onto_default;
 use crate::error::{Error, Result};
 use crate::paper::{PaperConfig, build_trackers};
 
-/// Episodes simulated per layout by default (70 % train, 15 % validate, 3 episodes held out):
-/// a quarter of the paper's 100, so that the four default layouts finish in under 15 minutes
-/// on 2 cores. The 8×8 multizone layouts dominate the time: the ray filters weigh every zone
-/// (1536 readings a frame with 8 sensors per ring) and track ~8 frames/s there.
-pub const DEFAULT_EPISODES: usize = 24;
+/// Episodes simulated per layout by default (70 % train, 15 % validate, 6 episodes held out):
+/// 40 of the paper's 100, so that the five default layouts finish in under 15 minutes on 2
+/// cores even when the machine is shared (about 4 minutes quiet). The 8×8 multizone layouts
+/// dominate the time: the ray filters weigh every zone (1536 readings a frame with 8 sensors
+/// per ring).
+pub const DEFAULT_EPISODES: usize = 40;
 
 /// Episode length (s) by default: half the paper's minute.
 pub const DEFAULT_EPISODE_SECONDS: f32 = 30.0;
@@ -136,11 +137,12 @@ impl Default for StudyConfig {
 impl StudyConfig {
     /// The built-in grid, on the paper's three rings (upper arm, forearm, wrist 2): single-zone
     /// VL53L0X-like rangers, 8 and 16 per ring (16 is the paper's), and 8×8 multizone
-    /// VL53L5CX-like ones, 4 and 8 per ring.
+    /// VL53L5CX-like ones, 2, 4 and 8 per ring.
     pub fn default_layouts() -> Vec<LayoutConfig> {
         vec![
             LayoutConfig::on_paper_rings("single_zone 3x8", SensorKind::SingleZone, 8),
             LayoutConfig::on_paper_rings("single_zone 3x16", SensorKind::SingleZone, 16),
+            LayoutConfig::on_paper_rings("multizone8x8 3x2", SensorKind::Multizone, 2),
             LayoutConfig::on_paper_rings("multizone8x8 3x4", SensorKind::Multizone, 4),
             LayoutConfig::on_paper_rings("multizone8x8 3x8", SensorKind::Multizone, 8),
         ]
