@@ -344,4 +344,167 @@ mod tests {
         .to_string();
         assert!(e.contains("circle_fit.iterations"), "{e}");
     }
+
+    #[test]
+    fn the_true_hits_variant_trusts_exact_points_the_default_does_not() {
+        // Exact points on the near side of a 0.2 m body at (1.2, 0.8), seen from the origin:
+        // with the weak prior the fit lands on the centre; the default's prior (made for the
+        // scatter of centre-ray points) holds it back toward the pushed-out start.
+        let (c, r) = ([1.2f32, 0.8f32], 0.2f32);
+        let bearing = c[1].atan2(c[0]) + std::f32::consts::PI;
+        let hits: Vec<FloorHit> = [-0.5f32, -0.2, 0.1, 0.4]
+            .iter()
+            .map(|a| {
+                let t = bearing + a;
+                let p = [c[0] + r * t.cos(), c[1] + r * t.sin()];
+                let n = p[0].hypot(p[1]);
+                FloorHit {
+                    point: p,
+                    radius: r,
+                    direction: [p[0] / n, p[1] / n],
+                }
+            })
+            .collect();
+        let start = pushed_out(&hits).unwrap();
+        let err = |p: [f32; 2]| (p[0] - c[0]).hypot(p[1] - c[1]);
+        let exact = CircleFitConfig::default().for_true_hits();
+        assert!(exact.prior_weight < CircleFitConfig::default().prior_weight);
+        assert_eq!(exact.body, CircleFitConfig::default().body);
+        let (e_true, e_default) = (
+            err(fit_circle(&hits, start, &exact)),
+            err(fit_circle(&hits, start, &CircleFitConfig::default())),
+        );
+        assert!(e_true < 0.002, "true-hits variant: {e_true} m");
+        assert!(
+            e_default > 2.0 * e_true + 0.002,
+            "default {e_default} vs {e_true}"
+        );
+    }
+
+    #[test]
+    fn config_limits_are_where_the_docs_say() {
+        let ok = CircleFitConfig::default();
+        assert!(ok.validate().is_ok());
+        let with = |iterations: usize, prior_weight: f32| CircleFitConfig {
+            iterations,
+            prior_weight,
+            ..ok
+        };
+        assert!(with(1000, 0.0).validate().is_ok());
+        assert!(with(1, 10.0).validate().is_ok());
+        for (bad, field) in [
+            (with(1001, 10.0), "circle_fit.iterations"),
+            (with(0, 10.0), "circle_fit.iterations"),
+            (with(20, -0.1), "circle_fit.prior_weight"),
+            (with(20, f32::NAN), "circle_fit.prior_weight"),
+            (with(20, f32::INFINITY), "circle_fit.prior_weight"),
+        ] {
+            let e = bad.validate().unwrap_err().to_string();
+            assert!(e.contains(field), "{bad:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn floor_hits_keep_only_human_returns_with_their_height_radius() {
+        use insideout_env::{Label, Reading, Status};
+        let reading = |label, point: [f32; 3], direction: [f32; 3]| Reading {
+            distance: 1.0,
+            label,
+            origin: [0.0, 0.0, 1.0],
+            direction,
+            up: [0.0, 0.0, 1.0],
+            point,
+            status: Status::Valid,
+            sigma: 0.01,
+        };
+        let obs = Observation {
+            readings: vec![
+                reading(Label::Robot, [0.5, 0.0, 1.0], [1.0, 0.0, 0.0]),
+                reading(Label::Human, [1.0, 0.5, 1.0], [0.8, 0.6, 0.0]),
+                // On the head's hemisphere (top 1.75 m, radius 0.2: centre at 1.55 m), 0.1 m
+                // above its equator: radius sqrt(0.2² - 0.1²).
+                reading(Label::Human, [1.1, 0.4, 1.65], [0.6, 0.0, 0.8]),
+                reading(Label::NoReturn, [2.0, 0.0, 1.0], [1.0, 0.0, 0.0]),
+            ],
+            ..Observation::default()
+        };
+        let mut hits = vec![FloorHit {
+            point: [9.0, 9.0],
+            radius: 9.0,
+            direction: [9.0, 9.0],
+        }];
+        floor_hits(&obs, &CircleFitConfig::default(), &mut hits);
+        assert_eq!(hits.len(), 2, "{hits:?}");
+        assert_eq!(hits[0].point, [1.0, 0.5]);
+        assert_eq!(hits[0].direction, [0.8, 0.6]);
+        assert!((hits[0].radius - 0.2).abs() < 1e-6);
+        assert_eq!(hits[1].point, [1.1, 0.4]);
+        assert_eq!(hits[1].direction, [0.6, 0.0]);
+        assert!(
+            (hits[1].radius - 0.03f32.sqrt()).abs() < 1e-5,
+            "{}",
+            hits[1].radius
+        );
+    }
+
+    #[test]
+    fn pushed_out_moves_the_mean_point_one_radius_along_the_mean_direction() {
+        // Directions (1, 0) and (0, 1): their mean (0.5, 0.5) has norm 0.707, and the push is
+        // along its unit vector.
+        let hit = |point, direction| FloorHit {
+            point,
+            radius: 0.2,
+            direction,
+        };
+        let p = pushed_out(&[hit([1.0, 0.0], [1.0, 0.0]), hit([0.0, 1.0], [0.0, 1.0])]).unwrap();
+        let want = 0.5 + 0.2 * std::f32::consts::FRAC_1_SQRT_2;
+        assert!(
+            (p[0] - want).abs() < 1e-6 && (p[1] - want).abs() < 1e-6,
+            "{p:?}"
+        );
+        assert_eq!(pushed_out(&[]), None);
+    }
+
+    #[test]
+    fn the_detectors_on_an_observation_find_the_body() {
+        use insideout_env::{Label, Reading, Status};
+        let (c, r) = ([1.2f32, 0.8f32], 0.2f32);
+        let bearing = c[1].atan2(c[0]) + std::f32::consts::PI;
+        let reading = |a: f32, label| {
+            let t = bearing + a;
+            let p = [c[0] + r * t.cos(), c[1] + r * t.sin(), 1.0];
+            let n = (p[0] * p[0] + p[1] * p[1] + (p[2] - 1.0).powi(2)).sqrt();
+            Reading {
+                distance: n,
+                label,
+                origin: [0.0, 0.0, 1.0],
+                direction: [p[0] / n, p[1] / n, 0.0],
+                up: [0.0, 0.0, 1.0],
+                point: p,
+                status: Status::Valid,
+                sigma: 0.01,
+            }
+        };
+        let seen = Observation {
+            readings: [-0.5f32, -0.2, 0.1, 0.4]
+                .iter()
+                .map(|a| reading(*a, Label::Human))
+                .collect(),
+            ..Observation::default()
+        };
+        let err = |p: [f32; 2]| (p[0] - c[0]).hypot(p[1] - c[1]);
+        let exact = CircleFitConfig::default().for_true_hits();
+        let fit = circle_fit(&seen, &exact).unwrap();
+        let push = pushed_out_mean(&seen, &exact).unwrap();
+        assert!(err(fit) < 0.002, "circle fit {fit:?}");
+        // The pushed-out mean sits near the body but not on its centre (the arc's mean point
+        // lies inside the circle).
+        assert!(err(push) > 0.005 && err(push) < 0.05, "pushed out {push:?}");
+        let unseen = Observation {
+            readings: vec![reading(0.0, Label::Static)],
+            ..Observation::default()
+        };
+        assert_eq!(circle_fit(&unseen, &exact), None);
+        assert_eq!(pushed_out_mean(&unseen, &exact), None);
+    }
 }

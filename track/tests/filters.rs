@@ -240,3 +240,35 @@ fn random_turn_tracks_and_covers_the_gaps() {
         "random-turn cover95 in gaps {cover}"
     );
 }
+
+#[test]
+fn stats_count_every_outcome_the_steps_return() {
+    // Always resample (threshold 1) or never (0): the counts must follow the returned
+    // outcomes one for one, resampling included.
+    for (threshold, resamples) in [(1.0f32, true), (0.0, false)] {
+        let mut cfg = PfConfig::default();
+        cfg.cloud.ess_threshold = threshold;
+        let mut pf = ParticleFilter::new(cfg, Room::default(), 3).unwrap();
+        let mut want = FilterStats::default();
+        let inputs = (0..30).map(|k| match k % 6 {
+            5 => det(None),
+            4 if k > 10 => det(Some([f32::NAN, 0.0])),
+            _ => det(Some([1.0 + 0.01 * k as f32, 0.5])),
+        });
+        for input in inputs {
+            match pf.step(&input).unwrap() {
+                Update::Predicted => want.predicted += 1,
+                Update::Rejected => want.rejected += 1,
+                Update::Reinitialised => want.reinitialised += 1,
+                Update::Corrected { resampled } => {
+                    want.corrected += 1;
+                    want.resampled += resampled as u64;
+                }
+            }
+        }
+        assert_eq!(pf.stats(), want);
+        assert!(want.corrected >= 15 && want.predicted == 5 && want.rejected == 3);
+        assert_eq!(want.resampled == want.corrected, resamples, "{want:?}");
+        assert_eq!(want.resampled == 0, !resamples, "{want:?}");
+    }
+}
