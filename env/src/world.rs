@@ -265,7 +265,8 @@ impl World {
     /// Brings rapier's broad phase (the bounding-volume tree its query pipeline walks) up to
     /// the colliders' poses: needed before [`World::cast`] or [`World::cast_ray`] after a
     /// kinematic [`World::step`], a no-op otherwise. [`crate::Env`] calls it before every
-    /// scan with [`crate::CasterKind::Rapier`], as [`crate::low_level::world`] does.
+    /// scan with [`crate::CasterKind::Rapier`], as [`crate::low_level::scan`] and
+    /// [`crate::low_level::queried_world`] do.
     pub fn refresh_queries(&mut self) {
         if self.queries_stale {
             self.physics.detect_collisions(&(), &());

@@ -1,7 +1,8 @@
 //! Heap use per step after reset, counted by a global allocator that tallies every allocation.
 //!
 //! The env's own work — targets, walk, both ray casters, readings, the observation copy — allocates
-//! nothing per step, and a kinematic-mode step allocates nothing at all. Rapier's `PhysicsPipeline::step` does, and that cannot be changed from here:
+//! nothing per step, and a kinematic-mode step allocates nothing at all. Rapier's
+//! `PhysicsPipeline::step` does, and that cannot be changed from here:
 //! its multibody solver builds nalgebra `DVector`s (clones, `from_element`, matrix-vector
 //! products) and its island solver a cursor `Vec`, about 15 allocations (~0.8 kB) per 2 ms
 //! physics step on this scene. The tests pin both facts: sensing allocates exactly nothing,

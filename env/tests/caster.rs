@@ -1,6 +1,7 @@
 //! The analytic ray caster against rapier's query pipeline: the same labels and distances
-//! (within 1e-4 m) over thousands of frames of random arm motion (dynamic and kinematic), random teleported poses,
-//! sensor origins inside the person, and random free rays from inside and outside every shape.
+//! (within 1e-4 m) over thousands of frames of random arm motion (dynamic and kinematic),
+//! random teleported poses, sensor origins inside the person, and random free rays from inside
+//! and outside every shape.
 
 use insideout_env::low_level::{self, Return, World};
 use insideout_env::prelude::*;
@@ -262,61 +263,67 @@ fn casters_agree_on_teleported_poses_and_origins_inside_the_person() {
 
 #[test]
 fn casters_agree_on_free_rays_from_inside_and_outside_every_shape() {
-    let cfg = EnvConfig::default();
-    let max = cfg.sensors.max_range;
-    let mut env = Env::new(cfg).unwrap();
-    env.reset(Some(5));
     let mut rng = StdRng::seed_from_u64(7);
     let mut zero = [0usize; 4];
     let mut tally = Tally::default();
     let mut hits = 0;
-    for frame in 0..300 {
-        env.step(&Action::Auto).unwrap();
-        let poses = low_level::world(&env).link_poses();
-        for k in 0..200 {
-            // Half the origins near a random link (often inside it), half anywhere in the cell.
-            let origin = if k % 2 == 0 {
-                let p = poses[rng.random_range(0..=NUM_JOINTS)].translation;
-                p + Vector::new(
-                    rng.random_range(-0.1..0.1),
-                    rng.random_range(-0.1..0.1),
-                    rng.random_range(-0.1..0.1),
-                )
-            } else {
-                Vector::new(
-                    rng.random_range(-2.5..2.5),
-                    rng.random_range(-2.5..2.5),
-                    rng.random_range(-0.05..2.0),
-                )
-            };
-            let dir = Vector::new(
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-            );
-            if dir.length() < 1e-3 {
-                continue;
-            }
-            let dir = dir.normalize();
-            // Exclude a random link, or (7) nothing.
-            let exclude = rng.random_range(0..=NUM_JOINTS + 1);
-            let reference = low_level::world(&env).cast_ray(origin, dir, exclude, max);
-            let got = low_level::analytic_caster(&mut env).cast_ray(origin, dir, exclude, max);
-            let what = format!("frame {frame} ray {k}");
-            agree(
-                low_level::world(&env),
-                got,
-                reference,
-                origin,
-                &[dir],
-                exclude,
-                &mut tally,
-                &what,
-            );
-            if let Some(g) = got {
-                hits += 1;
-                if g.distance == 0.0 {
-                    zero[g.label as usize] += 1;
+    // Kinematic frames too: rapier's reference must be cast on its refitted broad phase
+    // (`queried_world`), as the analytic caster casts on the placed colliders.
+    for (mode, frames) in [(ArmMode::Dynamic, 300), (ArmMode::Kinematic, 100)] {
+        let mut cfg = EnvConfig::default();
+        cfg.robot.mode = mode;
+        let max = cfg.sensors.max_range;
+        let mut env = Env::new(cfg).unwrap();
+        env.reset(Some(5));
+        for frame in 0..frames {
+            env.step(&Action::Auto).unwrap();
+            let poses = low_level::world(&env).link_poses();
+            for k in 0..200 {
+                // Half the origins near a random link (often inside it), half anywhere in the cell.
+                let origin = if k % 2 == 0 {
+                    let p = poses[rng.random_range(0..=NUM_JOINTS)].translation;
+                    p + Vector::new(
+                        rng.random_range(-0.1..0.1),
+                        rng.random_range(-0.1..0.1),
+                        rng.random_range(-0.1..0.1),
+                    )
+                } else {
+                    Vector::new(
+                        rng.random_range(-2.5..2.5),
+                        rng.random_range(-2.5..2.5),
+                        rng.random_range(-0.05..2.0),
+                    )
+                };
+                let dir = Vector::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                );
+                if dir.length() < 1e-3 {
+                    continue;
+                }
+                let dir = dir.normalize();
+                // Exclude a random link, or (7) nothing.
+                let exclude = rng.random_range(0..=NUM_JOINTS + 1);
+                let reference =
+                    low_level::queried_world(&mut env).cast_ray(origin, dir, exclude, max);
+                let got = low_level::analytic_caster(&mut env).cast_ray(origin, dir, exclude, max);
+                let what = format!("{mode:?} frame {frame} ray {k}");
+                agree(
+                    low_level::world(&env),
+                    got,
+                    reference,
+                    origin,
+                    &[dir],
+                    exclude,
+                    &mut tally,
+                    &what,
+                );
+                if let Some(g) = got {
+                    hits += 1;
+                    if g.distance == 0.0 {
+                        zero[g.label as usize] += 1;
+                    }
                 }
             }
         }

@@ -190,7 +190,8 @@ fn ray_sphere(o: [f32; 3], d: [f32; 3], c: [f32; 3], r: f32) -> Option<f32> {
 #[test]
 fn a_target_placed_in_one_zone_returns_in_that_zone_only_at_the_analytic_distance() {
     let cfg = ball_scene();
-    let (r, z0) = (cfg.human.body.radius, cfg.human.body.radius);
+    // The ball's radius is also its centre's height above the floor.
+    let r = cfg.human.body.radius;
     let n = cfg.sensors.multizone.zones;
     let zones = n * n;
     let mut env = Env::new(cfg).unwrap();
@@ -213,8 +214,8 @@ fn a_target_placed_in_one_zone_returns_in_that_zone_only_at_the_analytic_distanc
             if !floor_hit || d[2] > -0.3 || zone.distance < 0.6 || zone.distance > 3.0 {
                 continue;
             }
-            let t = (z0 - o[2]) / d[2];
-            let c = [o[0] + t * d[0], o[1] + t * d[1], z0];
+            let t = (r - o[2]) / d[2];
+            let c = [o[0] + t * d[0], o[1] + t * d[1], r];
             if c[0].abs() > 1.9 || c[1].abs() > 1.9 || c[0].hypot(c[1]) < 0.2 {
                 continue;
             }

@@ -83,10 +83,7 @@ fn print_tables(r: &PaperReport) {
             "-".into()
         }
     };
-    let split = match r.track_split {
-        TrackSplit::Test => "held-out",
-        TrackSplit::Validation => "validation",
-    };
+    let split = r.track_split.describe();
     println!(
         "insideout paper: {} {split} episodes, {} frames, {:.1}% with a human return, {:.0} s \
          (simulate {:.0}, train {:.0}, track {:.0})",

@@ -92,6 +92,14 @@ impl TrackSplit {
             TrackSplit::Validation => "validation",
         }
     }
+
+    /// How reports and figures describe its episodes: "held-out" or "validation".
+    pub fn describe(self) -> &'static str {
+        match self {
+            TrackSplit::Test => "held-out",
+            TrackSplit::Validation => "validation",
+        }
+    }
 }
 
 impl Default for PaperConfig {

@@ -204,12 +204,13 @@ mod tests {
 
     #[test]
     fn a_gap_of_exactly_one_second_counts_and_truth_before_the_first_input_does_not() {
-        let at = |x: f32, y: f32, input: bool, inside: bool| Frame {
+        // Truth at the origin, every error along y.
+        let at = |y: f32, input: bool, inside: bool| Frame {
             truth: [0.0, 0.0],
             has_input: input,
             detector: input.then_some([0.0, y]),
             tracks: vec![TrackPoint {
-                mean: [x, y],
+                mean: [0.0, y],
                 inside95: inside,
             }],
         };
@@ -217,16 +218,16 @@ mod tests {
         // scored), input at 1, gaps of 0.25, 0.5, 0.75 and exactly 1 s (frames 2-5, in the
         // gap set), 1.25 s (frame 6, only in all); input at 7 without a detection.
         let frames = vec![
-            at(0.0, 0.0, false, true),
-            at(0.0, 0.3, true, true),
-            at(0.0, 0.1, false, false),
-            at(0.0, 0.1, false, false),
-            at(0.0, 0.1, false, false),
-            at(0.0, 0.1, false, false),
-            at(0.0, 2.0, false, true),
+            at(0.0, false, true),
+            at(0.3, true, true),
+            at(0.1, false, false),
+            at(0.1, false, false),
+            at(0.1, false, false),
+            at(0.1, false, false),
+            at(2.0, false, true),
             Frame {
                 detector: None,
-                ..at(0.0, 0.4, true, true)
+                ..at(0.4, true, true)
             },
         ];
         let mut s = Scores::new(&["pf"]);

@@ -230,10 +230,7 @@ pub fn run(
         .to_vec();
         let title = format!(
             "first {} episode, {:.0} s from the first detection, seed {seed}",
-            match cfg.track_split {
-                TrackSplit::Test => "held-out",
-                TrackSplit::Validation => "validation",
-            },
+            cfg.track_split.describe(),
             (last - first) as f32 * dt
         );
         let fig =
