@@ -3,12 +3,14 @@
 //! the part that estimates, and it sees only observations.
 
 use std::path::Path;
+use std::sync::Mutex;
 use std::time::Instant;
 
 use insideout_data::{Dataset, Splits};
 use insideout_env::{Label, Observation, SensorLayout, SensorMonitor};
 use insideout_learn::{Detector, DetectorKind, Evaluation, Layout, evaluate};
 use insideout_track::{Estimate, FrameInput};
+use rayon::prelude::*;
 
 use super::config::{PaperConfig, TrackSplit};
 use super::figure;
@@ -17,8 +19,9 @@ use super::report::{DetectorRow, PaperReport, StageSeconds};
 use super::trackers::build_trackers;
 use crate::error::{Error, Result};
 
-/// Progress callback: `(stage, done, total)`.
-pub type Progress<'a> = &'a mut dyn FnMut(&str, usize, usize);
+/// Progress callback: `(stage, done, total)`. `Send`, because the detectors train in parallel
+/// and each reports when it is done, from whichever thread trained it.
+pub type Progress<'a> = &'a mut (dyn FnMut(&str, usize, usize) + Send);
 
 /// The paper's network read as "48 3-D observations + 6 joint angles" (its text also says each
 /// lidar entry "is the 3D observation reported by a lidar").
@@ -90,26 +93,36 @@ pub fn simulate_and_train(cfg: &PaperConfig, seed: u64, progress: Progress<'_>) 
             Some(splits.test.with_true_hits()),
         )
     };
-    let mut detectors = Vec::new();
-    for (i, kind) in kinds.iter().enumerate() {
-        progress("train", i, kinds.len());
-        let det = Detector::train(
-            *kind,
-            &fit,
-            &splits.train,
-            &splits.val,
-            &cfg.train,
-            seed.wrapping_add(1),
-        )?;
-        let (val, test) = match (kind, &oracle_val, &oracle_test) {
-            (DetectorKind::OracleCircleFit, Some(v), Some(t)) => (v, t),
-            _ => (&splits.val, &splits.test),
-        };
-        let val = evaluate(&det, val)?.overall.rmse;
-        let test = evaluate(&det, test)?;
-        detectors.push((*kind, det, val, test));
-    }
-    progress("train", kinds.len(), kinds.len());
+    // The detectors train in parallel: each network's training barely gains from a second
+    // thread (its products are small), so two networks side by side finish in about half the
+    // time of one after the other. Each result is the same whatever the thread count.
+    progress("train", 0, kinds.len());
+    let reporter = Mutex::new((&mut *progress, 0usize));
+    let mut detectors = kinds
+        .par_iter()
+        .map(|kind| {
+            let det = Detector::train(
+                *kind,
+                &fit,
+                &splits.train,
+                &splits.val,
+                &cfg.train,
+                seed.wrapping_add(1),
+            )?;
+            let (val, test) = match (kind, &oracle_val, &oracle_test) {
+                (DetectorKind::OracleCircleFit, Some(v), Some(t)) => (v, t),
+                _ => (&splits.val, &splits.test),
+            };
+            let val = evaluate(&det, val)?.overall.rmse;
+            let test = evaluate(&det, test)?;
+            if let Ok(mut r) = reporter.lock() {
+                let (report, done) = &mut *r;
+                *done += 1;
+                report("train", *done, kinds.len());
+            }
+            Ok((*kind, det, val, test))
+        })
+        .collect::<Result<Vec<_>>>()?;
     let trained = start.elapsed().as_secs_f64();
     // The trackers get the detector with the lowest validation error (test frames stay unseen);
     // the oracle competes only when the run is an oracle run.
@@ -278,50 +291,74 @@ pub struct EstimatedEpisode {
 /// Runs the robot's sensor monitor, `detector` and every tracker of [`build_trackers`] over
 /// each episode of `data`, frame by frame, from the observation columns alone: no truth column
 /// is read (a test scrambles them and checks the output is bit-identical). Trackers are reset
-/// at each episode start with a seed derived from `seed` and the episode's position.
-/// `progress(done, total)` per episode.
+/// at each episode start with a seed derived from `seed` and the episode's position, so the
+/// episodes are tracked in parallel and the output is the same on any number of threads.
+/// `progress(done, total)` as episodes finish.
 pub fn estimate(
     cfg: &PaperConfig,
     data: &Dataset,
     detector: &Detector,
     layout: &SensorLayout,
     seed: u64,
-    progress: &mut dyn FnMut(usize, usize),
+    progress: &mut (dyn FnMut(usize, usize) + Send),
 ) -> Result<Vec<EstimatedEpisode>> {
     let data = &monitored(data, layout);
     let detections = detector.predict_dataset(data)?;
-    let mut trackers = build_trackers(cfg, layout, seed)?;
-    let dt = cfg.env.physics.sensor_period;
+    // Fail on a bad tracker config before any work is spread over threads.
+    build_trackers(cfg, layout, seed)?;
     let episodes = data.episode_ranges();
-    let mut out = Vec::with_capacity(episodes.len());
-    let mut obs = Observation::default();
-    for (e, (_, range)) in episodes.iter().enumerate() {
-        progress(e, episodes.len());
-        for (k, (_, t)) in trackers.iter_mut().enumerate() {
-            t.reset(seed.wrapping_add(1000 * e as u64 + k as u64));
-        }
-        let mut frames = Vec::with_capacity(range.len());
-        for i in range.clone() {
-            data.observation_into(i, &mut obs);
-            let input = FrameInput {
-                dt,
-                detection: detections[i],
-                readings: &obs.readings,
-            };
-            let mut estimates = Vec::with_capacity(trackers.len());
-            for (_, t) in trackers.iter_mut() {
-                t.step(&input)?;
-                estimates.push(t.estimate());
+    // Episodes are independent (each tracker is reset at its start), so they are tracked in
+    // parallel; each reports when it is done.
+    progress(0, episodes.len());
+    let reporter = Mutex::new((progress, 0usize));
+    episodes
+        .par_iter()
+        .enumerate()
+        .map(|(e, (_, range))| {
+            let mut trackers = build_trackers(cfg, layout, seed)?;
+            for (k, (_, t)) in trackers.iter_mut().enumerate() {
+                t.reset(seed.wrapping_add(1000 * e as u64 + k as u64));
             }
-            frames.push(EstimatedFrame {
-                detection: detections[i],
-                estimates,
-            });
+            let episode = track_episode(cfg, data, &detections, range.clone(), &mut trackers)?;
+            if let Ok(mut r) = reporter.lock() {
+                let (report, done) = &mut *r;
+                *done += 1;
+                report(*done, episodes.len());
+            }
+            Ok(episode)
+        })
+        .collect()
+}
+
+/// Steps every tracker through the frames `range` of `data`, fed `detections`.
+fn track_episode(
+    cfg: &PaperConfig,
+    data: &Dataset,
+    detections: &[Option<[f32; 2]>],
+    range: std::ops::Range<usize>,
+    trackers: &mut [(&'static str, Box<dyn insideout_track::Tracker>)],
+) -> Result<EstimatedEpisode> {
+    let dt = cfg.env.physics.sensor_period;
+    let mut obs = Observation::default();
+    let mut frames = Vec::with_capacity(range.len());
+    for i in range {
+        data.observation_into(i, &mut obs);
+        let input = FrameInput {
+            dt,
+            detection: detections[i],
+            readings: &obs.readings,
+        };
+        let mut estimates = Vec::with_capacity(trackers.len());
+        for (_, t) in trackers.iter_mut() {
+            t.step(&input)?;
+            estimates.push(t.estimate());
         }
-        out.push(EstimatedEpisode { frames });
+        frames.push(EstimatedFrame {
+            detection: detections[i],
+            estimates,
+        });
     }
-    progress(episodes.len(), episodes.len());
-    Ok(out)
+    Ok(EstimatedEpisode { frames })
 }
 
 /// `data` as the robot's [`SensorMonitor`] passes it on: each episode in time order, stuck

@@ -415,6 +415,140 @@ mod tests {
         assert!((0.1..0.4).contains(&k[0]), "{k:?}");
     }
 
+    /// The inverse of an n×n matrix by Gauss-Jordan elimination with partial pivoting: an
+    /// independent reference for the filter's closed-form 2×2 inverse.
+    fn inverse<const N: usize>(m: [[f64; N]; N]) -> [[f64; N]; N] {
+        let mut a = m;
+        let mut inv = [[0.0; N]; N];
+        for (i, row) in inv.iter_mut().enumerate() {
+            row[i] = 1.0;
+        }
+        for c in 0..N {
+            let p = (c..N)
+                .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
+                .unwrap();
+            a.swap(c, p);
+            inv.swap(c, p);
+            let d = a[c][c];
+            for j in 0..N {
+                a[c][j] /= d;
+                inv[c][j] /= d;
+            }
+            for r in 0..N {
+                if r != c {
+                    let f = a[r][c];
+                    for j in 0..N {
+                        a[r][j] -= f * a[c][j];
+                        inv[r][j] -= f * inv[c][j];
+                    }
+                }
+            }
+        }
+        inv
+    }
+
+    /// A filter whose state has every entry of its covariance correlated (x with y as well,
+    /// which the filter's own motion model never produces but a correct update must handle).
+    fn correlated(gate: Option<f32>) -> KalmanFilter {
+        let mut cfg = KfConfig {
+            meas_sigma: 0.2,
+            ..KfConfig::default()
+        };
+        cfg.gate.reinit_sigmas = gate;
+        let mut kf = KalmanFilter::new(cfg, Room::default()).unwrap();
+        // P = A Aᵀ + 0.05 I: symmetric positive definite with no zero entry.
+        let a: M4 = [
+            [0.6, 0.3, 0.2, -0.1],
+            [-0.2, 0.5, 0.1, 0.3],
+            [0.4, -0.3, 0.7, 0.2],
+            [0.1, 0.2, -0.4, 0.6],
+        ];
+        let mut p = mul(&a, &transpose(&a));
+        for (i, row) in p.iter_mut().enumerate() {
+            row[i] += 0.05;
+        }
+        kf.p = p;
+        kf.x = [0.4, -0.7, 0.3, 0.2];
+        kf
+    }
+
+    /// The correction equals the information form P⁺ = (P⁻¹ + Hᵀ R⁻¹ H)⁻¹,
+    /// x⁺ = x + P⁺ Hᵀ R⁻¹ (z - H x), computed by a general inverse.
+    #[test]
+    fn correction_matches_the_information_form_on_a_correlated_covariance() {
+        let mut kf = correlated(None);
+        let (x0, p0) = (kf.x, kf.p);
+        let z = [0.9f32, -0.2];
+        assert!(kf.correct(z));
+        let r = (0.2f32 as f64).powi(2);
+        let mut info = inverse(p0);
+        info[0][0] += 1.0 / r;
+        info[1][1] += 1.0 / r;
+        let post = inverse(info);
+        let y = [z[0] as f64 - x0[0], z[1] as f64 - x0[1]];
+        for i in 0..4 {
+            let want_x = x0[i] + (post[i][0] * y[0] + post[i][1] * y[1]) / r;
+            assert!(
+                (kf.x[i] - want_x).abs() < 1e-12,
+                "x[{i}] {} vs {want_x}",
+                kf.x[i]
+            );
+            for j in 0..4 {
+                assert!(
+                    (kf.p[i][j] - post[i][j]).abs() < 1e-12,
+                    "P[{i}][{j}] {} vs {}",
+                    kf.p[i][j],
+                    post[i][j]
+                );
+            }
+        }
+        // The measurement moved both coordinates and, through the correlations, both
+        // velocities: an update that dropped the cross terms would differ above.
+        assert!((kf.x[2] - x0[2]).abs() > 0.01 && (kf.x[3] - x0[3]).abs() > 0.01);
+    }
+
+    /// The gate compares the Mahalanobis distance of the innovation, yᵀ S⁻¹ y with the full
+    /// (correlated) S, against g²: 1 % inside is accepted, 1 % outside rejected and leaves
+    /// the state untouched; a NaN distance is rejected.
+    #[test]
+    fn the_gate_uses_the_full_innovation_covariance() {
+        let g = 3.0f32;
+        let base = correlated(Some(g));
+        let r = (0.2f32 as f64).powi(2);
+        let s = [
+            [base.p[0][0] + r, base.p[0][1]],
+            [base.p[1][0], base.p[1][1] + r],
+        ];
+        let si = inverse(s);
+        // A direction along which the cross terms matter: y = (1, 1) / √2.
+        let u = [std::f64::consts::FRAC_1_SQRT_2; 2];
+        let d2_unit =
+            u[0] * (si[0][0] * u[0] + si[0][1] * u[1]) + u[1] * (si[1][0] * u[0] + si[1][1] * u[1]);
+        // Without the cross terms the distance along u would differ by more than the 1 %
+        // margins this test draws (here by 4 %).
+        let diag_only = u[0] * u[0] * si[0][0] + u[1] * u[1] * si[1][1];
+        assert!(
+            (diag_only / d2_unit - 1.0).abs() > 0.03,
+            "{diag_only} {d2_unit}"
+        );
+        for (scale, accepted) in [(0.99, true), (1.01, false)] {
+            let len = (scale * (g as f64).powi(2) / d2_unit).sqrt();
+            let z = [
+                (base.x[0] + len * u[0]) as f32,
+                (base.x[1] + len * u[1]) as f32,
+            ];
+            let mut kf = correlated(Some(g));
+            assert_eq!(kf.correct(z), accepted, "scale {scale}");
+            assert_eq!(kf.x == base.x, !accepted, "scale {scale}");
+        }
+        let mut kf = correlated(Some(g));
+        assert!(!kf.correct([f32::NAN, 0.0]));
+        assert_eq!(kf.x, base.x);
+        // Without a gate every finite innovation is taken.
+        let mut kf = correlated(None);
+        assert!(kf.correct([3.0, 3.0]));
+    }
+
     #[test]
     fn invalid_inputs() {
         let cfg = KfConfig {

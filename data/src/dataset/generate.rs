@@ -41,6 +41,10 @@ impl Dataset {
         let mut first = 0;
         while first < episodes {
             let n = width.min(episodes - first);
+            if n < vec.len() {
+                // The last batch steps only the envs it needs.
+                vec = VecEnv::new(cfg.clone(), n, threads)?;
+            }
             let mut chunks: Vec<Dataset> = (0..n).map(|_| Dataset::empty(cfg, seed)).collect();
             for c in &mut chunks {
                 c.reserve(per_episode);
@@ -52,7 +56,7 @@ impl Dataset {
                 c.push(&steps[i].observation, &steps[i].info, (first + i) as u32);
             }
             done_frames += n;
-            let actions = vec![Action::Auto; width];
+            let actions = vec![Action::Auto; n];
             while alive.iter().any(|&a| a) {
                 let steps = vec.step(&actions)?;
                 for (i, c) in chunks.iter_mut().enumerate() {
