@@ -66,18 +66,19 @@ fn small_paper_run_matches_its_recorded_numbers() {
         j["frames"].as_u64().unwrap() as usize,
         r.test_episodes * 1001
     );
-    // Recorded on 2026-12-15 with `cargo test --release --test paper -- --nocapture` (this
-    // run, seed 3; the JSON is printed above the assertions).
+    // Recorded on 2026-12-17 with `cargo test --release --test paper -- --nocapture` (this
+    // run, seed 3, on the paper's default kinematic arm; the JSON is printed above the
+    // assertions).
     for (key, recorded) in [
-        ("nn_rmse", 0.1132),
-        ("pf_rmse", 0.0964),
-        ("kf_rmse", 0.0961),
-        ("ray_pf_rmse", 0.0807),
-        ("ray_pf_exact_rmse", 0.0406),
-        ("pf_rmse_all", 0.2316),
-        ("ray_pf_rmse_all", 0.1284),
-        ("ray_pf_exact_rmse_all", 0.0942),
-        ("coverage", 0.9014),
+        ("nn_rmse", 0.1125),
+        ("pf_rmse", 0.0960),
+        ("kf_rmse", 0.0952),
+        ("ray_pf_rmse", 0.0797),
+        ("ray_pf_exact_rmse", 0.0380),
+        ("pf_rmse_all", 0.2328),
+        ("ray_pf_rmse_all", 0.1256),
+        ("ray_pf_exact_rmse_all", 0.0917),
+        ("coverage", 0.9019),
     ] {
         let v = j[key].as_f64().unwrap_or(f64::NAN);
         assert!(
@@ -87,10 +88,10 @@ fn small_paper_run_matches_its_recorded_numbers() {
     }
     // Calibration: how often each tracker's 95 % region held the truth, within 3 points.
     for (key, recorded) in [
-        ("pf_cover95", 0.952),
-        ("kf_cover95", 0.956),
-        ("ray_pf_cover95", 0.980),
-        ("ray_pf_exact_cover95", 0.973),
+        ("pf_cover95", 0.956),
+        ("kf_cover95", 0.958),
+        ("ray_pf_cover95", 0.978),
+        ("ray_pf_exact_cover95", 0.985),
     ] {
         let v = j[key].as_f64().unwrap_or(f64::NAN);
         assert!(
@@ -147,4 +148,49 @@ fn estimates_do_not_depend_on_any_truth_column() {
     let again = paper::estimate(&cfg, &scrambled, &det, &layout, 5, &mut |_, _| {}).unwrap();
     assert_eq!(clean, again, "an estimator read a truth column");
     assert!(clean[0].frames.iter().any(|f| f.detection.is_some()));
+}
+
+/// The held-out episodes are tracked in parallel; each tracker is reset per episode with its
+/// own seed, so one thread and two give the same estimates, in episode order.
+#[test]
+fn estimates_are_the_same_on_one_thread_or_two() {
+    let mut env = PaperConfig::default().env;
+    env.episode.max_steps = 200;
+    let data = Dataset::generate(&env, 5, 21, 2, |_, _| {}).unwrap();
+    let s = data.split(&SplitConfig::default()).unwrap();
+    let det = Detector::train(
+        DetectorKind::CircleFit,
+        &CircleFitConfig::default(),
+        &s.train,
+        &s.val,
+        &TrainConfig::default(),
+        1,
+    )
+    .unwrap();
+    let layout = env.sensors.layout();
+    let cfg = PaperConfig {
+        env,
+        ..PaperConfig::default()
+    };
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut done = Vec::new();
+                let e = paper::estimate(&cfg, &data, &det, &layout, 5, &mut |d, _| done.push(d))
+                    .unwrap();
+                (e, done)
+            })
+    };
+    let ((one, done1), (two, done2)) = (run(1), run(2));
+    assert_eq!(one.len(), 5);
+    assert_eq!(one, two);
+    // Progress counts up to the episode count on any thread count.
+    for done in [done1, done2] {
+        assert_eq!(done.first(), Some(&0));
+        assert_eq!(done.last(), Some(&5));
+        assert!(done.windows(2).all(|w| w[0] <= w[1]), "{done:?}");
+    }
 }

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use insideout_data::{MAX_FRAMES, SplitConfig};
-use insideout_env::EnvConfig;
+use insideout_env::{ArmMode, EnvConfig, RobotConfig};
 use insideout_learn::{CircleFitConfig, TrainConfig};
 use insideout_track::{KfConfig, PfConfig, RayPfConfig};
 use serde::{Deserialize, Serialize};
@@ -24,7 +24,11 @@ use crate::error::{Error, Result};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PaperConfig {
-    /// The simulated scene.
+    /// The simulated scene. Default: the env's default scene with the arm kinematic
+    /// (`robot.mode = "kinematic"`): a UR10's controller follows its commanded trajectory to
+    /// millimetres, the default run's figures on frames with input agree with the dynamic
+    /// arm's to 0.0003 m, and its data simulate 10× faster (3 s against 31 s for the 100
+    /// episodes; README, Performance).
     pub env: EnvConfig,
     /// Episodes to simulate (each `env.episode.max_steps` frames), at least 3. Default 100
     /// (100 min of data).
@@ -105,7 +109,13 @@ impl TrackSplit {
 impl Default for PaperConfig {
     fn default() -> Self {
         PaperConfig {
-            env: EnvConfig::default(),
+            env: EnvConfig {
+                robot: RobotConfig {
+                    mode: ArmMode::Kinematic,
+                    ..RobotConfig::default()
+                },
+                ..EnvConfig::default()
+            },
             episodes: 100,
             split: SplitConfig::default(),
             train: TrainConfig::default(),

@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use insideout_env::ArmMode;
 use insideout_track::ssm::SsmConfig;
 use serde::{Deserialize, Serialize};
 
@@ -23,8 +24,9 @@ pub const DEFAULT_EPISODES: usize = 60;
 #[serde(default, deny_unknown_fields)]
 pub struct SafetyConfig {
     /// The paper's pipeline that simulates the episodes and trains the detector, and its
-    /// trackers. Default: [`PaperConfig`]'s, with [`DEFAULT_EPISODES`] episodes and without
-    /// the paper's own networks (they are never chosen: the residual network beats them).
+    /// trackers. Default: [`PaperConfig`]'s, with [`DEFAULT_EPISODES`] episodes, without
+    /// the paper's own networks (they are never chosen: the residual network beats them) and
+    /// with the dynamic arm (`env.robot.mode = "dynamic"`: its braking lags the command).
     pub paper: PaperConfig,
     /// The protective separation distance's terms.
     pub ssm: SsmConfig,
@@ -44,12 +46,16 @@ pub struct SafetyConfig {
 
 impl Default for SafetyConfig {
     fn default() -> Self {
+        let mut paper = PaperConfig {
+            episodes: DEFAULT_EPISODES,
+            paper_network: false,
+            ..PaperConfig::default()
+        };
+        // The closed loop brakes the arm, and the motors' lag is part of how far it travels
+        // before it stops: the dynamic arm, not the paper run's kinematic one.
+        paper.env.robot.mode = ArmMode::Dynamic;
         SafetyConfig {
-            paper: PaperConfig {
-                episodes: DEFAULT_EPISODES,
-                paper_network: false,
-                ..PaperConfig::default()
-            },
+            paper,
             ssm: SsmConfig::default(),
             controller: ControllerConfig::default(),
             eyes: EyesKind::ALL.to_vec(),
