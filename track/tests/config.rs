@@ -277,3 +277,57 @@ fn validation_names_the_dotted_field() {
         "{e}"
     );
 }
+
+#[test]
+fn matched_configs_set_the_priors_and_keep_the_rest() {
+    // A person unlike the defaults, so every matched value differs from its default.
+    let mut human = HumanConfig::default();
+    human.walk.speed_mean = 0.6;
+    human.walk.speed_std = 0.1;
+    human.walk.turn_sigma = 0.5;
+    human.body.radius = 0.3;
+    human.body.height = 1.9;
+    let w = human.walk;
+    // ConstantVelocity::matched's closed form: 1.6 × the walk's acceleration spread.
+    let q = 0.5 * (0.6f32 * 0.6 + 0.1 * 0.1) * 0.5 * 0.5 + 0.1 * 0.1 / w.speed_tau;
+    let cv = ConstantVelocity {
+        accel_sigma: 1.6 * q.sqrt(),
+        damping_tau: Some(2.0 / (0.5 * 0.5)),
+    };
+    let close = |a: &ConstantVelocity| {
+        (a.accel_sigma - cv.accel_sigma).abs() < 1e-5 && a.damping_tau == cv.damping_tau
+    };
+
+    let mut pf = PfConfig::default();
+    pf.meas_sigma = 0.2;
+    pf.cloud.num_particles = 500;
+    let m = pf.clone().matched(&human);
+    let MotionModel::ConstantVelocity(got) = m.motion else {
+        panic!("{m:?}")
+    };
+    assert!(close(&got), "{got:?} against {cv:?}");
+    assert_eq!(
+        (m.meas_sigma, m.cloud, m.init, m.gate),
+        (0.2, pf.cloud, pf.init, pf.gate)
+    );
+
+    let mut kf = KfConfig::default();
+    kf.meas_sigma = 0.2;
+    let m = kf.clone().matched(&human);
+    assert!(close(&m.motion), "{:?} against {cv:?}", m.motion);
+    assert_eq!((m.meas_sigma, m.init, m.gate), (0.2, kf.init, kf.gate));
+
+    let mut ray = RayPfConfig::default();
+    ray.cloud.num_particles = 500;
+    let m = ray.clone().matched(&human);
+    let MotionModel::RandomTurn(rt) = m.motion else {
+        panic!("{m:?}")
+    };
+    assert_eq!(rt.walk, w);
+    assert_eq!(rt.pos_sigma, RandomTurn::default().pos_sigma);
+    let b = m.model.body;
+    assert_eq!((b.radius_min, b.radius_max, b.height), (0.3, 0.3, 1.9));
+    assert_eq!((b.radius_jitter, b.radius_spread_min), (0.0, 0.0));
+    assert_eq!(m.cloud, ray.cloud);
+    assert_eq!(m.model.cone, ray.model.cone);
+}
