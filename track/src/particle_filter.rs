@@ -288,6 +288,31 @@ mod tests {
         );
         assert_eq!(pf.stats().reinitialised, 2);
         assert_eq!(pf.stats().corrected, 1);
+        // 2 m away along y alone (x where the cloud is): the gate statistic is the full
+        // squared distance, not one axis's share of it.
+        assert_eq!(
+            pf.step(&frame(Some([-1.5, 1.0]))).unwrap(),
+            Update::Reinitialised
+        );
+        assert_eq!(pf.stats().reinitialised, 3);
+    }
+
+    #[test]
+    fn the_cloud_and_init_blocks_shape_the_cloud() {
+        // Spreads unlike the defaults (0.15 m, 0.7 m/s), far enough from the walls and the
+        // keep-out disc (3 σ or more) that they do not clip the cloud.
+        let mut cfg = PfConfig::default();
+        cfg.cloud.num_particles = 2000;
+        cfg.init.pos_sigma = 0.25;
+        cfg.init.vel_sigma = 0.1;
+        let mut pf = ParticleFilter::new(cfg, Room::default(), 3).unwrap();
+        assert_eq!(pf.particles().x.len(), 2000);
+        pf.step(&frame(Some([1.0, 1.0]))).unwrap();
+        let e = pf.estimate();
+        // A variance from 2000 draws is within 3 % (one standard error) of the truth.
+        for (a, var) in [(0, 0.0625), (1, 0.0625), (2, 0.01), (3, 0.01)] {
+            assert!((e.cov[a][a] / var - 1.0).abs() < 0.12, "{a}: {e:?}");
+        }
     }
 
     #[test]
