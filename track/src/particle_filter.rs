@@ -187,6 +187,7 @@ impl ParticleFilter {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::likelihood::ParticleView;
     use crate::update::Update;
     use crate::{Resampling, Tracker};
 
@@ -335,5 +336,66 @@ mod tests {
         assert_eq!(run(&mut other), a);
         pf.reset(10);
         assert_ne!(run(&mut pf), a);
+    }
+
+    #[test]
+    fn position_likelihood_adds_the_gaussian_exponent_and_returns_its_largest() {
+        // 11 particles: one block of 8 and a tail of 3, the nearest in the tail, then in the
+        // block; by hand, logw += -d²/2σ² and the gate statistic is the largest of them.
+        let z = [0.62, -0.78];
+        let lik = PositionLikelihood { z, scale: -2.0 };
+        let x: Vec<f32> = (0..11).map(|i| 0.1 * i as f32 - 0.3).collect();
+        let y: Vec<f32> = (0..11).map(|i| 1.0 - 0.2 * i as f32).collect();
+        let zero = [0.0f32; 11];
+        let d2 = |i: usize| (x[i] - z[0]).powi(2) + (y[i] - z[1]).powi(2);
+        let view = ParticleView {
+            x: &x,
+            y: &y,
+            vx: &zero,
+            vy: &zero,
+            radius: &zero,
+        };
+        let mut logw = [1.0f32; 11];
+        let best = lik.add(view, &mut logw);
+        for (i, l) in logw.iter().enumerate() {
+            assert!((l - (1.0 - 2.0 * d2(i))).abs() < 1e-6, "{i}: {l}");
+        }
+        let nearest = (0..11).map(d2).fold(f32::INFINITY, f32::min);
+        assert!((0..11).map(d2).position(|d| d == nearest) >= Some(8));
+        assert!((best + 2.0 * nearest).abs() < 1e-6, "{best} {nearest}");
+        // The nearest particle in the block (index 3) instead.
+        let lik = PositionLikelihood {
+            z: [x[3], y[3] + 0.01],
+            scale: -2.0,
+        };
+        let best = lik.add(view, &mut [0.0; 11]);
+        assert!((best + 2.0 * 0.01 * 0.01).abs() < 1e-6, "{best}");
+    }
+
+    #[test]
+    fn the_accessors_show_the_cloud_the_estimate_is_taken_from() {
+        let mut cfg = PfConfig::default();
+        cfg.cloud.ess_threshold = 0.0; // never resample: the weights stay the step's
+        let room = Room {
+            half: 1.8,
+            keep_out: 0.5,
+        };
+        let mut pf = ParticleFilter::new(cfg, room, 4).unwrap();
+        assert_eq!(pf.room(), &room);
+        pf.step(&frame(Some([1.0, 0.5]))).unwrap();
+        assert!(matches!(
+            pf.step(&frame(Some([1.05, 0.5]))).unwrap(),
+            Update::Corrected { resampled: false }
+        ));
+        let (p, w) = (pf.particles(), pf.weights());
+        assert_eq!((p.x.len(), w.len()), (1000, 1000));
+        let total: f32 = w.iter().sum();
+        let mean_x = p.x.iter().zip(w).map(|(x, w)| x * w).sum::<f32>() / total;
+        let mean_y = p.y.iter().zip(w).map(|(y, w)| y * w).sum::<f32>() / total;
+        let e = pf.estimate();
+        assert!((mean_x - e.mean[0]).abs() < 1e-4 && (mean_y - e.mean[1]).abs() < 1e-4);
+        // The weights were corrected: not all equal.
+        let max = w.iter().fold(0.0f32, |a, &b| a.max(b));
+        assert!(total < 0.9 * 1000.0 * max, "{total} {max}");
     }
 }
