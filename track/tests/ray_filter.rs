@@ -93,3 +93,29 @@ fn same_seed_same_ray_run() {
     assert_eq!(run(9), run(9));
     assert_ne!(run(9), run(10));
 }
+
+#[test]
+fn a_refined_restart_resamples_below_the_ess_threshold_only() {
+    // The first human return re-initialises the ray filter around the coarse anchor, then
+    // weighs the new cloud by the same frame. An ESS threshold of 1 resamples whenever the
+    // weights are uneven (equal weights after), 0 never (the frame's uneven weights stay).
+    let readings = ring_readings([0.0, 0.0], 1.0, 1.0, 0.5);
+    assert!(readings.iter().any(|r| r.is_human()));
+    for (threshold, equal) in [(1.0, true), (0.0, false)] {
+        let mut cfg = RayPfConfig::exact_cone();
+        cfg.cloud.ess_threshold = threshold;
+        let mut f = RayParticleFilter::new(cfg, Room::default(), &layout(1), 8).unwrap();
+        assert_eq!(
+            f.step(&FrameInput::readings(DT, &readings)).unwrap(),
+            Update::Reinitialised
+        );
+        let w = f.weights();
+        let lo = w.iter().fold(f32::INFINITY, |a, &b| a.min(b));
+        let hi = w.iter().fold(0.0f32, |a, &b| a.max(b));
+        assert_eq!(
+            lo == hi,
+            equal,
+            "threshold {threshold}: weights in [{lo}, {hi}]"
+        );
+    }
+}
