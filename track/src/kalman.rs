@@ -493,12 +493,11 @@ mod tests {
                 "x[{i}] {} vs {want_x}",
                 kf.x[i]
             );
-            for j in 0..4 {
+            for (j, want) in post[i].iter().enumerate() {
                 assert!(
-                    (kf.p[i][j] - post[i][j]).abs() < 1e-12,
-                    "P[{i}][{j}] {} vs {}",
-                    kf.p[i][j],
-                    post[i][j]
+                    (kf.p[i][j] - want).abs() < 1e-12,
+                    "P[{i}][{j}] {} vs {want}",
+                    kf.p[i][j]
                 );
             }
         }

@@ -298,8 +298,10 @@ fn matched_configs_set_the_priors_and_keep_the_rest() {
         (a.accel_sigma - cv.accel_sigma).abs() < 1e-5 && a.damping_tau == cv.damping_tau
     };
 
-    let mut pf = PfConfig::default();
-    pf.meas_sigma = 0.2;
+    let mut pf = PfConfig {
+        meas_sigma: 0.2,
+        ..PfConfig::default()
+    };
     pf.cloud.num_particles = 500;
     let m = pf.clone().matched(&human);
     let MotionModel::ConstantVelocity(got) = m.motion else {
@@ -311,8 +313,10 @@ fn matched_configs_set_the_priors_and_keep_the_rest() {
         (0.2, pf.cloud, pf.init, pf.gate)
     );
 
-    let mut kf = KfConfig::default();
-    kf.meas_sigma = 0.2;
+    let kf = KfConfig {
+        meas_sigma: 0.2,
+        ..KfConfig::default()
+    };
     let m = kf.clone().matched(&human);
     assert!(close(&m.motion), "{:?} against {cv:?}", m.motion);
     assert_eq!((m.meas_sigma, m.init, m.gate), (0.2, kf.init, kf.gate));
