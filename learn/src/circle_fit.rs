@@ -328,6 +328,84 @@ mod tests {
         assert!(best > 0.6733 && best < 0.7, "{best}");
     }
 
+    /// The fit's cost, written out independently: prior plus squared radial residuals.
+    fn cost(hits: &[FloorHit], start: [f32; 2], w: f64, c: [f64; 2]) -> f64 {
+        let prior = (c[0] - start[0] as f64).powi(2) + (c[1] - start[1] as f64).powi(2);
+        let fit: f64 = hits
+            .iter()
+            .map(|h| {
+                let d = (h.point[0] as f64 - c[0]).hypot(h.point[1] as f64 - c[1]);
+                (d - h.radius as f64).powi(2)
+            })
+            .sum();
+        w * prior + fit
+    }
+
+    #[test]
+    fn from_a_far_start_it_reaches_the_grid_optimum_of_the_prior_weighted_cost() {
+        // Five hits on an arc, a start 0.3 m off the circle's centre, a prior of weight 1:
+        // the optimum is a compromise the iteration must walk to, checked on a 1 mm grid.
+        let hits = arc([1.0, 0.5], [0.0, 0.0], 5, 1.6);
+        let start = [1.3f32, 0.2];
+        let cfg = CircleFitConfig {
+            prior_weight: 1.0,
+            ..CircleFitConfig::default()
+        };
+        let f = fit_circle(&hits, start, &cfg);
+        let f = [f[0] as f64, f[1] as f64];
+        let mut best = ([0.0; 2], f64::INFINITY);
+        for i in 0..=800 {
+            for j in 0..=800 {
+                let c = [0.7 + i as f64 * 1e-3, 0.0 + j as f64 * 1e-3];
+                let v = cost(&hits, start, 1.0, c);
+                if v < best.1 {
+                    best = (c, v);
+                }
+            }
+        }
+        let (g, gv) = best;
+        assert!(
+            g[0] > 0.705 && g[0] < 1.495 && g[1] > 0.005 && g[1] < 0.795,
+            "{g:?}"
+        );
+        let fv = cost(&hits, start, 1.0, f);
+        assert!(fv <= gv + 1e-9, "fit {f:?} costs {fv}, grid {g:?} {gv}");
+        assert!(
+            (f[0] - g[0]).hypot(f[1] - g[1]) < 2e-3,
+            "fit {f:?}, grid {g:?}"
+        );
+        // Neither the start nor the circle's centre: the prior and the hits both pull.
+        assert!((f[0] - 1.3).hypot(f[1] - 0.2) > 0.05 && (f[0] - 1.0).hypot(f[1] - 0.5) > 0.05);
+    }
+
+    #[test]
+    fn gauss_newton_converges_in_a_few_iterations() {
+        // Hits all round a circle, no prior, a start 5 cm off: the residuals are nearly
+        // linear in the centre there: measured 4.5e-4 m after one Gauss-Newton step and
+        // 1.5e-7 m after two.
+        let c = [0.4f32, -0.9];
+        let hits: Vec<FloorHit> = (0..12)
+            .map(|k| {
+                let a = k as f32 * std::f32::consts::TAU / 12.0 + 0.3;
+                FloorHit {
+                    point: [c[0] + 0.2 * a.cos(), c[1] + 0.2 * a.sin()],
+                    radius: 0.2,
+                    direction: [-a.cos(), -a.sin()],
+                }
+            })
+            .collect();
+        for (iterations, bound) in [(1, 1e-3), (2, 1e-5)] {
+            let cfg = CircleFitConfig {
+                prior_weight: 0.0,
+                iterations,
+                ..CircleFitConfig::default()
+            };
+            let f = fit_circle(&hits, [0.43, -0.86], &cfg);
+            let e = (f[0] - c[0]).hypot(f[1] - c[1]);
+            assert!(e < bound, "{iterations} iterations: {e} m");
+        }
+    }
+
     #[test]
     fn bad_configs_name_the_field() {
         let cfg = CircleFitConfig::default();
