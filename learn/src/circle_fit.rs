@@ -380,13 +380,13 @@ mod tests {
 
     #[test]
     fn gauss_newton_converges_in_a_few_iterations() {
-        // Hits all round a circle, no prior, a start 5 cm off: the residuals are nearly
-        // linear in the centre there: measured 4.5e-4 m after one Gauss-Newton step and
-        // 1.5e-7 m after two.
+        // Hits on 290° of a circle (uneven, so the normal matrix has off-diagonal terms), no
+        // prior, a start 5 cm off: the residuals are nearly linear in the centre there
+        // (measured: 1.8e-3 m after one Gauss-Newton step, 6.4e-7 m after two).
         let c = [0.4f32, -0.9];
-        let hits: Vec<FloorHit> = (0..12)
+        let hits: Vec<FloorHit> = (0..10)
             .map(|k| {
-                let a = k as f32 * std::f32::consts::TAU / 12.0 + 0.3;
+                let a = k as f32 * 0.56 + 0.3;
                 FloorHit {
                     point: [c[0] + 0.2 * a.cos(), c[1] + 0.2 * a.sin()],
                     radius: 0.2,
@@ -394,7 +394,7 @@ mod tests {
                 }
             })
             .collect();
-        for (iterations, bound) in [(1, 1e-3), (2, 1e-5)] {
+        for (iterations, bound) in [(1, 3e-3), (2, 1e-5)] {
             let cfg = CircleFitConfig {
                 prior_weight: 0.0,
                 iterations,
