@@ -379,6 +379,53 @@ mod tests {
     }
 
     #[test]
+    fn the_fit_never_ends_costlier_than_its_start() {
+        // Levenberg-Marquardt only takes steps that lower the cost: from any start, on arcs
+        // seen from two eyes, the fit's cost (written out independently) is at most the
+        // start's, and from most starts strictly lower. Starts near the hits, where the
+        // Gauss-Newton step overshoots, are where the step test earns its keep.
+        let mut rng = StdRng::seed_from_u64(3);
+        let (mut lower, mut n) = (0, 0);
+        let problems = [
+            ([1.0, 0.5], [0.0, 0.0], 4, 1.2),
+            ([-0.6, 1.2], [0.2, -0.1], 4, 1.2),
+            ([0.3, -1.4], [0.0, 0.0], 2, 0.8),
+            ([-1.2, -0.7], [0.1, 0.3], 6, 2.4),
+        ];
+        for (c, eye, k, spread) in problems {
+            let hits = arc(c, eye, k, spread);
+            for w in [0.0, 0.3, 1.0, 10.0] {
+                let cfg = CircleFitConfig {
+                    prior_weight: w as f32,
+                    ..CircleFitConfig::default()
+                };
+                for i in 0..1000 {
+                    // Half the starts anywhere near the body, half within 5 cm of a hit.
+                    let (at, reach) = if i % 2 == 0 {
+                        (c, 0.4)
+                    } else {
+                        (hits[i / 2 % hits.len()].point, 0.05)
+                    };
+                    let start = [
+                        at[0] + rng.random_range(-reach..reach),
+                        at[1] + rng.random_range(-reach..reach),
+                    ];
+                    let s = [start[0] as f64, start[1] as f64];
+                    let f = fit_circle(&hits, start, &cfg);
+                    let (cs, cf) = (
+                        cost(&hits, start, w, s),
+                        cost(&hits, start, w, [f[0] as f64, f[1] as f64]),
+                    );
+                    assert!(cf <= cs + 1e-9, "from {start:?}: {cs} -> {cf} at {f:?}");
+                    lower += (cf < 0.99 * cs) as usize;
+                    n += 1;
+                }
+            }
+        }
+        assert!(lower as f32 > 0.9 * n as f32, "{lower} of {n}");
+    }
+
+    #[test]
     fn gauss_newton_converges_in_a_few_iterations() {
         // Hits on 290° of a circle (uneven, so the normal matrix has off-diagonal terms), no
         // prior, a start 5 cm off: the residuals are nearly linear in the centre there
