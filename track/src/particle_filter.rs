@@ -370,6 +370,20 @@ mod tests {
         };
         let best = lik.add(view, &mut [0.0; 11]);
         assert!((best + 2.0 * 0.01 * 0.01).abs() < 1e-6, "{best}");
+        // A chunk shorter than one block (the last chunk of a cloud can be), nearest first.
+        let short = ParticleView {
+            x: &x[..5],
+            y: &y[..5],
+            vx: &zero[..5],
+            vy: &zero[..5],
+            radius: &zero[..5],
+        };
+        let lik = PositionLikelihood {
+            z: [x[0] + 0.02, y[0]],
+            scale: -2.0,
+        };
+        let best = lik.add(short, &mut [0.0; 5]);
+        assert!((best + 2.0 * 0.02 * 0.02).abs() < 1e-6, "{best}");
     }
 
     #[test]
