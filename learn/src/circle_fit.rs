@@ -426,6 +426,42 @@ mod tests {
     }
 
     #[test]
+    fn the_damping_schedule_finds_the_centre_from_near_a_hit() {
+        // Starts within 5 cm of a hit, where a plain Gauss-Newton step overshoots and the
+        // Levenberg-Marquardt damping decides where the walk goes; five iterations, no prior.
+        // Measured (seeded, so deterministic): 2,026 of 4,000 starts end within 1 mm of the
+        // true centre (the others in the mirror-image local minimum on the eye's side). A
+        // damping that fell back too slowly, rose additively or had its sign flipped reached
+        // 1,566-1,771.
+        let mut rng = StdRng::seed_from_u64(5);
+        let problems = [
+            ([1.0, 0.5], [0.0, 0.0], 4, 1.2),
+            ([-0.6, 1.2], [0.2, -0.1], 4, 1.2),
+            ([0.3, -1.4], [0.0, 0.0], 3, 0.8),
+            ([-1.2, -0.7], [0.1, 0.3], 6, 2.4),
+        ];
+        let cfg = CircleFitConfig {
+            prior_weight: 0.0,
+            iterations: 5,
+            ..CircleFitConfig::default()
+        };
+        let mut found = 0;
+        for (c, eye, k, spread) in problems {
+            let hits = arc(c, eye, k, spread);
+            for i in 0..1000 {
+                let at = hits[i % hits.len()].point;
+                let start = [
+                    at[0] + rng.random_range(-0.05..0.05f32),
+                    at[1] + rng.random_range(-0.05..0.05f32),
+                ];
+                let f = fit_circle(&hits, start, &cfg);
+                found += ((f[0] - c[0]).hypot(f[1] - c[1]) < 1e-3) as usize;
+            }
+        }
+        assert!(found >= 1950, "{found} of 4000 starts found the centre");
+    }
+
+    #[test]
     fn gauss_newton_converges_in_a_few_iterations() {
         // Hits on 290° of a circle (uneven, so the normal matrix has off-diagonal terms), no
         // prior, a start 5 cm off: the residuals are nearly linear in the centre there
