@@ -343,7 +343,7 @@ mod tests {
 
     #[test]
     fn from_a_far_start_it_reaches_the_grid_optimum_of_the_prior_weighted_cost() {
-        // Five hits on an arc, a start 0.3 m off the circle's centre, a prior of weight 1:
+        // Five hits on an arc, a start 0.42 m off the circle's centre, a prior of weight 1:
         // the optimum is a compromise the iteration must walk to, checked on a 1 mm grid.
         let hits = arc([1.0, 0.5], [0.0, 0.0], 5, 1.6);
         let start = [1.3f32, 0.2];
@@ -432,7 +432,8 @@ mod tests {
         // Measured (seeded, so deterministic): 2,026 of 4,000 starts end within 1 mm of the
         // true centre (the others in the mirror-image local minimum on the eye's side). A
         // damping that fell back too slowly, rose additively or had its sign flipped reached
-        // 1,566-1,771.
+        // 1,566-1,771. A change to the test's random stream or to the fit's float order moves
+        // the count a little: re-measure it then rather than widen the bound.
         let mut rng = StdRng::seed_from_u64(5);
         let problems = [
             ([1.0, 0.5], [0.0, 0.0], 4, 1.2),

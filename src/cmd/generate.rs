@@ -24,7 +24,8 @@ pub struct Args {
     /// Worker threads (0 = one per core). The data do not depend on it.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// Env config file (.toml or .json); defaults are the paper's setup.
+    /// Env config file (.toml or .json); defaults are the paper's setup on the dynamic arm
+    /// (`insideout paper` simulates the kinematic arm: `[robot] mode = "kinematic"`).
     #[arg(long)]
     pub config: Option<PathBuf>,
 }

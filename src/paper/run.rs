@@ -20,7 +20,8 @@ use super::trackers::build_trackers;
 use crate::error::{Error, Result};
 
 /// Progress callback: `(stage, done, total)`. `Send`, because the detectors train in parallel
-/// and each reports when it is done, from whichever thread trained it.
+/// and each reports when it is done, from whichever thread trained it. It is called with a
+/// lock held, so it must not itself run rayon work: a stolen task could re-enter the lock.
 pub type Progress<'a> = &'a mut (dyn FnMut(&str, usize, usize) + Send);
 
 /// The paper's network read as "48 3-D observations + 6 joint angles" (its text also says each

@@ -310,7 +310,7 @@ mod tests {
         assert_eq!(pf.particles().x.len(), 2000);
         pf.step(&frame(Some([1.0, 1.0]))).unwrap();
         let e = pf.estimate();
-        // A variance from 2000 draws is within 3 % (one standard error) of the truth.
+        // A variance from 2000 draws has a standard error of 3 %; the bound is 4 of them.
         for (a, var) in [(0, 0.0625), (1, 0.0625), (2, 0.01), (3, 0.01)] {
             assert!((e.cov[a][a] / var - 1.0).abs() < 0.12, "{a}: {e:?}");
         }

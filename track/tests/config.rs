@@ -332,6 +332,6 @@ fn matched_configs_set_the_priors_and_keep_the_rest() {
     let b = m.model.body;
     assert_eq!((b.radius_min, b.radius_max, b.height), (0.3, 0.3, 1.9));
     assert_eq!((b.radius_jitter, b.radius_spread_min), (0.0, 0.0));
-    assert_eq!(m.cloud, ray.cloud);
+    assert_eq!((m.cloud, m.init, m.gate), (ray.cloud, ray.init, ray.gate));
     assert_eq!(m.model.cone, ray.model.cone);
 }
