@@ -334,3 +334,42 @@ fn casters_agree_on_free_rays_from_inside_and_outside_every_shape() {
     assert!(zero[Label::Robot as usize] > 100, "{zero:?}");
     assert!(zero[Label::Static as usize] > 100, "{zero:?}");
 }
+
+#[test]
+fn a_scene_with_more_shapes_than_the_caster_holds_falls_back_to_rapier() {
+    // The default scene has nine colliders; the analytic caster holds twelve. Add static
+    // boxes in the person's place: three more are still cast analytically, a fourth sends
+    // every cast to rapier. Either way the returns are rapier's.
+    let cfg = EnvConfig::default();
+    let max = cfg.sensors.max_range;
+    let mut env = Env::new(cfg.clone()).unwrap();
+    env.reset(Some(3));
+    let sensors = low_level::sensors(&env).to_vec();
+    let q0 = [0.0, -1.6, 1.2, -1.2, -1.57, 0.0];
+    for (extra, supported) in [(3, true), (4, false)] {
+        let mut world = World::new(&cfg.physics, &cfg.robot, &cfg.human.body, &q0, 2.5, 2.5);
+        for k in 0..extra {
+            let boxed = rapier3d::prelude::ColliderBuilder::cuboid(0.15, 0.15, 0.6)
+                .translation(Vector::new(0.9 * (k as f32 - 1.5), 0.9, 0.6))
+                .build();
+            world.physics.colliders.insert(boxed);
+        }
+        world.step();
+        world.touch();
+        let mut caster = low_level::AnalyticCaster::new();
+        caster.gather(&world);
+        assert_eq!(caster.supports_scene(), supported, "{extra} boxes");
+        let poses = world.link_poses();
+        for s in &sensors {
+            let got = caster.cast(&world, s, &poses[s.link], max);
+            let want = world.cast(s, &poses[s.link], max);
+            assert_eq!(
+                got.map(|r| (r.label, r.ray)),
+                want.map(|r| (r.label, r.ray))
+            );
+            if let (Some(g), Some(w)) = (got, want) {
+                assert!((g.distance - w.distance).abs() < TOL, "{g:?} {w:?}");
+            }
+        }
+    }
+}
