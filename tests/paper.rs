@@ -194,3 +194,43 @@ fn estimates_are_the_same_on_one_thread_or_two() {
         assert!(done.windows(2).all(|w| w[0] <= w[1]), "{done:?}");
     }
 }
+
+/// The detectors train in parallel; each is trained with its own seed on its own copy of the
+/// data, so one thread and two give the same detector table and the same chosen detector.
+#[test]
+fn detectors_are_the_same_trained_on_one_thread_or_two() {
+    let mut cfg = PaperConfig {
+        episodes: 6,
+        paper_network: false,
+        ..PaperConfig::default()
+    };
+    cfg.env.episode.max_steps = 300;
+    cfg.train.epochs = 3;
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut done = Vec::new();
+                let t = paper::simulate_and_train(&cfg, 1, &mut |stage, d, _| {
+                    if stage == "train" {
+                        done.push(d)
+                    }
+                })
+                .unwrap();
+                (t.detectors, t.best_val_rmse, done)
+            })
+    };
+    let ((rows1, best1, done1), (rows2, best2, done2)) = (run(1), run(2));
+    assert_eq!(rows1.len(), 4, "{rows1:?}");
+    assert_eq!(rows1, rows2);
+    assert_eq!(best1, best2);
+    assert!(
+        rows1.iter().all(|r| r.rmse.is_finite() && r.rmse > 0.0),
+        "{rows1:?}"
+    );
+    for done in [done1, done2] {
+        assert_eq!(done, [0, 1, 2, 3, 4]);
+    }
+}
