@@ -13,14 +13,29 @@ use insideout::paper::{self, PaperConfig};
 /// networks are left out to keep the run short. (At 20 episodes the residual network is no
 /// better than the circle fit it corrects; at 40 it is 2–3 % better, at the paper's 100, 11 %.)
 fn small() -> PaperConfig {
+    sized(40, 1000, 20)
+}
+
+/// The paper's setup without its own networks: `episodes` of `max_steps` frames, `epochs` of
+/// training.
+fn sized(episodes: usize, max_steps: u32, epochs: usize) -> PaperConfig {
     let mut cfg = PaperConfig {
-        episodes: 40,
+        episodes,
         paper_network: false,
         ..PaperConfig::default()
     };
-    cfg.env.episode.max_steps = 1000;
-    cfg.train.epochs = 20;
+    cfg.env.episode.max_steps = max_steps;
+    cfg.train.epochs = epochs;
     cfg
+}
+
+/// `f` run in a rayon pool of `threads` threads.
+fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
 }
 
 #[test]
@@ -173,16 +188,12 @@ fn estimates_are_the_same_on_one_thread_or_two() {
         ..PaperConfig::default()
     };
     let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                let mut done = Vec::new();
-                let e = paper::estimate(&cfg, &data, &det, &layout, 5, &mut |d, _| done.push(d))
-                    .unwrap();
-                (e, done)
-            })
+        on_threads(threads, || {
+            let mut done = Vec::new();
+            let e =
+                paper::estimate(&cfg, &data, &det, &layout, 5, &mut |d, _| done.push(d)).unwrap();
+            (e, done)
+        })
     };
     let ((one, done1), (two, done2)) = (run(1), run(2));
     assert_eq!(one.len(), 5);
@@ -195,32 +206,23 @@ fn estimates_are_the_same_on_one_thread_or_two() {
     }
 }
 
-/// The detectors train in parallel; each is trained with its own seed on its own copy of the
-/// data, so one thread and two give the same detector table and the same chosen detector.
+/// The detectors train in parallel, each from the same seed on the shared, read-only splits
+/// and collected in kind order, so one thread and two give the same detector table and the
+/// same chosen detector.
 #[test]
 fn detectors_are_the_same_trained_on_one_thread_or_two() {
-    let mut cfg = PaperConfig {
-        episodes: 6,
-        paper_network: false,
-        ..PaperConfig::default()
-    };
-    cfg.env.episode.max_steps = 300;
-    cfg.train.epochs = 3;
+    let cfg = sized(6, 300, 3);
     let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                let mut done = Vec::new();
-                let t = paper::simulate_and_train(&cfg, 1, &mut |stage, d, _| {
-                    if stage == "train" {
-                        done.push(d)
-                    }
-                })
-                .unwrap();
-                (t.detectors, t.best_val_rmse, done)
+        on_threads(threads, || {
+            let mut done = Vec::new();
+            let t = paper::simulate_and_train(&cfg, 1, &mut |stage, d, _| {
+                if stage == "train" {
+                    done.push(d)
+                }
             })
+            .unwrap();
+            (t.detectors, t.best_val_rmse, done)
+        })
     };
     let ((rows1, best1, done1), (rows2, best2, done2)) = (run(1), run(2));
     assert_eq!(rows1.len(), 4, "{rows1:?}");

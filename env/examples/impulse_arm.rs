@@ -11,8 +11,8 @@
 
 use std::time::Instant;
 
-use insideout_env::kinematics::{dh_transform, forward_kinematics};
-use insideout_env::low_level::World;
+use insideout_env::kinematics::forward_kinematics;
+use insideout_env::low_level::{World, arm_joint};
 use insideout_env::rapier3d::prelude::*;
 use insideout_env::{Body, NUM_JOINTS, PhysicsConfig, RobotConfig};
 
@@ -28,22 +28,6 @@ fn command(cfg: &RobotConfig, t: f32) -> ([f32; NUM_JOINTS], [f32; NUM_JOINTS]) 
         qd[j] = 0.5 * w * (w * t).cos();
     }
     (q, qd)
-}
-
-/// The env's joint `i` as an impulse joint: a revolute about DH axis z_i (the same frames and
-/// motor as `world.rs`'s `insert_joint`).
-fn impulse_joint(cfg: &RobotConfig, i: usize) -> GenericJoint {
-    // The motor's stiffness and damping are set by `Arm::command`.
-    let x_to_z = Rotation::from_rotation_y(-std::f32::consts::FRAC_PI_2);
-    let frame1 = Pose::from_rotation(x_to_z);
-    let frame2 = dh_transform(i, 0.0).inverse() * frame1;
-    GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-        .local_frame1(frame1)
-        .local_frame2(frame2)
-        .motor_position(JointAxis::AngX, 0.0, cfg.stiffness, cfg.damping)
-        .motor_max_force(JointAxis::AngX, 1.0e6)
-        .contacts_enabled(false)
-        .build()
 }
 
 /// One row of the table: which arm, rapier's solver iterations, the motors.
@@ -87,7 +71,7 @@ impl Arm {
             }
             std::array::from_fn(|i| {
                 let (parent, child) = (world.links[i], world.links[i + 1]);
-                let mut joint = impulse_joint(&robot, i);
+                let mut joint = arm_joint(&robot, i);
                 joint.set_motor(JointAxis::AngX, q0[i], 0.0, robot.stiffness, robot.damping);
                 world
                     .physics

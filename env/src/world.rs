@@ -472,10 +472,26 @@ fn build_arm(
         .unwrap_or_else(|_| unreachable!("base + six links"))
 }
 
-/// Joint `i` (0-based) between `parent` (DH frame i) and `child` (DH frame i+1): a revolute about
-/// the parent's z axis. Rapier's revolute axis is the joint frame's x, so the joint frame in the
-/// parent is a rotation taking x to z; in the child it is the same frame seen through the
-/// zero-angle DH transform.
+/// The arm's joint `i` (0-based) between DH frames i (parent) and i+1 (child): a revolute about
+/// the parent's z axis, its motor at angle 0 with `cfg`'s stiffness and damping. Rapier's
+/// revolute axis is the joint frame's x, so the joint frame in the parent is a rotation taking
+/// x to z; in the child it is the same frame seen through the zero-angle DH transform. Public
+/// (through [`crate::low_level`]) so that an experiment can build the same joint as another
+/// kind of rapier joint.
+pub fn arm_joint(cfg: &RobotConfig, i: usize) -> GenericJoint {
+    let x_to_z = Rotation::from_rotation_y(-std::f32::consts::FRAC_PI_2);
+    let frame1 = Pose::from_rotation(x_to_z);
+    let frame2 = dh_transform(i, 0.0).inverse() * frame1;
+    GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+        .local_frame1(frame1)
+        .local_frame2(frame2)
+        .motor_position(JointAxis::AngX, 0.0, cfg.stiffness, cfg.damping)
+        .motor_max_force(JointAxis::AngX, 1.0e6)
+        .contacts_enabled(false)
+        .build()
+}
+
+/// Inserts [`arm_joint`] `i` between `parent` and `child` as a multibody joint.
 fn insert_joint(
     physics: &mut PhysicsWorld,
     cfg: &RobotConfig,
@@ -483,16 +499,7 @@ fn insert_joint(
     child: RigidBodyHandle,
     i: usize,
 ) -> MultibodyJointHandle {
-    let x_to_z = Rotation::from_rotation_y(-std::f32::consts::FRAC_PI_2);
-    let frame1 = Pose::from_rotation(x_to_z);
-    let frame2 = dh_transform(i, 0.0).inverse() * frame1;
-    let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-        .local_frame1(frame1)
-        .local_frame2(frame2)
-        .motor_position(JointAxis::AngX, 0.0, cfg.stiffness, cfg.damping)
-        .motor_max_force(JointAxis::AngX, 1.0e6)
-        .contacts_enabled(false)
-        .build();
+    let joint = arm_joint(cfg, i);
     let h = physics
         .multibody_joints
         .insert(parent, child, joint, true)

@@ -342,8 +342,7 @@ fn a_scene_with_more_shapes_than_the_caster_holds_falls_back_to_rapier() {
     // every cast to rapier. Either way the returns are rapier's.
     let cfg = EnvConfig::default();
     let max = cfg.sensors.max_range;
-    let mut env = Env::new(cfg.clone()).unwrap();
-    env.reset(Some(3));
+    let env = Env::new(cfg.clone()).unwrap();
     let sensors = low_level::sensors(&env).to_vec();
     let q0 = [0.0, -1.6, 1.2, -1.2, -1.57, 0.0];
     for (extra, supported) in [(3, true), (4, false)] {

@@ -328,6 +328,14 @@ mod tests {
         assert!(best > 0.6733 && best < 0.7, "{best}");
     }
 
+    /// Fit problems for the walk tests: (centre, eye, hits, angular spread) for [`arc`].
+    const ARCS: [([f32; 2], [f32; 2], usize, f32); 4] = [
+        ([1.0, 0.5], [0.0, 0.0], 4, 1.2),
+        ([-0.6, 1.2], [0.2, -0.1], 4, 1.2),
+        ([0.3, -1.4], [0.0, 0.0], 3, 0.8),
+        ([-1.2, -0.7], [0.1, 0.3], 6, 2.4),
+    ];
+
     /// The fit's cost, written out independently: prior plus squared radial residuals.
     fn cost(hits: &[FloorHit], start: [f32; 2], w: f64, c: [f64; 2]) -> f64 {
         let prior = (c[0] - start[0] as f64).powi(2) + (c[1] - start[1] as f64).powi(2);
@@ -386,13 +394,7 @@ mod tests {
         // Gauss-Newton step overshoots, are where the step test earns its keep.
         let mut rng = StdRng::seed_from_u64(3);
         let (mut lower, mut n) = (0, 0);
-        let problems = [
-            ([1.0, 0.5], [0.0, 0.0], 4, 1.2),
-            ([-0.6, 1.2], [0.2, -0.1], 4, 1.2),
-            ([0.3, -1.4], [0.0, 0.0], 2, 0.8),
-            ([-1.2, -0.7], [0.1, 0.3], 6, 2.4),
-        ];
-        for (c, eye, k, spread) in problems {
+        for (c, eye, k, spread) in ARCS {
             let hits = arc(c, eye, k, spread);
             for w in [0.0, 0.3, 1.0, 10.0] {
                 let cfg = CircleFitConfig {
@@ -435,19 +437,13 @@ mod tests {
         // 1,566-1,771. A change to the test's random stream or to the fit's float order moves
         // the count a little: re-measure it then rather than widen the bound.
         let mut rng = StdRng::seed_from_u64(5);
-        let problems = [
-            ([1.0, 0.5], [0.0, 0.0], 4, 1.2),
-            ([-0.6, 1.2], [0.2, -0.1], 4, 1.2),
-            ([0.3, -1.4], [0.0, 0.0], 3, 0.8),
-            ([-1.2, -0.7], [0.1, 0.3], 6, 2.4),
-        ];
         let cfg = CircleFitConfig {
             prior_weight: 0.0,
             iterations: 5,
             ..CircleFitConfig::default()
         };
         let mut found = 0;
-        for (c, eye, k, spread) in problems {
+        for (c, eye, k, spread) in ARCS {
             let hits = arc(c, eye, k, spread);
             for i in 0..1000 {
                 let at = hits[i % hits.len()].point;

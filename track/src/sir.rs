@@ -388,7 +388,11 @@ mod tests {
                 })
             };
             Ok(match self.script.pop_front().unwrap_or(Say::Nothing) {
-                Say::Detect(z) => weigh(Some(PositionLikelihood { z, scale: -22.2 }), Some(z)),
+                Say::Detect(z) => {
+                    let s = self.cfg.meas_sigma;
+                    let scale = -0.5 / (s * s);
+                    weigh(Some(PositionLikelihood { z, scale }), Some(z))
+                }
                 Say::Nothing => Evidence::Nothing,
                 Say::RuleOutAll => weigh(None, None),
             })
@@ -397,8 +401,8 @@ mod tests {
 
     #[test]
     fn an_anchorless_restart_spreads_the_cloud_as_wide_as_the_last_estimate() {
-        // Lock at (1, 1) with a 0.15 m spread, predict for 0.3 s (the spread grows to about
-        // 0.26 m), then evidence that explains no particle and names no place: the cloud
+        // Lock at (1, 1) with a 0.15 m spread, predict for 0.3 s (the spread grows to
+        // 0.29 m, measured), then evidence that explains no particle and names no place: the cloud
         // restarts around the last estimate with that estimate's spread, not the init's.
         let mut cfg = PfConfig::default();
         cfg.cloud.num_particles = 2000;

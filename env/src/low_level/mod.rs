@@ -6,7 +6,7 @@ pub mod bench_scene;
 
 pub use crate::analytic::AnalyticCaster;
 pub use crate::sensor::{Return, Sensor};
-pub use crate::world::World;
+pub use crate::world::{World, arm_joint};
 
 use crate::action::Action;
 use crate::caster::CasterKind;
