@@ -874,4 +874,46 @@ mod tests {
             0.1
         ));
     }
+
+    #[test]
+    fn cone_cull_switches_off_where_the_rim_stops_reaching_the_sphere() {
+        // A sphere of angular radius β = asin(ρ/l) seen θ off the cone's axis is reached iff
+        // θ ≤ half + β (written out with trigonometry here, in f64). Swept in 0.1° steps of θ
+        // round a half-circle, for spheres from small to ones whose surface passes 20 µm from
+        // the origin (β = 89.6°: the reach then runs to 102.1° on a 12.5° cone, past the
+        // axis's perpendicular, where the test that the sphere is ahead of the rim decides).
+        let l = 1.0f32;
+        for half in [0.0f32, 12.5, 20.0] {
+            let h = half.to_radians();
+            for ratio in [0.05f32, 0.3, 0.7, 0.99998] {
+                let rho = l * ratio;
+                let beta = (ratio as f64).asin();
+                let mut spheres = Spheres::default();
+                spheres.set(3, Vector::ZERO, rho - MARGIN);
+                for k in 0..=1800 {
+                    let theta = (k as f64 * 0.1).to_radians();
+                    let edge = h as f64 + beta;
+                    if (theta - edge).abs() < 2e-4 {
+                        continue;
+                    }
+                    // The sphere at the origin, the cone's apex l away from it.
+                    let axis = Vector::new(theta.cos() as f32, theta.sin() as f32, 0.0);
+                    let cone = Cone {
+                        origin: Vector::new(-l, 0.0, 0.0),
+                        axis,
+                        cos: h.cos(),
+                        sin: h.sin(),
+                        range: 2.0,
+                    };
+                    let m = spheres.cone_mask(&cone);
+                    assert_eq!(
+                        m != 0,
+                        theta <= edge,
+                        "half {half}°, ρ/l {ratio}, θ {:.1}°: mask {m:#x}",
+                        theta.to_degrees()
+                    );
+                }
+            }
+        }
+    }
 }

@@ -458,6 +458,78 @@ mod tests {
         assert!(found >= 1950, "{found} of 4000 starts found the centre");
     }
 
+    /// The gradient of [`cost`] at `c`, written out: `2w(c - s) + Σ 2(|c - p| - r)(c - p)/|c - p|`.
+    fn cost_gradient(hits: &[FloorHit], start: [f32; 2], w: f64, c: [f32; 2]) -> f64 {
+        let c = [c[0] as f64, c[1] as f64];
+        let mut g = [
+            2.0 * w * (c[0] - start[0] as f64),
+            2.0 * w * (c[1] - start[1] as f64),
+        ];
+        for h in hits {
+            let (dx, dy) = (c[0] - h.point[0] as f64, c[1] - h.point[1] as f64);
+            let d = dx.hypot(dy);
+            let res = d - h.radius as f64;
+            g[0] += 2.0 * res * dx / d;
+            g[1] += 2.0 * res * dy / d;
+        }
+        g[0].hypot(g[1])
+    }
+
+    #[test]
+    fn at_the_default_prior_the_fit_ends_where_its_cost_is_flat() {
+        // The step test must judge steps by the cost the normal equations descend, prior
+        // included: from 4,000 starts within 0.4 m of the centre, at the default weight 10,
+        // the fit ends where the gradient of that cost (written out independently) is below
+        // 1e-4. Measured: 7 of 4,000 do not, each still walking when the 20 iterations run
+        // out. A step test that scored the prior as dx² - dy² or dx²·dy² stopped short of the
+        // optimum from over 2,000.
+        let cfg = CircleFitConfig::default();
+        let w = cfg.prior_weight as f64;
+        let mut rng = StdRng::seed_from_u64(11);
+        let mut unfinished = 0;
+        for (c, eye, k, spread) in ARCS {
+            let hits = arc(c, eye, k, spread);
+            for _ in 0..1000 {
+                let start = [
+                    c[0] + rng.random_range(-0.4..0.4f32),
+                    c[1] + rng.random_range(-0.4..0.4f32),
+                ];
+                let f = fit_circle(&hits, start, &cfg);
+                unfinished += (cost_gradient(&hits, start, w, f) > 1e-4) as usize;
+            }
+        }
+        assert!(
+            unfinished <= 40,
+            "{unfinished} of 4000 fits stopped on a slope"
+        );
+    }
+
+    #[test]
+    fn the_damping_scales_with_each_axis_so_the_weak_one_still_steps() {
+        // Four hits on 23° of arc, the view of one sensor: along the arc's tangent the normal
+        // matrix is about 45 times weaker than along the ray (Σ sin² of the hits' angles
+        // against Σ cos²). Marquardt's damping λ·diag(A) shortens both axes' steps by about
+        // the same factor 1/(1 + λ), so from 2 cm off along the tangent, no prior, two
+        // iterations land within 4.5e-7 m (measured). A damping that did not scale with the
+        // axis (λ/a) held the weak axis back and ended 5.5e-5 m off. Seen along x and along
+        // y, so each axis is once the weak one.
+        let cfg = CircleFitConfig {
+            prior_weight: 0.0,
+            iterations: 2,
+            ..CircleFitConfig::default()
+        };
+        let c = [0.5f32, -0.3];
+        for (eye, off) in [([-1.5, -0.3], [0.0, 0.02]), ([0.5, -1.8], [0.02, 0.0])] {
+            let hits = arc(c, eye, 4, 0.4);
+            let f = fit_circle(&hits, [c[0] + off[0], c[1] + off[1]], &cfg);
+            let e = (f[0] - c[0]).hypot(f[1] - c[1]);
+            assert!(
+                e < 5e-6,
+                "seen from {eye:?}: {e} m off after two iterations"
+            );
+        }
+    }
+
     #[test]
     fn gauss_newton_converges_in_a_few_iterations() {
         // Hits on 290° of a circle (uneven, so the normal matrix has off-diagonal terms), no
