@@ -33,8 +33,9 @@
 //! negative when they overlap. It is what speed-and-separation monitoring keeps positive.
 //!
 //! ## Start state
-//! Joint angles uniform in the target ranges, at rest; the person uniform in the room (outside
-//! the keep-out disc), random heading, mean speed.
+//! Joint angles uniform in the target ranges, at rest (a dynamic arm held by its motors until
+//! its gravity sag has settled); the person uniform in the room (outside the keep-out disc),
+//! random heading, mean speed.
 //!
 //! ## Episode end
 //! `truncated` after `episode.max_steps` steps (default 2000 = 60 s). `terminated` only when
@@ -71,6 +72,18 @@ use crate::space::BoxSpace;
 use crate::tof::make_reading;
 use crate::walk::WalkStep;
 use crate::world::World;
+
+/// The joint speed (rad/s, from the change of angle over one physics step) below which a
+/// dynamic arm counts as settled at reset. The motors' hold leaves the solver's reported
+/// joint velocities at up to about 0.02 rad/s (one step of gravity) while the angles stand
+/// still, so the test reads the angles.
+const SETTLED_SPEED: f32 = 1e-3;
+
+/// How long (s) a dynamic arm's joints must stay below [`SETTLED_SPEED`] to count as settled.
+const SETTLED_FOR: f32 = 0.05;
+
+/// At most this many physics steps of settling at reset (1 s at the default 2 ms).
+const SETTLE_STEPS: usize = 500;
 
 /// The result of [`Env::step`].
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -234,6 +247,9 @@ impl Env {
         // One physics step at rest so the query pipeline sees the scene (rapier's queries lag a step).
         self.world.command(r, &q0, &[0.0; NUM_JOINTS]);
         self.world.step();
+        if r.mode == ArmMode::Dynamic {
+            self.settle();
+        }
         self.info.human = HumanPose::default();
         self.info.robot = RobotState::default();
         self.info.min_separation = 0.0;
@@ -242,6 +258,33 @@ impl Env {
         self.info.episode_seed = episode_seed;
         self.done = false;
         self.sense();
+    }
+
+    /// Holds a dynamic arm at its start pose until it is still. Placed at rest, it sags under
+    /// gravity and rings for about 0.1 s (up to 0.24 rad/s) before its motors hold it; a real
+    /// arm holds its pose before a cell starts, so the first frame must not see that ringing
+    /// (a safety monitor would score it as the arm moving). Physics steps until no joint angle
+    /// has changed faster than [`SETTLED_SPEED`] for [`SETTLED_FOR`] (one still step is not
+    /// enough: a ringing joint stands still at each turn), at most [`SETTLE_STEPS`]; the walk
+    /// and the clock wait.
+    fn settle(&mut self) {
+        let dt = self.cfg.physics.dt;
+        let needed = (SETTLED_FOR / dt).ceil() as usize;
+        let (mut q, mut still) = (self.world.joint_angles(), 0);
+        for _ in 0..SETTLE_STEPS {
+            self.world.step();
+            let now = self.world.joint_angles();
+            let fastest = (0..NUM_JOINTS).fold(0.0f32, |m, j| m.max((now[j] - q[j]).abs() / dt));
+            q = now;
+            still = if fastest < SETTLED_SPEED {
+                still + 1
+            } else {
+                0
+            };
+            if still >= needed {
+                break;
+            }
+        }
     }
 
     /// Advances one sensor period. Errors on an invalid action or after the episode ended.
