@@ -876,6 +876,87 @@ mod tests {
     }
 
     #[test]
+    fn each_shape_gets_the_smallest_sphere_about_its_centre() {
+        // The cull's spheres must hold the whole shape (or a reachable shape is culled) and
+        // no more (or the cull keeps what it could drop): centre and radius against the
+        // farthest of the shape's extreme points, placed off the world origin and turned.
+        use rapier3d::prelude::{ColliderHandle, Rotation};
+        let pose = Pose::from_parts(
+            Vector::new(0.7, -0.4, 1.1),
+            Rotation::from_scaled_axis(Vector::new(0.3, -1.1, 0.6)),
+        );
+        let (a, b, r) = (
+            Vector::new(-0.9, 0.1, 0.0),
+            Vector::new(0.3, 0.2, 0.4),
+            0.06,
+        );
+        let axis = (b - a).normalize();
+        let (h, rc) = (0.35, 0.1);
+        let half = Vector::new(0.2, 0.05, 0.6);
+        let capsule: Vec<Vector> = vec![a - axis * r, b + axis * r];
+        let cylinder: Vec<Vector> = [-h, h]
+            .iter()
+            .flat_map(|&y| (0..64).map(move |k| (k as f32, y)))
+            .map(|(k, y)| {
+                let t = k * std::f32::consts::TAU / 64.0;
+                Vector::new(rc * t.cos(), y, rc * t.sin())
+            })
+            .collect();
+        let cuboid: Vec<Vector> = (0..8)
+            .map(|k| {
+                let s = |bit: i32| if k & bit == 0 { -1.0 } else { 1.0 };
+                Vector::new(s(1) * half.x, s(2) * half.y, s(4) * half.z)
+            })
+            .collect();
+        let mut caster = AnalyticCaster::new();
+        caster.capsules.push(Capsule::new(a, b, r));
+        caster.cylinders.push(Cylinder {
+            centre: Vector::ZERO,
+            axis: Vector::Y,
+            half_height: 0.0,
+            radius: 0.0,
+        });
+        caster.cuboids.push(Cuboid {
+            centre: Vector::ZERO,
+            rows: [Vector::X, Vector::Y, Vector::Z],
+            half: Vector::ZERO,
+        });
+        let shapes = [
+            (Local::Capsule(a, b, r), capsule, (a + b) * 0.5),
+            (Local::Cylinder(h, rc), cylinder, Vector::ZERO),
+            (Local::Cuboid(half), cuboid, Vector::ZERO),
+        ];
+        for (i, (local, extremes, centre)) in shapes.into_iter().enumerate() {
+            let slot = Slot {
+                collider: ColliderHandle::invalid(),
+                local,
+                index: 0,
+            };
+            caster.place(i, slot, &pose);
+            let at = |v: &[F; SPHERE_REGS]| v[0].as_array()[i];
+            let got = Vector::new(
+                at(&caster.spheres.x),
+                at(&caster.spheres.y),
+                at(&caster.spheres.z),
+            );
+            let want = pose.transform_point(centre);
+            assert!(
+                (got - want).length() < 1e-6,
+                "shape {i}: centre {got:?}, want {want:?}"
+            );
+            let reach = extremes
+                .iter()
+                .map(|p| (pose.transform_point(*p) - want).length())
+                .fold(0.0f32, f32::max);
+            let rho = at(&caster.spheres.rho) - MARGIN;
+            assert!(
+                (rho - reach).abs() < 1e-5,
+                "shape {i}: radius {rho}, farthest point {reach}"
+            );
+        }
+    }
+
+    #[test]
     fn cone_cull_switches_off_where_the_rim_stops_reaching_the_sphere() {
         // A sphere of angular radius β = asin(ρ/l) seen θ off the cone's axis is reached iff
         // θ ≤ half + β (written out with trigonometry here, in f64). Swept in 0.1° steps of θ

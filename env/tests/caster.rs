@@ -5,7 +5,7 @@
 
 use insideout_env::low_level::{self, Return, World};
 use insideout_env::prelude::*;
-use insideout_env::{ArmMode, CasterKind, NUM_JOINTS};
+use insideout_env::{ArmMode, CasterKind, NUM_JOINTS, RingConfig};
 use rand::{RngExt, SeedableRng, rngs::StdRng};
 use rapier3d::prelude::{QueryFilter, Ray, Vector};
 
@@ -213,6 +213,39 @@ fn casters_agree_over_random_episodes_single_rays_and_cones() {
     // The frames exercise every kind of return.
     let [_, human, robot, stat] = labels;
     assert!(human > 1000 && robot > 100 && stat > 1000, "{labels:?}");
+}
+
+#[test]
+fn sensors_on_their_links_surface_see_past_their_own_link_on_every_link() {
+    // With no standoff a sensor's origin lies on its own link's capsule, inside it by a
+    // rounding half the time: only the own-link exclusion keeps it from reading 0 m Robot.
+    // A ring on each of the six links, so every link's exclusion mask is used.
+    let mut cfg = EnvConfig::default();
+    cfg.sensors.rays_per_sensor = 9;
+    cfg.sensors.standoff = 0.0;
+    cfg.sensors.rings = (1..=NUM_JOINTS)
+        .map(|link| RingConfig {
+            link,
+            position: 0.5,
+            kind: None,
+        })
+        .collect();
+    cfg.robot.mode = ArmMode::Kinematic;
+    let mut env = Env::new(cfg).unwrap();
+    env.reset(Some(21));
+    let (mut a, mut r) = (Vec::new(), Vec::new());
+    let mut tally = Tally::default();
+    for k in 0..300 {
+        env.step(&Action::Auto).unwrap();
+        compare_frame(&mut env, &mut a, &mut r, &mut tally, &format!("frame {k}"));
+        let own = a
+            .iter()
+            .flatten()
+            .filter(|x| x.distance < 1e-3 && x.label == Label::Robot)
+            .count();
+        assert_eq!(own, 0, "frame {k}: a sensor read its own link");
+    }
+    assert_mostly_exact(&tally);
 }
 
 #[test]

@@ -35,40 +35,45 @@ fn ray_pf_tracks_a_synthetic_person() {
 #[test]
 fn ray_pf_on_the_env_is_finite_and_locks() {
     let cfg = EnvConfig::default();
-    // Measured on this stretch (600 frames of reset seed 21): exact cone 0.045 m with the
-    // truth in the 95% region 98% of the time, continuous cone 0.083 m and 99.8%.
+    // Four stretches of 600 frames (reset seeds 21-24), pooled: one stretch alone ranges
+    // 0.029-0.066 m (exact cone) over seeds 21-28, too wide to guard anything. Measured pooled:
+    // exact cone 0.046 m with the truth in the 95% region 97.6% of the time, continuous cone
+    // 0.080 m and 99.8% (2,096 frames locked with a return).
     for (name, rcfg, bound) in [
         ("exact", RayPfConfig::exact_cone(), 0.06),
         ("continuous", RayPfConfig::continuous_cone(), 0.105),
     ] {
-        let mut env = Env::new(cfg.clone()).unwrap();
-        env.reset(Some(21));
-        let mut f = RayParticleFilter::new(rcfg, cfg.room, env.sensor_layout(), 21).unwrap();
         let (mut errs, mut covered) = (vec![], 0);
-        for _ in 0..600 {
-            let s = env.step(&Action::Auto).unwrap();
-            f.step(&FrameInput::readings(
-                cfg.physics.sensor_period,
-                &s.observation.readings,
-            ))
-            .unwrap();
-            let e = f.estimate();
-            assert!(
-                e.is_finite() && e.mean[0].abs() <= 2.0 && e.mean[1].abs() <= 2.0,
-                "{name}: {e:?}"
-            );
-            if f.is_locked() && s.observation.human_returns() > 0 {
-                let t = [s.info.human.x, s.info.human.y];
-                errs.push((e.position(), t));
-                covered += f.contains95(t) as usize;
+        for seed in 21..25 {
+            let mut env = Env::new(cfg.clone()).unwrap();
+            env.reset(Some(seed));
+            let mut f =
+                RayParticleFilter::new(rcfg.clone(), cfg.room, env.sensor_layout(), seed).unwrap();
+            for _ in 0..600 {
+                let s = env.step(&Action::Auto).unwrap();
+                f.step(&FrameInput::readings(
+                    cfg.physics.sensor_period,
+                    &s.observation.readings,
+                ))
+                .unwrap();
+                let e = f.estimate();
+                assert!(
+                    e.is_finite() && e.mean[0].abs() <= 2.0 && e.mean[1].abs() <= 2.0,
+                    "{name}, seed {seed}: {e:?}"
+                );
+                if f.is_locked() && s.observation.human_returns() > 0 {
+                    let t = [s.info.human.x, s.info.human.y];
+                    errs.push((e.position(), t));
+                    covered += f.contains95(t) as usize;
+                }
             }
+            assert!(f.is_locked(), "{name}, seed {seed}");
         }
-        assert!(f.is_locked(), "{name}");
         let e = rmse(&errs);
         println!(
-            "{name}: rmse {e}, cover {}, radius {}",
+            "{name}: rmse {e}, cover {} over {} frames",
             covered as f32 / errs.len() as f32,
-            f.body_radius()
+            errs.len()
         );
         assert!(
             e < bound,
