@@ -216,6 +216,36 @@ fn casters_agree_over_random_episodes_single_rays_and_cones() {
 }
 
 #[test]
+fn casters_agree_for_every_ray_count_per_sensor() {
+    // The analytic caster casts a cone in chunks of up to four packets of four rays, each
+    // chunk length its own code path: 1 to 20 rays (every tail from one packet to four,
+    // and a second chunk), 33 and 64, for 40 kinematic frames each.
+    let (mut a, mut r) = (Vec::new(), Vec::new());
+    let mut tally = Tally::default();
+    let mut hits = 0;
+    for rays in (1..=20).chain([33, 64]) {
+        let mut cfg = EnvConfig::default();
+        cfg.sensors.rays_per_sensor = rays;
+        cfg.robot.mode = ArmMode::Kinematic;
+        let mut env = Env::new(cfg).unwrap();
+        env.reset(Some(40 + rays as u64));
+        for k in 0..40 {
+            env.step(&Action::Auto).unwrap();
+            compare_frame(
+                &mut env,
+                &mut a,
+                &mut r,
+                &mut tally,
+                &format!("{rays} rays, frame {k}"),
+            );
+            hits += a.iter().flatten().count();
+        }
+    }
+    assert!(hits > 5_000, "{hits} returns");
+    assert_mostly_exact(&tally);
+}
+
+#[test]
 fn sensors_on_their_links_surface_see_past_their_own_link_on_every_link() {
     // With no standoff a sensor's origin lies on its own link's capsule, inside it by a
     // rounding half the time: only the own-link exclusion keeps it from reading 0 m Robot.
