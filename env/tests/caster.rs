@@ -51,12 +51,15 @@ fn base_cylinder_distance(o: Vector, d: Vector) -> f64 {
     best
 }
 
-/// Tallies of the comparison: returns agreeing to 1e-4 m, and rays grazing the base cylinder
-/// where rapier's GJK is off but the analytic return is exact.
+/// Tallies of the comparison: returns agreeing to 1e-4 m, rays grazing the base cylinder
+/// where rapier's GJK is off but the analytic return is exact, and agreeing returns credited
+/// to different rays of the cone (two rays within 1e-4 m of each other, which the two casters
+/// may order differently; none in these tests).
 #[derive(Default, Debug)]
 struct Tally {
     exact: usize,
     gjk_off: usize,
+    other_ray: usize,
 }
 
 /// The reference with the base cylinder cast exactly: rapier's query pipeline for every other
@@ -130,6 +133,12 @@ fn agree(
     };
     if same(a, r) {
         tally.exact += 1;
+        // The ray index says which direction of the cone returned (the reading's hit point).
+        if let (Some(x), Some(y)) = (a, r)
+            && x.ray != y.ray
+        {
+            tally.other_ray += 1;
+        }
         return;
     }
     let exact = exact_reference(world, origin, dirs, exclude_link, 2.0);
@@ -176,6 +185,10 @@ fn assert_mostly_exact(t: &Tally) {
     assert!(
         t.gjk_off * 200 < t.exact,
         "too many base-cylinder disagreements: {t:?}"
+    );
+    assert!(
+        t.other_ray * 200 < t.exact,
+        "too many returns credited to another ray: {t:?}"
     );
 }
 
