@@ -82,8 +82,9 @@ const SETTLED_SPEED: f32 = 1e-3;
 /// How long (s) a dynamic arm's joints must stay below [`SETTLED_SPEED`] to count as settled.
 const SETTLED_FOR: f32 = 0.05;
 
-/// At most this many physics steps of settling at reset (1 s at the default 2 ms).
-const SETTLE_STEPS: usize = 500;
+/// The longest a dynamic arm is held to settle at reset (s): about twice the slowest settling
+/// measured at the defaults (0.42 s), whatever `physics.dt`.
+const SETTLE_TIME: f32 = 1.0;
 
 /// The result of [`Env::step`].
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -261,26 +262,26 @@ impl Env {
     }
 
     /// Holds a dynamic arm at its start pose until it is still. Placed at rest, it sags under
-    /// gravity and rings for about 0.1 s (up to 0.24 rad/s) before its motors hold it; a real
-    /// arm holds its pose before a cell starts, so the first frame must not see that ringing
-    /// (a safety monitor would score it as the arm moving). Physics steps until no joint angle
-    /// has changed faster than [`SETTLED_SPEED`] for [`SETTLED_FOR`] (one still step is not
-    /// enough: a ringing joint stands still at each turn), at most [`SETTLE_STEPS`]; the walk
-    /// and the clock wait.
+    /// gravity and rings (up to 0.24 rad/s, for up to about 0.4 s at the defaults) before its
+    /// motors hold it; a real arm holds its pose before a cell starts, so the first frame must
+    /// not see that ringing (a safety monitor would score it as the arm moving). Physics
+    /// steps until no joint angle has changed faster than [`SETTLED_SPEED`] for
+    /// [`SETTLED_FOR`] (one still step is not enough: a ringing joint stands still at each
+    /// turn), for at most [`SETTLE_TIME`]; the walk and the clock wait. A non-finite angle
+    /// never counts as still.
     fn settle(&mut self) {
         let dt = self.cfg.physics.dt;
+        // Below 1 µrad (a few f32 steps of an angle near π) a change is rounding, not motion.
+        let per_step = (SETTLED_SPEED * dt).max(1e-6);
         let needed = (SETTLED_FOR / dt).ceil() as usize;
+        let limit = (SETTLE_TIME / dt).ceil() as usize;
         let (mut q, mut still) = (self.world.joint_angles(), 0);
-        for _ in 0..SETTLE_STEPS {
+        for _ in 0..limit {
             self.world.step();
             let now = self.world.joint_angles();
-            let fastest = (0..NUM_JOINTS).fold(0.0f32, |m, j| m.max((now[j] - q[j]).abs() / dt));
+            let at_rest = (0..NUM_JOINTS).all(|j| (now[j] - q[j]).abs() < per_step);
             q = now;
-            still = if fastest < SETTLED_SPEED {
-                still + 1
-            } else {
-                0
-            };
+            still = if at_rest { still + 1 } else { 0 };
             if still >= needed {
                 break;
             }

@@ -203,38 +203,44 @@ fn kinematic_mode_is_deterministic() {
 fn a_dynamic_arm_starts_still() {
     // Placed at rest, the arm sags under gravity and rings before its motors hold it; reset
     // lets that settle, so a safety monitor's first frames see an arm at rest. Held at speed
-    // 0 for six frames (0.18 s) from reset, over ten seeds: measured largest angle change in a
-    // frame 2.4e-5 rad and reported speed 0.018 rad/s (the motors' hold: see `SETTLED_SPEED`
-    // in env.rs); without the settling, 6.0e-3 rad and 0.24 rad/s. Settling took 62-212
-    // physics steps.
-    let mut e = env(ArmMode::Dynamic);
-    let mut step = Step::default();
-    let (mut moved, mut speed) = (0.0f32, 0.0f32);
-    for seed in 0..10 {
-        let (obs, _) = e.reset(Some(seed));
-        let mut q = obs.joint_angles;
-        speed = obs
-            .joint_velocities
-            .iter()
-            .fold(speed, |m, v| m.max(v.abs()));
-        for _ in 0..6 {
-            e.step_into(&Action::AutoScaled(0.0), &mut step).unwrap();
-            let now = step.observation.joint_angles;
-            moved = (0..NUM_JOINTS).fold(moved, |m, j| m.max((now[j] - q[j]).abs()));
-            speed = step
-                .observation
+    // 0 for six frames (0.18 s) from reset, over ten seeds, at the default 2 ms physics step
+    // and at 0.5 ms: measured largest angle change in a frame 2.4e-5 and 4.5e-5 rad, reported
+    // speed 0.018 and 0.0025 rad/s (the motors' hold: see `SETTLED_SPEED` in env.rs); without
+    // the settling, 6.0e-3 rad and 0.24 rad/s at 2 ms. Settling took 62-212 physics steps at
+    // 2 ms.
+    for dt in [0.002, 0.0005] {
+        let mut cfg = EnvConfig::default();
+        cfg.robot.mode = ArmMode::Dynamic;
+        cfg.physics.dt = dt;
+        let mut e = Env::new(cfg).unwrap();
+        let mut step = Step::default();
+        let (mut moved, mut speed) = (0.0f32, 0.0f32);
+        for seed in 0..10 {
+            let (obs, _) = e.reset(Some(seed));
+            let mut q = obs.joint_angles;
+            speed = obs
                 .joint_velocities
                 .iter()
                 .fold(speed, |m, v| m.max(v.abs()));
-            q = now;
+            for _ in 0..6 {
+                e.step_into(&Action::AutoScaled(0.0), &mut step).unwrap();
+                let now = step.observation.joint_angles;
+                moved = (0..NUM_JOINTS).fold(moved, |m, j| m.max((now[j] - q[j]).abs()));
+                speed = step
+                    .observation
+                    .joint_velocities
+                    .iter()
+                    .fold(speed, |m, v| m.max(v.abs()));
+                q = now;
+            }
         }
+        assert!(
+            moved < 1e-4,
+            "dt {dt}: a held arm moved {moved} rad in one frame after reset"
+        );
+        assert!(
+            speed < 0.035,
+            "dt {dt}: a held arm reported {speed} rad/s after reset"
+        );
     }
-    assert!(
-        moved < 1e-4,
-        "a held arm moved {moved} rad in one frame after reset"
-    );
-    assert!(
-        speed < 0.035,
-        "a held arm reported {speed} rad/s after reset"
-    );
 }

@@ -54,7 +54,7 @@ fn base_cylinder_distance(o: Vector, d: Vector) -> f64 {
 /// Tallies of the comparison: returns agreeing to 1e-4 m, rays grazing the base cylinder
 /// where rapier's GJK is off but the analytic return is exact, and agreeing returns credited
 /// to different rays of the cone (two rays within 1e-4 m of each other, which the two casters
-/// may order differently; none in these tests).
+/// may order differently; none in any test here, each tallied on its own).
 #[derive(Default, Debug)]
 struct Tally {
     exact: usize,
@@ -187,7 +187,7 @@ fn assert_mostly_exact(t: &Tally) {
         "too many base-cylinder disagreements: {t:?}"
     );
     assert!(
-        t.other_ray * 200 < t.exact,
+        t.other_ray * 10_000 <= t.exact,
         "too many returns credited to another ray: {t:?}"
     );
 }

@@ -458,8 +458,9 @@ mod tests {
         assert!(found >= 1950, "{found} of 4000 starts found the centre");
     }
 
-    /// The gradient of [`cost`] at `c`, written out: `2w(c - s) + Σ 2(|c - p| - r)(c - p)/|c - p|`.
-    fn cost_gradient(hits: &[FloorHit], start: [f32; 2], w: f64, c: [f32; 2]) -> f64 {
+    /// The length of the gradient of [`cost`] at `c`, written out:
+    /// `|2w(c - s) + Σ 2(|c - p| - r)(c - p)/|c - p||`.
+    fn cost_gradient_norm(hits: &[FloorHit], start: [f32; 2], w: f64, c: [f32; 2]) -> f64 {
         let c = [c[0] as f64, c[1] as f64];
         let mut g = [
             2.0 * w * (c[0] - start[0] as f64),
@@ -479,7 +480,7 @@ mod tests {
     fn at_the_default_prior_the_fit_ends_where_its_cost_is_flat() {
         // The step test must judge steps by the cost the normal equations descend, prior
         // included: from 4,000 starts within 0.4 m of the centre, at the default weight 10,
-        // the fit ends where the gradient of that cost (written out independently) is below
+        // the fit ends where the gradient of that cost (written out independently) is shorter than
         // 1e-4. Measured: 7 of 4,000 do not, each still walking when the 20 iterations run
         // out. A step test that scored the prior as dx² - dy² or dx²·dy² stopped short of the
         // optimum from over 2,000.
@@ -495,7 +496,7 @@ mod tests {
                     c[1] + rng.random_range(-0.4..0.4f32),
                 ];
                 let f = fit_circle(&hits, start, &cfg);
-                unfinished += (cost_gradient(&hits, start, w, f) > 1e-4) as usize;
+                unfinished += (cost_gradient_norm(&hits, start, w, f) > 1e-4) as usize;
             }
         }
         assert!(

@@ -38,10 +38,10 @@ fn ray_pf_on_the_env_is_finite_and_locks() {
     // Four stretches of 600 frames (reset seeds 21-24), pooled: one stretch alone ranges
     // 0.029-0.066 m (exact cone) over seeds 21-28, too wide to guard anything. Measured pooled:
     // exact cone 0.046 m with the truth in the 95% region 97.6% of the time, continuous cone
-    // 0.080 m and 99.8% (2,096 frames locked with a return).
-    for (name, rcfg, bound) in [
-        ("exact", RayPfConfig::exact_cone(), 0.06),
-        ("continuous", RayPfConfig::continuous_cone(), 0.105),
+    // 0.080 m and 99.8% (each over 2,096 frames locked with a return).
+    for (name, rcfg, bound, cover_bound) in [
+        ("exact", RayPfConfig::exact_cone(), 0.06, 0.95),
+        ("continuous", RayPfConfig::continuous_cone(), 0.105, 0.97),
     ] {
         let (mut errs, mut covered) = (vec![], 0);
         for seed in 21..25 {
@@ -70,11 +70,9 @@ fn ray_pf_on_the_env_is_finite_and_locks() {
             assert!(f.is_locked(), "{name}, seed {seed}");
         }
         let e = rmse(&errs);
-        println!(
-            "{name}: rmse {e}, cover {} over {} frames",
-            covered as f32 / errs.len() as f32,
-            errs.len()
-        );
+        let cover = covered as f32 / errs.len() as f32;
+        println!("{name}: rmse {e}, cover {cover} over {} frames", errs.len());
+        assert!(cover > cover_bound, "{name}: cover95 {cover}");
         assert!(
             e < bound,
             "{name}: ray PF RMSE on env frames with returns {e} m"
