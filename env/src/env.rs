@@ -309,7 +309,9 @@ impl Env {
 
     /// Teleports the arm to joint angles `q` (rad, at rest, holding there) and the person to floor
     /// point (`x`, `y`) (m, standing still), steps the physics once so the rays see it, and senses.
-    /// For tests and scripted scenes; the episode goes on from there.
+    /// For tests and scripted scenes; the episode goes on from there. Unlike [`Env::reset`] it
+    /// does not let a dynamic arm settle, so the rays see the links at `q` itself; the motors then
+    /// hold the arm against gravity, ringing for a few tenths of a second.
     pub fn set_state(
         &mut self,
         q: [f32; NUM_JOINTS],
