@@ -25,8 +25,9 @@ The minimum distance between the person's capsule and any arm link (m), negative
 overlap: what speed-and-separation monitoring keeps positive.
 
 ## Starting state
-Joint angles uniform in the target ranges, at rest; the person uniform in the room outside the
-keep-out disc, random heading, mean speed.
+Joint angles uniform in the target ranges, at rest (a dynamic arm held by its motors until its
+gravity sag has settled); the person uniform in the room outside the keep-out disc, random
+heading, mean speed.
 
 ## Episode end
 ``truncated`` after ``episode.max_steps`` steps (default 2000 = 60 s at 30 ms a step; the env
