@@ -37,12 +37,12 @@ fn one_ray(c: &mut Criterion) {
             low_level::world(&env).cast_ray(o, d, link, max)
         })
     });
-    let caster = low_level::analytic_caster(&mut env).clone();
+    let caster = low_level::analytic_caster(&mut env).0.clone();
     g.bench_function("analytic", |b| {
         b.iter(|| {
             let (o, d, link) = rays[k % rays.len()];
             k += 1;
-            caster.cast_ray(o, d, link, max)
+            caster.cast_ray(low_level::world(&env), o, d, link, max)
         })
     });
     // A query batch of one ray: the caster gathers the scene for it.
@@ -50,7 +50,8 @@ fn one_ray(c: &mut Criterion) {
         b.iter(|| {
             let (o, d, link) = rays[k % rays.len()];
             k += 1;
-            low_level::analytic_caster(&mut env).cast_ray(o, d, link, max)
+            let (caster, world) = low_level::analytic_caster(&mut env);
+            caster.cast_ray(world, o, d, link, max)
         })
     });
     g.finish();

@@ -26,7 +26,8 @@ fn rays_per_s(batch: usize, caster: CasterKind, secs: f64) -> Result<f64, String
         if batch == 1 {
             match caster {
                 CasterKind::Analytic => {
-                    std::hint::black_box(low_level::analytic_caster(env).cast_ray(o, d, link, max));
+                    let (caster, world) = low_level::analytic_caster(env);
+                    std::hint::black_box(caster.cast_ray(world, o, d, link, max));
                 }
                 CasterKind::Rapier => {
                     std::hint::black_box(low_level::world(env).cast_ray(o, d, link, max));

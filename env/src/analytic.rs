@@ -523,14 +523,20 @@ impl AnalyticCaster {
     }
 
     /// The nearest hit of one world-frame ray (unit `dir`) up to `max_range`, ignoring the
-    /// colliders of link `exclude_link` (0..=6; any other value excludes nothing).
+    /// colliders of link `exclude_link` (0..=6; any other value excludes nothing), as
+    /// [`World::cast_ray`] computes it. Falls back to `world`'s rapier cast if the scene holds
+    /// a shape this caster does not know.
     pub fn cast_ray(
         &self,
+        world: &World,
         origin: Vector,
         dir: Vector,
         exclude_link: usize,
         max_range: f32,
     ) -> Option<Return> {
+        if self.unsupported {
+            return world.cast_ray(origin, dir, exclude_link, max_range);
+        }
         let allowed = self.not_on_link[exclude_link.min(NUM_JOINTS + 1)];
         self.nearest(origin, dir, max_range, allowed)
     }

@@ -383,7 +383,8 @@ fn casters_agree_on_free_rays_from_inside_and_outside_every_shape() {
                 let exclude = rng.random_range(0..=NUM_JOINTS + 1);
                 let reference =
                     low_level::queried_world(&mut env).cast_ray(origin, dir, exclude, max);
-                let got = low_level::analytic_caster(&mut env).cast_ray(origin, dir, exclude, max);
+                let (caster, world) = low_level::analytic_caster(&mut env);
+                let got = caster.cast_ray(world, origin, dir, exclude, max);
                 let what = format!("{mode:?} frame {frame} ray {k}");
                 agree(
                     low_level::world(&env),
@@ -415,13 +416,15 @@ fn casters_agree_on_free_rays_from_inside_and_outside_every_shape() {
 fn a_scene_with_more_shapes_than_the_caster_holds_falls_back_to_rapier() {
     // The default scene has nine colliders; the analytic caster holds twelve. Add static
     // boxes in the person's place: three more are still cast analytically, a fourth sends
-    // every cast to rapier. Either way the returns are rapier's.
-    let cfg = EnvConfig::default();
-    let max = cfg.sensors.max_range;
-    let env = Env::new(cfg.clone()).unwrap();
-    let sensors = low_level::sensors(&env).to_vec();
+    // every cast to rapier. Either way the returns are rapier's, for cones and single rays
+    // (whose cast walks the shapes on its own path).
     let q0 = [0.0, -1.6, 1.2, -1.2, -1.57, 0.0];
-    for (extra, supported) in [(3, true), (4, false)] {
+    for (rays, extra, supported) in [(9, 3, true), (9, 4, false), (1, 3, true)] {
+        let mut cfg = EnvConfig::default();
+        cfg.sensors.rays_per_sensor = rays;
+        let max = cfg.sensors.max_range;
+        let env = Env::new(cfg.clone()).unwrap();
+        let sensors = low_level::sensors(&env).to_vec();
         let mut world = World::new(&cfg.physics, &cfg.robot, &cfg.human.body, &q0, 2.5, 2.5);
         for k in 0..extra {
             let boxed = rapier3d::prelude::ColliderBuilder::cuboid(0.15, 0.15, 0.6)
@@ -434,6 +437,7 @@ fn a_scene_with_more_shapes_than_the_caster_holds_falls_back_to_rapier() {
         let mut caster = low_level::AnalyticCaster::new();
         caster.gather(&world);
         assert_eq!(caster.supports_scene(), supported, "{extra} boxes");
+        let mut boxes = 0;
         let poses = world.link_poses();
         for s in &sensors {
             let got = caster.cast(&world, s, &poses[s.link], max);
@@ -445,6 +449,44 @@ fn a_scene_with_more_shapes_than_the_caster_holds_falls_back_to_rapier() {
             if let (Some(g), Some(w)) = (got, want) {
                 assert!((g.distance - w.distance).abs() < TOL, "{g:?} {w:?}");
             }
+            // A static return above the floor is a box (the room has no walls).
+            boxes += got.is_some_and(|r| {
+                let pose = &poses[s.link];
+                let hit = pose.transform_point(s.origin)
+                    + pose.rotation * s.rays[r.ray as usize] * r.distance;
+                r.label == Label::Static && hit.z > 0.01
+            }) as usize;
         }
+        // Measured: 11, 12 and 5 sensors see a box.
+        assert!(boxes > 0, "{rays} rays, {extra} boxes: no sensor saw a box");
+        // Free rays from around the cell at the boxes' row, which walk the shapes on a path of
+        // their own.
+        let mut rng = StdRng::seed_from_u64(extra as u64);
+        let mut on_boxes = 0;
+        for _ in 0..500 {
+            let origin = Vector::new(
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-0.5..0.3),
+                rng.random_range(0.1..1.5),
+            );
+            let to = Vector::new(rng.random_range(-1.6..1.6), 0.9, rng.random_range(0.0..1.2));
+            let dir = (to - origin).normalize();
+            let got = caster.cast_ray(&world, origin, dir, NUM_JOINTS + 1, max);
+            let want = world.cast_ray(origin, dir, NUM_JOINTS + 1, max);
+            assert_eq!(
+                got.map(|r| r.label),
+                want.map(|r| r.label),
+                "from {origin:?}"
+            );
+            if let (Some(g), Some(w)) = (got, want) {
+                assert!((g.distance - w.distance).abs() < TOL, "{g:?} {w:?}");
+                on_boxes +=
+                    (g.label == Label::Static && (origin + dir * g.distance).z > 0.01) as usize;
+            }
+        }
+        assert!(
+            on_boxes > 50,
+            "{extra} boxes: {on_boxes} free rays ended on a box"
+        );
     }
 }

@@ -140,9 +140,9 @@ fn rays(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
     let r = &env.observation().readings[0];
     let (o, d) = (r.origin.into(), r.direction.into());
     let link = low_level::sensors(&env)[0].link;
-    let caster = low_level::analytic_caster(&mut env).clone();
+    let caster = low_level::analytic_caster(&mut env).0.clone();
     let one = rate(secs, || {
-        std::hint::black_box(caster.cast_ray(o, d, link, max));
+        std::hint::black_box(caster.cast_ray(low_level::world(&env), o, d, link, max));
         Ok(())
     })?;
     f.insert("ray_single_ns".into(), json!(1e9 / one));

@@ -48,11 +48,16 @@ pub fn scan(env: &mut Env, caster: CasterKind, out: &mut Vec<Option<Return>>) {
         });
 }
 
-/// The analytic caster with the world's colliders gathered as of the last physics step, for
-/// casting arbitrary rays ([`AnalyticCaster::cast_ray`]).
-pub fn analytic_caster(env: &mut Env) -> &AnalyticCaster {
+/// The analytic caster with the world's colliders gathered as of the last physics step, and
+/// that world, for casting arbitrary rays ([`AnalyticCaster::cast_ray`], which casts through
+/// the world's rapier queries when the scene holds a shape the caster does not know: those
+/// queries are brought up to date here for it).
+pub fn analytic_caster(env: &mut Env) -> (&AnalyticCaster, &World) {
     env.caster.analytic.gather(&env.world);
-    &env.caster.analytic
+    if !env.caster.analytic.supports_scene() {
+        env.world.refresh_queries();
+    }
+    (&env.caster.analytic, &env.world)
 }
 
 /// Advances one sensor period like [`Env::step`] — targets, walk, physics — but casts no rays
