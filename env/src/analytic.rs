@@ -882,6 +882,143 @@ mod tests {
     }
 
     #[test]
+    fn box_cull_keeps_every_box_a_ray_reaches_and_drops_those_an_axis_separates() {
+        // Random cones (half-angles 0-30°) and turned boxes. Each cone is sampled every 1° in
+        // f64: a box some sampled ray hits within range must be kept; a box that the sampled
+        // rays' reach along one of its axes misses by more than 3 mm (the cull's 1 mm margin,
+        // plus the sampling's shortfall) must be dropped.
+        use rapier3d::prelude::Rotation;
+        type V = [f64; 3];
+        let dot = |a: V, b: V| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let v64 = |v: Vector| [v.x as f64, v.y as f64, v.z as f64];
+        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
+        let mut uniform = move |lo: f32, hi: f32| {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            lo + (hi - lo) * ((rng >> 40) as f32 / (1u64 << 24) as f32)
+        };
+        let (mut kept, mut dropped) = (0, 0);
+        for case in 0..600 {
+            let axis = Vector::new(uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.0, 1.0));
+            if axis.length() < 0.1 {
+                continue;
+            }
+            let axis = axis.normalize();
+            let half = [0.0f32, 5.0, 12.5, 30.0][case % 4].to_radians();
+            let cone = Cone {
+                origin: Vector::new(uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.0, 1.0)),
+                axis,
+                cos: half.cos(),
+                sin: half.sin(),
+                range: uniform(0.5, 3.0),
+            };
+            let turn = Rotation::from_scaled_axis(Vector::new(
+                uniform(-2.0, 2.0),
+                uniform(-2.0, 2.0),
+                uniform(-2.0, 2.0),
+            ));
+            let cub = Cuboid {
+                centre: cone.origin
+                    + axis * uniform(-1.0, 3.5)
+                    + Vector::new(uniform(-1.5, 1.5), uniform(-1.5, 1.5), uniform(-1.5, 1.5)),
+                rows: [turn * Vector::X, turn * Vector::Y, turn * Vector::Z],
+                half: Vector::new(uniform(0.05, 0.8), uniform(0.05, 0.8), uniform(0.05, 0.8)),
+            };
+            // The cone's rays, every 1° off the axis and every 1° round it.
+            let e1 = v64(axis.any_orthonormal_vector());
+            let a = v64(axis);
+            let e2 = [
+                a[1] * e1[2] - a[2] * e1[1],
+                a[2] * e1[0] - a[0] * e1[2],
+                a[0] * e1[1] - a[1] * e1[0],
+            ];
+            let steps = (half.to_degrees().ceil() as usize).max(1);
+            let mut dirs = vec![a];
+            for i in 1..=steps {
+                let th = half as f64 * i as f64 / steps as f64;
+                for j in 0..360 {
+                    let ph = (j as f64).to_radians();
+                    dirs.push(std::array::from_fn(|k| {
+                        a[k] * th.cos() + (e1[k] * ph.cos() + e2[k] * ph.sin()) * th.sin()
+                    }));
+                }
+            }
+            let rel = v64(cone.origin - cub.centre);
+            let rows = cub.rows.map(v64);
+            let h = v64(cub.half);
+            let r = cone.range as f64;
+            // A ray hits the box iff its slab intervals, clipped to [0, range], overlap.
+            let hits = dirs.iter().any(|d| {
+                let (mut t0, mut t1) = (0.0f64, r);
+                for k in 0..3 {
+                    let (o, dk) = (dot(rel, rows[k]), dot(*d, rows[k]));
+                    if dk.abs() < 1e-12 {
+                        if o.abs() > h[k] {
+                            return false;
+                        }
+                    } else {
+                        let (a, b) = ((-h[k] - o) / dk, (h[k] - o) / dk);
+                        t0 = t0.max(a.min(b));
+                        t1 = t1.min(a.max(b));
+                    }
+                }
+                t0 <= t1
+            });
+            let separated = (0..3).any(|k| {
+                let o = dot(rel, rows[k]);
+                let (lo, hi) = dirs.iter().fold((o, o), |(lo, hi), d| {
+                    let c = dot(*d, rows[k]);
+                    (lo.min(o + r * c.min(0.0)), hi.max(o + r * c.max(0.0)))
+                });
+                lo > h[k] + 3e-3 || hi < -h[k] - 3e-3
+            });
+            assert!(
+                !(hits && separated),
+                "case {case}: the reference contradicts itself"
+            );
+            let got = cone.reaches_box(&cub);
+            if hits {
+                assert!(got, "case {case}: a ray reaches the box, the cull drops it");
+                kept += 1;
+            }
+            if separated {
+                assert!(
+                    !got,
+                    "case {case}: an axis separates the box, the cull keeps it"
+                );
+                dropped += 1;
+            }
+        }
+        assert!(kept > 60 && dropped > 60, "kept {kept}, dropped {dropped}");
+        // A single ray along each box axis, from either side, whose end is 0.5 mm inside a face:
+        // it hits, so the cull keeps the box however close the call.
+        let turn = Rotation::from_scaled_axis(Vector::new(0.4, -0.9, 0.2));
+        let cub = Cuboid {
+            centre: Vector::new(0.3, -0.2, 0.9),
+            rows: [turn * Vector::X, turn * Vector::Y, turn * Vector::Z],
+            half: Vector::new(0.2, 0.35, 0.6),
+        };
+        for k in 0..3 {
+            for side in [-1.0f32, 1.0] {
+                let u = cub.rows[k] * side;
+                let range = 1.7;
+                let cone = Cone {
+                    origin: cub.centre - u * (cub.half[k] + range - 5e-4),
+                    axis: u,
+                    cos: 1.0,
+                    sin: 0.0,
+                    range,
+                };
+                assert!(
+                    cone.reaches_box(&cub),
+                    "axis {k}, side {side}: a grazing end was culled"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn each_shape_gets_the_smallest_sphere_about_its_centre() {
         // The cull's spheres must hold the whole shape (or a reachable shape is culled) and
         // no more (or the cull keeps what it could drop): centre and radius against the
