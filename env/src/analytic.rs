@@ -849,6 +849,29 @@ mod tests {
     }
 
     #[test]
+    fn cuboid_slabs_with_rays_parallel_to_a_face() {
+        // A ray with a zero direction component never crosses that slab: it misses when it
+        // runs outside it, hits when inside, and grazes (hits) when it runs along the face.
+        let cub = Cuboid {
+            centre: Vector::new(0.0, 0.0, 0.5),
+            rows: [Vector::X, Vector::Y, Vector::Z],
+            half: Vector::new(1.0, 0.5, 0.5),
+        };
+        let along = |y: f32, z: f32| ray_cuboid(Vector::new(-3.0, y, z), Vector::X, &cub);
+        assert_eq!(along(0.0, 0.5), 2.0);
+        assert_eq!(along(0.7, 0.5), f32::INFINITY);
+        assert_eq!(along(-0.7, 0.5), f32::INFINITY);
+        assert_eq!(along(0.0, 1.2), f32::INFINITY);
+        assert_eq!(along(0.5, 0.5), 2.0);
+        assert_eq!(along(0.0, 0.0), 2.0);
+        assert_eq!(
+            ray_cuboid(Vector::new(-3.0, 0.0, 0.5), -Vector::X, &cub),
+            f32::INFINITY
+        );
+        assert_eq!(ray_cuboid(Vector::new(0.2, 0.1, 0.4), Vector::X, &cub), 0.0);
+    }
+
+    #[test]
     fn cone_cull_keeps_what_the_cone_reaches() {
         let (c, r) = (Vector::new(1.0, 0.3, 0.0), 0.1);
         let half = 12.5_f32.to_radians();
