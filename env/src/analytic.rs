@@ -1130,6 +1130,7 @@ mod tests {
         // the origin (β = 89.6°: the reach then runs to 102.1° on a 12.5° cone, past the
         // axis's perpendicular, where the test that the sphere is ahead of the rim decides).
         let l = 1.0f32;
+        let turn = rapier3d::prelude::Rotation::from_scaled_axis(Vector::new(0.5, 0.8, -0.3));
         for half in [0.0f32, 12.5, 20.0] {
             let h = half.to_radians();
             for ratio in [0.05f32, 0.3, 0.7, 0.99998] {
@@ -1143,10 +1144,11 @@ mod tests {
                     if (theta - edge).abs() < 2e-4 {
                         continue;
                     }
-                    // The sphere at the origin, the cone's apex l away from it.
-                    let axis = Vector::new(theta.cos() as f32, theta.sin() as f32, 0.0);
+                    // The sphere at the origin, the cone's apex l away from it, the plane of
+                    // the sweep turned off the coordinate planes so every component counts.
+                    let axis = turn * Vector::new(theta.cos() as f32, theta.sin() as f32, 0.0);
                     let cone = Cone {
-                        origin: Vector::new(-l, 0.0, 0.0),
+                        origin: turn * Vector::new(-l, 0.0, 0.0),
                         axis,
                         cos: h.cos(),
                         sin: h.sin(),
