@@ -68,6 +68,16 @@ fn ray_pf_on_the_env_is_finite_and_locks() {
                 }
             }
             assert!(f.is_locked(), "{name}, seed {seed}");
+            // The env's person is 0.2 m in radius: the exact cone finds it (measured
+            // 0.195-0.206 m on seeds 21-24), the continuous cone, which spreads each return
+            // over its cone, a smaller one (0.160-0.166).
+            let (lo, hi) = if name == "exact" {
+                (0.18, 0.22)
+            } else {
+                (0.14, 0.19)
+            };
+            let r = f.body_radius();
+            assert!(r > lo && r < hi, "{name}, seed {seed}: body radius {r} m");
         }
         let e = rmse(&errs);
         let cover = covered as f32 / errs.len() as f32;
@@ -121,4 +131,113 @@ fn a_refined_restart_resamples_below_the_ess_threshold_only() {
             "threshold {threshold}: weights in [{lo}, {hi}]"
         );
     }
+}
+
+/// A ray filter on the synthetic ring, locked on a person standing at (1, 0.3) for 60 frames.
+fn locked_at_rest(cfg: RayPfConfig) -> RayParticleFilter {
+    let mut f = RayParticleFilter::new(cfg, Room::default(), &layout(1), 4).unwrap();
+    let readings = ring_readings([0.0, 0.0], 1.0, 1.0, 0.3);
+    for _ in 0..60 {
+        f.step(&FrameInput::readings(DT, &readings)).unwrap();
+    }
+    assert!(f.is_locked());
+    f
+}
+
+#[test]
+fn the_ray_filters_motion_and_init_configs_reach_it() {
+    // The config's motion model predicts the cloud through a dropout: after 20 frames with
+    // no reading, a random turn with 4x the position noise spreads it wider (measured: trace
+    // of the position covariance 1.69 against 0.287 m²), and the paper's constant-velocity
+    // model differently again (0.567).
+    let spread = |cfg: RayPfConfig| {
+        let mut f = locked_at_rest(cfg);
+        for _ in 0..20 {
+            f.step(&FrameInput::readings(DT, &[])).unwrap();
+        }
+        let c = f.estimate().position_cov();
+        c[0][0] + c[1][1]
+    };
+    let base = spread(RayPfConfig::default());
+    let mut noisy = RayPfConfig::default();
+    if let MotionModel::RandomTurn(t) = &mut noisy.motion {
+        t.pos_sigma *= 4.0;
+    }
+    let cv = RayPfConfig {
+        motion: MotionModel::default(),
+        ..RayPfConfig::default()
+    };
+    let (wide, straight) = (spread(noisy), spread(cv));
+    assert!(wide > 3.0 * base, "{wide} against {base}");
+    assert!(
+        (straight - base).abs() > 0.1 * base,
+        "{straight} against {base}"
+    );
+    // The config's init spread shapes the cloud the first human return re-initialises
+    // (measured: 0.0046 m² from a spread of 0.05 m, 0.025 from 0.4).
+    let first = |pos_sigma: f32| {
+        let mut cfg = RayPfConfig::default();
+        cfg.init.pos_sigma = pos_sigma;
+        cfg.cloud.ess_threshold = 0.0;
+        let mut f = RayParticleFilter::new(cfg, Room::default(), &layout(1), 4).unwrap();
+        f.step(&FrameInput::readings(
+            DT,
+            &ring_readings([0.0, 0.0], 1.0, 1.0, 0.3),
+        ))
+        .unwrap();
+        let c = f.estimate().position_cov();
+        c[0][0] + c[1][1]
+    };
+    let (tight, loose) = (first(0.05), first(0.4));
+    assert!(loose > 3.0 * tight, "{loose} against {tight}");
+}
+
+#[test]
+fn a_jump_the_cloud_cannot_explain_re_initialises_the_ray_filter() {
+    // Locked at (1, 0.3), the person is next seen at (-1.2, -0.8), 2.5 m away: the gate
+    // (`gate.reinit_sigmas`, scaled by the frame's human returns) finds no particle that
+    // explains the returns and restarts the cloud around them, so the next estimate is
+    // already near the new place (measured 0.015 m). Without the gate the cloud would have
+    // to crawl there: with `reinit_sigmas` unset it is still 2.47 m off.
+    let run = |gated: bool| {
+        let mut cfg = RayPfConfig::default();
+        if !gated {
+            cfg.gate.reinit_sigmas = None;
+        }
+        let mut f = locked_at_rest(cfg);
+        let readings = ring_readings([0.0, 0.0], 1.0, -1.2, -0.8);
+        let update = f.step(&FrameInput::readings(DT, &readings)).unwrap();
+        let p = f.estimate().position();
+        (update, (p[0] + 1.2).hypot(p[1] + 0.8))
+    };
+    let (update, gated) = run(true);
+    let (_, ungated) = run(false);
+    assert_eq!(update, Update::Reinitialised);
+    assert!(gated < 0.15, "gated: {gated} m off after the jump");
+    assert!(ungated > 0.5, "ungated: {ungated} m off after the jump");
+}
+
+#[test]
+fn the_gate_lets_a_walking_person_through() {
+    // The gate restarts the cloud only on returns that no particle explains: over 600 env
+    // frames of a person walking past the arm (reset seed 22) it never fires once locked
+    // (measured: 0 restarts).
+    let cfg = EnvConfig::default();
+    let mut env = Env::new(cfg.clone()).unwrap();
+    env.reset(Some(22));
+    let mut f =
+        RayParticleFilter::new(RayPfConfig::default(), cfg.room, env.sensor_layout(), 22).unwrap();
+    let mut restarts = 0;
+    for _ in 0..600 {
+        let s = env.step(&Action::Auto).unwrap();
+        let locked = f.is_locked();
+        let u = f
+            .step(&FrameInput::readings(
+                cfg.physics.sensor_period,
+                &s.observation.readings,
+            ))
+            .unwrap();
+        restarts += (locked && u == Update::Reinitialised) as usize;
+    }
+    assert!(restarts <= 3, "{restarts} restarts while locked");
 }
