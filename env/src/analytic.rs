@@ -809,6 +809,7 @@ pub(crate) fn ray_cuboid(origin: Vector, dir: Vector, cub: &Cuboid) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{RngExt, SeedableRng, rngs::StdRng};
 
     fn capsule(o: Vector, d: Vector, a: Vector, b: Vector, r: f32) -> f32 {
         ray_capsule(o, d, &Capsule::new(a, b, r))
@@ -906,21 +907,16 @@ mod tests {
 
     #[test]
     fn box_cull_keeps_every_box_a_ray_reaches_and_drops_those_an_axis_separates() {
-        // Random cones (half-angles 0-30°) and turned boxes. Each cone is sampled every 1° in
-        // f64: a box some sampled ray hits within range must be kept; a box that the sampled
+        // Random cones (half-angles 0-30°) and turned boxes. Each cone is sampled every 1°: a
+        // box some sampled ray hits within range (`ray_cuboid`) must be kept; a box that the sampled
         // rays' reach along one of its axes misses by more than 3 mm (the cull's 1 mm margin,
         // plus the sampling's shortfall) must be dropped.
         use rapier3d::prelude::Rotation;
         type V = [f64; 3];
         let dot = |a: V, b: V| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
         let v64 = |v: Vector| [v.x as f64, v.y as f64, v.z as f64];
-        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
-        let mut uniform = move |lo: f32, hi: f32| {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            lo + (hi - lo) * ((rng >> 40) as f32 / (1u64 << 24) as f32)
-        };
+        let mut rng = StdRng::seed_from_u64(17);
+        let mut uniform = move |lo: f32, hi: f32| rng.random_range(lo..hi);
         let (mut kept, mut dropped) = (0, 0);
         for case in 0..600 {
             let axis = Vector::new(uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.0, 1.0));
@@ -971,22 +967,10 @@ mod tests {
             let rows = cub.rows.map(v64);
             let h = v64(cub.half);
             let r = cone.range as f64;
-            // A ray hits the box iff its slab intervals, clipped to [0, range], overlap.
+            // The exact ray test (checked against rapier in tests/caster.rs) on each sample.
             let hits = dirs.iter().any(|d| {
-                let (mut t0, mut t1) = (0.0f64, r);
-                for k in 0..3 {
-                    let (o, dk) = (dot(rel, rows[k]), dot(*d, rows[k]));
-                    if dk.abs() < 1e-12 {
-                        if o.abs() > h[k] {
-                            return false;
-                        }
-                    } else {
-                        let (a, b) = ((-h[k] - o) / dk, (h[k] - o) / dk);
-                        t0 = t0.max(a.min(b));
-                        t1 = t1.min(a.max(b));
-                    }
-                }
-                t0 <= t1
+                let d = Vector::new(d[0] as f32, d[1] as f32, d[2] as f32);
+                ray_cuboid(cone.origin, d, &cub) <= cone.range
             });
             let separated = (0..3).any(|k| {
                 let o = dot(rel, rows[k]);

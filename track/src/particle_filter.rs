@@ -99,6 +99,16 @@ pub struct PositionLikelihood {
     pub scale: f32,
 }
 
+impl PositionLikelihood {
+    /// The Gaussian of standard deviation `sigma` (m, per axis) around detection `z`.
+    pub fn around(z: [f32; 2], sigma: f32) -> Self {
+        PositionLikelihood {
+            z,
+            scale: -0.5 / (sigma * sigma),
+        }
+    }
+}
+
 impl Likelihood for PositionLikelihood {
     fn add(&self, p: ParticleView<'_>, logw: &mut [f32]) -> f32 {
         let n = p.x.len().min(p.y.len()).min(logw.len());
@@ -156,12 +166,8 @@ impl MeasurementModel for PositionModel {
         if !self.cfg.gate.accepts(room, z) {
             return Ok(Evidence::Rejected);
         }
-        let s = self.cfg.meas_sigma;
         Ok(Evidence::Weigh(Weigh {
-            likelihood: PositionLikelihood {
-                z,
-                scale: -0.5 / (s * s),
-            },
+            likelihood: PositionLikelihood::around(z, self.cfg.meas_sigma),
             anchor: Some(z),
             gate_floor: self.cfg.gate.reinit_sigmas.map(|g| -0.5 * g * g),
             refine_anchor: false,

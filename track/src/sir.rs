@@ -388,11 +388,10 @@ mod tests {
                 })
             };
             Ok(match self.script.pop_front().unwrap_or(Say::Nothing) {
-                Say::Detect(z) => {
-                    let s = self.cfg.meas_sigma;
-                    let scale = -0.5 / (s * s);
-                    weigh(Some(PositionLikelihood { z, scale }), Some(z))
-                }
+                Say::Detect(z) => weigh(
+                    Some(PositionLikelihood::around(z, self.cfg.meas_sigma)),
+                    Some(z),
+                ),
                 Say::Nothing => Evidence::Nothing,
                 Say::RuleOutAll => weigh(None, None),
             })
