@@ -5,7 +5,7 @@ mod synthetic;
 
 use insideout_env::{Action, Env, EnvConfig, Room};
 use insideout_track::prelude::*;
-use synthetic::{DT, layout, ring_readings, rmse, walk};
+use synthetic::{DT, layout, ring_at, ring_readings, rmse, walk};
 
 #[test]
 fn ray_pf_tracks_a_synthetic_person() {
@@ -240,4 +240,49 @@ fn the_gate_lets_a_walking_person_through() {
         restarts += (locked && u == Update::Reinitialised) as usize;
     }
     assert!(restarts <= 3, "{restarts} restarts while locked");
+}
+
+#[test]
+fn the_gate_fires_where_the_returns_sit_past_reinit_sigmas_on_average() {
+    // Two rings face a person of the prior's largest radius from either side, so no position
+    // or radius explains every return coming `k` range sigmas short: the best particle's
+    // returns sit about `k` sigmas off. The gate (`gate.reinit_sigmas` = 5, on the mean
+    // squared deviation of the frame's human returns) must let k = 3 through and restart the
+    // cloud at k = 7, whatever the number of returns. Measured with 6 human returns: 0
+    // restarts in 20 frames at k = 3, 6 at k = 4.5, 20 at k = 5.5 and at k = 7.
+    let radius = 0.25;
+    let person = [1.0, 0.3];
+    let frame = |short: f32| {
+        let mut r = ring_at([0.0, 0.3], 1.0, 0.0, person[0], person[1], radius);
+        r.extend(ring_at([2.0, 0.3], 1.0, 0.0, person[0], person[1], radius));
+        for x in r.iter_mut().filter(|x| x.is_human()) {
+            x.distance -= short;
+            for a in 0..3 {
+                x.point[a] = x.origin[a] + x.distance * x.direction[a];
+            }
+        }
+        r
+    };
+    let restarts = |k: f32| {
+        let cfg = RayPfConfig::exact_cone();
+        let sigma = cfg.model.range_sigma;
+        let mut f = RayParticleFilter::new(cfg, Room::default(), &layout(2), 5).unwrap();
+        for _ in 0..30 {
+            f.step(&FrameInput::readings(DT, &frame(0.0))).unwrap();
+        }
+        let off = frame(k * sigma);
+        let humans = off.iter().filter(|x| x.is_human()).count();
+        let n = (0..20)
+            .filter(|_| f.step(&FrameInput::readings(DT, &off)).unwrap() == Update::Reinitialised)
+            .count();
+        (humans, n)
+    };
+    let (humans, through) = restarts(3.0);
+    let (_, fired) = restarts(7.0);
+    assert!(humans >= 3, "{humans} human returns");
+    assert_eq!(through, 0, "k = 3 restarted {through} times in 20 frames");
+    assert!(
+        fired >= 15,
+        "k = 7 restarted only {fired} times in 20 frames"
+    );
 }

@@ -4,7 +4,10 @@
 mod synthetic;
 
 use insideout_env::{Cone, Label, Reading, SensorLayout, SensorSpec};
-use insideout_track::{ConeModel, RayModel, RayModelConfig, RayPfConfig, TrackError};
+use insideout_track::{
+    BodyPrior, ConeModel, Likelihood, ParticleView, RayModel, RayModelConfig, RayPfConfig,
+    TrackError,
+};
 use synthetic::{layout, ring_readings};
 
 fn model(cone: ConeModel) -> RayModel {
@@ -270,6 +273,17 @@ fn bad_layouts_and_configs_name_the_field() {
             .field(),
         Some("layout.sensors[3].cone.half_angle")
     );
+    // The open interval's ends: a cone with no width, and one as wide as the sensor's plane.
+    for half in [0.0, std::f32::consts::FRAC_PI_2] {
+        l.sensors[3].cone.half_angle = half;
+        assert_eq!(
+            RayModel::new(RayModelConfig::default(), &l)
+                .unwrap_err()
+                .field(),
+            Some("layout.sensors[3].cone.half_angle"),
+            "half angle {half}"
+        );
+    }
     let mut cfg = RayModelConfig::default();
     cfg.body.radius_min = 0.3;
     assert_eq!(
@@ -361,5 +375,149 @@ fn zone_budget_caps_the_evidence_of_zones_and_leaves_single_zone_readings_alone(
     assert_eq!(
         RayModel::new(bad, &layout).unwrap_err().field(),
         Some("model.zone_budget")
+    );
+}
+
+#[test]
+fn a_particles_likelihood_does_not_depend_on_the_rest_of_the_cloud() {
+    // The model skips a beam for a chunk of particles whose bounding box its cone, grown by
+    // the largest body radius and three lateral sigmas, cannot reach: the terms it drops are
+    // below 1 %. So a particle weighed alone (its chunk's box is the particle, most beams
+    // skipped) gets the weight it gets in a chunk spanning the room (no beam skipped), up to
+    // those dropped terms. Particles on a 5 cm grid over the room, radii across the prior.
+    // Measured: at most 0.0011 (wedge) and 0.0003 (exact) apart; 3.5 and 12.8 (wedge) with
+    // the reach `radius_max - 3σ` or `radius_max · 3σ`.
+    let readings = ring_readings([0.0, 0.0], 1.0, 1.0, 0.3);
+    let (mut x, mut y, mut rad) = (vec![], vec![], vec![]);
+    for i in 0..=80 {
+        for j in 0..=80 {
+            x.push(-2.0 + 0.05 * i as f32);
+            y.push(-2.0 + 0.05 * j as f32);
+            rad.push(0.15 + 0.1 * ((i * 7 + j * 3) % 11) as f32 / 10.0);
+        }
+    }
+    for cone in [ConeModel::Wedge, ConeModel::Exact] {
+        let m = model(cone);
+        let zeros = vec![0.0; x.len()];
+        let view = ParticleView {
+            x: &x,
+            y: &y,
+            vx: &zeros,
+            vy: &zeros,
+            radius: &rad,
+        };
+        let mut together = vec![0.0; x.len()];
+        m.likelihood(&readings, None)
+            .unwrap()
+            .add(view, &mut together);
+        let worst = (0..x.len())
+            .map(|k| {
+                let alone = m.log_likelihood(&readings, x[k], y[k], rad[k]).unwrap();
+                (alone - together[k]).abs()
+            })
+            .fold(0.0f32, f32::max);
+        assert!(
+            worst < 0.01,
+            "{cone:?}: a particle alone differs by {worst}"
+        );
+    }
+}
+
+#[test]
+fn a_readings_own_sigma_is_used_and_a_missing_or_unusable_one_falls_back_to_the_layout() {
+    // Sensors whose noise model says 3 cm + 2 % of the range; hand-built readings carry no
+    // sigma (0), so the layout's noise model scores them — the same as that sigma reported
+    // with each reading. A reported sigma three times wider must change the scores; a NaN,
+    // infinite or negative one is unusable and falls back to the layout's.
+    let mut l = layout(1);
+    for s in &mut l.sensors {
+        s.cone.noise_abs = 0.03;
+        s.cone.noise_rel = 0.02;
+    }
+    let m = RayModel::new(
+        RayModelConfig {
+            cone: ConeModel::Exact,
+            range_sigma: 0.01,
+            ..RayModelConfig::default()
+        },
+        &l,
+    )
+    .unwrap();
+    let bare = ring_readings([0.0, 0.0], 1.0, 1.0, 0.3);
+    let with = |sigma: &dyn Fn(&Reading) -> f32| -> Vec<Reading> {
+        bare.iter()
+            .map(|r| Reading {
+                sigma: sigma(r),
+                ..*r
+            })
+            .collect()
+    };
+    let cone = l.sensors[0].cone;
+    let points = [[1.0, 0.3], [1.05, 0.28], [0.93, 0.35]];
+    let scores = |readings: &[Reading]| -> Vec<f32> {
+        points
+            .iter()
+            .map(|p| m.log_likelihood(readings, p[0], p[1], 0.2).unwrap())
+            .collect()
+    };
+    let layout_noise = scores(&bare);
+    let close = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(a, b)| (a - b).abs() < 1e-4);
+    assert!(close(
+        &layout_noise,
+        &scores(&with(&|r| cone.noise_sigma(r.distance)))
+    ));
+    let wide = scores(&with(&|r| 3.0 * cone.noise_sigma(r.distance)));
+    // The off-centre points lose less against the centre under the wider sigma.
+    let loss = |s: &[f32]| s[0] - s[1].max(s[2]);
+    assert!(
+        loss(&wide) < 0.5 * loss(&layout_noise),
+        "wide {wide:?} against {layout_noise:?}"
+    );
+    for bad in [f32::NAN, f32::INFINITY, -0.5] {
+        let got = scores(&with(&|_| bad));
+        assert!(
+            close(&layout_noise, &got),
+            "sigma {bad}: {got:?} against {layout_noise:?}"
+        );
+    }
+}
+
+#[test]
+fn the_human_centre_pushes_each_return_one_mid_prior_radius_along_its_floor_ray() {
+    // One return 1 m along +x from (0, 0) and one 0.8 m along +y from (1, -1): with a prior
+    // of radii 0.1–0.3 m each floor point moves 0.2 m further, to (1.2, 0) and (1, 0),
+    // averaged to (1.1, 0).
+    let cfg = RayModelConfig {
+        body: BodyPrior {
+            radius_min: 0.1,
+            radius_max: 0.3,
+            ..BodyPrior::default()
+        },
+        ..RayModelConfig::default()
+    };
+    let m = RayModel::new(cfg, &layout(1)).unwrap();
+    assert_eq!(m.config(), &cfg);
+    let mut readings = ring_readings([-5.0, -5.0], 1.0, 9.0, 9.0);
+    let ret = |origin: [f32; 3], direction: [f32; 3], distance: f32| Reading {
+        distance,
+        label: Label::Human,
+        origin,
+        direction,
+        up: [0.0, 0.0, 1.0],
+        point: [
+            origin[0] + distance * direction[0],
+            origin[1] + distance * direction[1],
+            origin[2] + distance * direction[2],
+        ],
+        ..Reading::default()
+    };
+    readings[0] = ret([0.0, 0.0, 1.0], [1.0, 0.0, 0.0], 1.0);
+    readings[1] = ret([1.0, -1.0, 1.0], [0.0, 1.0, 0.0], 0.8);
+    let l = m.likelihood(&readings, None).unwrap();
+    assert_eq!(l.humans(), 2);
+    let c = l.human_centre().unwrap();
+    assert!(
+        (c[0] - 1.1).abs() < 1e-5 && c[1].abs() < 1e-5,
+        "centre {c:?}"
     );
 }
