@@ -521,3 +521,85 @@ fn the_human_centre_pushes_each_return_one_mid_prior_radius_along_its_floor_ray(
         "centre {c:?}"
     );
 }
+
+#[test]
+fn one_beams_log_likelihood_is_the_documented_mixture() {
+    // One sensor at (0, 0, 1) looking along +x, 1 cm + 1 % range noise. Its beam scores a body
+    // the model's cone would meet at range t with lateral margin m (both from
+    // `expected_range`) by
+    //   a `Human` return at d: ln((1 - ε) N(d; t, σ) e^(-max(m, 0)² / 2σl²) + ε / range),
+    //   anything else at d:    ln(1 - hit · edge(m) · ramp(t)), edge(m) = 1 / (1 + e^(1.7 m / σm)),
+    //                          ramp rising from 0 at t = d - σ to 1 at t = d - 3σ,
+    // σ² = range_sigma² + the sensor's noise at d. Differences between particles must match
+    // these formulas (the model's log-likelihood is defined up to a constant), for both cones.
+    let mut cone = synthetic::cone();
+    cone.noise_abs = 0.01;
+    cone.noise_rel = 0.01;
+    let l = SensorLayout {
+        sensors: vec![SensorSpec {
+            link: 2,
+            ring: 0,
+            cone,
+        }],
+    };
+    let reading = |distance: f32, label: Label| Reading {
+        distance,
+        label,
+        origin: [0.0, 0.0, 1.0],
+        direction: [1.0, 0.0, 0.0],
+        up: [0.0, 0.0, 1.0],
+        point: [distance, 0.0, 1.0],
+        ..Reading::default()
+    };
+    let mut particles = vec![];
+    for i in 0..=24 {
+        for j in -12..=12 {
+            for r in [0.15, 0.25] {
+                particles.push((0.4 + 0.075 * i as f32, 0.05 * j as f32, r));
+            }
+        }
+    }
+    for cone_model in [ConeModel::Wedge, ConeModel::Exact] {
+        let cfg = RayModelConfig {
+            cone: cone_model,
+            ..RayModelConfig::default()
+        };
+        let m = RayModel::new(cfg, &l).unwrap();
+        for r in [reading(1.2, Label::Human), reading(2.0, Label::NoReturn)] {
+            let sigma = cfg.range_sigma.hypot(cone.noise_sigma(r.distance));
+            let formula = |x: f32, y: f32, rad: f32| -> f64 {
+                let (t, miss) = m.expected_range(0, &r, x, y, rad).unwrap();
+                let (t, miss, d, s) = (t as f64, miss as f64, r.distance as f64, sigma as f64);
+                if r.is_human() {
+                    let eps = cfg.outlier_prob as f64;
+                    let zr = (d - t) / s;
+                    let zl = miss.max(0.0) / cfg.lateral_sigma as f64;
+                    let gauss = (1.0 - eps) / (s * std::f64::consts::TAU.sqrt())
+                        * (-0.5 * (zr * zr + zl * zl)).exp();
+                    (gauss + eps / cone.max_range as f64).ln()
+                } else {
+                    let edge = 1.0 / (1.0 + (1.7 * miss / cfg.miss_sigma as f64).exp());
+                    let ramp = ((d - s - t) / (2.0 * s)).clamp(0.0, 1.0);
+                    (1.0 - cfg.hit_prob as f64 * edge * ramp).ln()
+                }
+            };
+            let (x0, y0, r0) = (1.5, 0.0, 0.2);
+            let base = m.log_likelihood(&[r], x0, y0, r0).unwrap() as f64;
+            let base_formula = formula(x0, y0, r0);
+            let (mut worst, mut lo, mut hi) = (0.0f64, 0.0f64, 0.0f64);
+            for &(x, y, rad) in &particles {
+                let got = m.log_likelihood(&[r], x, y, rad).unwrap() as f64 - base;
+                let want = formula(x, y, rad) - base_formula;
+                worst = worst.max((got - want).abs());
+                (lo, hi) = (lo.min(want), hi.max(want));
+            }
+            // Measured: within 1.6e-6 over a spread of several nats (f32 and fast_math).
+            assert!(hi - lo > 0.5, "{cone_model:?}, {:?}: flat", r.label);
+            assert!(
+                worst < 1e-4,
+                "{cone_model:?}, {:?}: off by {worst}",
+                r.label
+            );
+        }
+    }
+}
