@@ -735,15 +735,18 @@ pub(crate) fn ray_capsule(origin: Vector, dir: Vector, c: &Capsule) -> f32 {
 }
 
 /// Entry distance of a ray from outside into a sphere, given `oc` = origin − centre and the
-/// squared radius `rr`.
+/// squared radius `rr`. `dir·dir` is not taken as 1: a direction rotated into the world frame
+/// is unit only to about 1e-6, and near a grazing hit that error is amplified by `1/√h`
+/// (measured: 0.34 mm at 1.97 m against rapier, which solves the general quadratic too).
 #[inline]
 fn ray_sphere(oc: Vector, dir: Vector, rr: f32) -> f32 {
     let b = oc.dot(dir);
-    let h = b * b - (oc.dot(oc) - rr);
+    let dd = dir.dot(dir);
+    let h = b * b - dd * (oc.dot(oc) - rr);
     if h < 0.0 {
         return f32::INFINITY;
     }
-    let t = -b - h.sqrt();
+    let t = (-b - h.sqrt()) / dd;
     if t >= 0.0 { t } else { f32::INFINITY }
 }
 
@@ -831,6 +834,31 @@ mod tests {
         assert_eq!(t, f32::INFINITY);
         let t = capsule(Vector::new(0.1, 0.0, 1.0), Vector::X, a, b, 0.2);
         assert_eq!(t, 0.0);
+    }
+
+    #[test]
+    fn a_grazing_end_cap_takes_the_direction_as_given() {
+        // A ray from a sensor on the arm to the person's bottom cap, 1.97 m away and 20 mm
+        // inside its rim, with the direction as the link's rotation left it: unit only to
+        // 8.8e-7. The general quadratic, in f64, puts the hit at t = 1.974098 (in units of
+        // the ray's own parameter, as rapier reports it); taking d·d as 1 put it 0.18 mm
+        // further (0.34 mm in the caster test that found it).
+        let o = Vector::new(0.276_768_24, -0.041_467_16, 1.249_925_1);
+        let d = Vector::new(-0.725_633_26, 0.400_591_58, -0.559_447_05);
+        let (a, b) = (
+            Vector::new(-1.297_457_3, 0.619_194_57, 0.199_999_99),
+            Vector::new(-1.297_457_3, 0.619_194_57, 1.55),
+        );
+        let want = {
+            let f = |v: Vector| [v.x as f64, v.y as f64, v.z as f64];
+            let (o, d, c) = (f(o), f(d), f(a));
+            let oc: Vec<f64> = (0..3).map(|i| o[i] - c[i]).collect();
+            let dot = |u: &[f64], v: &[f64]| u.iter().zip(v).map(|(x, y)| x * y).sum::<f64>();
+            let (bb, dd, cc) = (dot(&oc, &d), dot(&d, &d), dot(&oc, &oc) - 0.04);
+            (-bb - (bb * bb - dd * cc).sqrt()) / dd
+        };
+        let t = capsule(o, d, a, b, 0.2);
+        assert!((t as f64 - want).abs() < 2e-5, "{t} against {want}");
     }
 
     #[test]

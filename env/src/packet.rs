@@ -29,7 +29,7 @@ fn sel(m: F, a: F, b: F) -> F {
     m.bitselect(a, b)
 }
 
-/// Four unit directions (world frame), structure of arrays.
+/// Four directions (world frame; unit to about 1e-6, as rotated), structure of arrays.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Packet {
     pub x: F,
@@ -132,8 +132,10 @@ impl CapsuleFrom {
         let oad = d.dot(&self.oa);
         let b = sel(use_a, oad, oad - bard);
         let c = sel(use_a, self.c_a, self.c_b);
-        let hs = b * b - c;
-        let ts = -b - hs.fast_max(ZERO).sqrt();
+        // As `analytic::ray_sphere`, without taking `d·d` as 1.
+        let dd = d.x * d.x + d.y * d.y + d.z * d.z;
+        let hs = b * b - dd * c;
+        let ts = (-b - hs.fast_max(ZERO).sqrt()) / dd;
         let t_end = sel(hs.simd_ge(ZERO) & ts.simd_ge(ZERO), ts, INF);
         sel(meets, sel(side, t_side, t_end), INF)
     }

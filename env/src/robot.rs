@@ -320,20 +320,48 @@ impl TargetGenerator {
         let a = cfg.max_accel;
         for j in 0..NUM_JOINTS {
             let err = self.goal[j] - self.commanded[j];
-            // The fastest speed from which we can still brake to rest on the goal.
-            let brake = (2.0 * a * err.abs()).sqrt();
+            let brake = braking_rate(err.abs(), a, dt);
             let cap = cfg.max_speed[j] * self.speed_scale;
             let wanted = err.signum() * brake.min(cap);
             let v = self.commanded_rate[j];
-            let mut v_new = wanted.clamp(v - a * dt, v + a * dt);
-            // Never step past the goal.
-            if (v_new * dt).abs() > err.abs() {
-                v_new = err / dt;
+            let v_new = wanted.clamp(v - a * dt, v + a * dt);
+            // Land exactly on the goal when this step would reach it and both the landing
+            // rate and the stop after it are within the acceleration limit. A goal too close
+            // to stop for (one just re-drawn ahead of a moving joint) is passed and come back
+            // to.
+            // (Reaching is judged on the rounded sum, so rounding cannot step past the goal.)
+            let next = self.commanded[j] + v_new * dt;
+            let land = err / dt;
+            if (self.goal[j] - next) * err <= 0.0
+                && (land - v).abs() <= a * dt
+                && land.abs() <= a * dt
+            {
+                self.commanded[j] = self.goal[j];
+                self.commanded_rate[j] = land;
+                continue;
             }
-            self.commanded[j] += v_new * dt;
+            self.commanded[j] = next;
             self.commanded_rate[j] = v_new;
         }
     }
+}
+
+/// The fastest rate (rad/s) from which the stepped profile — the position advanced by each
+/// step's new rate, the rate changed by at most `accel · dt` a step — can still come to rest
+/// exactly `dist` (rad, ≥ 0) ahead. At rate `(n + f)·a·dt` the hardest stop covers
+/// `a dt² (n + 1)(n/2 + f)` including the step about to be taken, so the answer is
+/// `(n/2 + E/(n + 1))·a·dt` for `E = dist / (a dt²)` and the largest whole `n` with
+/// `n (n + 1) < 2E`: the continuous `√(2 a dist)` on the lattice of reachable rates. The
+/// continuous curve brakes too late, and the last step then had to stop up to 13× harder
+/// than `accel` allows.
+fn braking_rate(dist: f32, accel: f32, dt: f32) -> f32 {
+    let e = dist / (accel * dt * dt);
+    let mut n = (0.5 * ((1.0 + 8.0 * e).sqrt() - 1.0)).floor().max(0.0);
+    // The float root can land one above the integer bound.
+    if n > 0.0 && n * (n + 1.0) >= 2.0 * e {
+        n -= 1.0;
+    }
+    (0.5 * n + e / (n + 1.0)) * accel * dt
 }
 
 /// A uniform draw in `[lo, hi]` that tolerates `lo == hi`.
@@ -475,5 +503,84 @@ mod tests {
                 .to_string()
                 .contains("robot.joint_low[1]")
         );
+    }
+
+    #[test]
+    fn the_commanded_profile_keeps_to_max_accel_and_lands_on_its_goals() {
+        // Random goals for 10⁵ steps of 2 ms and of 10 ms: no joint's rate ever changes by
+        // more than max_accel·dt in a step, nor exceeds its speed limit. (Measured before the
+        // stepped braking curve: up to 13× max_accel, on 3,787 of 3·10⁶ joint-steps at 2 ms,
+        // all on the step that landed on a goal.)
+        let cfg = RobotConfig::default();
+        let a = cfg.max_accel;
+        for dt in [0.002, 0.01] {
+            let mut rng = <StdRng as rand::SeedableRng>::seed_from_u64(3);
+            let mut g = TargetGenerator::new(&cfg, [0.0; 6], &mut rng);
+            let (mut worst, mut landed) = (0.0f32, 0);
+            for _ in 0..100_000 {
+                let (goal, rate) = (g.goal, g.commanded_rate);
+                g.advance(&cfg, dt, true, &mut rng);
+                for j in 0..6 {
+                    let now = g.commanded_rate[j];
+                    worst = worst.max((now - rate[j]).abs() / (a * dt));
+                    assert!(now.abs() <= cfg.max_speed[j] * 1.000_01);
+                    let same_goal = goal[j] == g.goal[j];
+                    landed += (same_goal && g.commanded[j] == goal[j] && rate[j] != 0.0) as usize;
+                }
+            }
+            assert!(worst <= 1.000_01, "dt {dt}: {worst} × max_accel");
+            assert!(landed > 500, "dt {dt}: only {landed} landings");
+        }
+        // From rest, a goal anywhere from 10 µrad to 0.84 rad away is reached without passing
+        // it by more than float rounding (measured: at most 0.24 µrad) and held exactly. The
+        // continuous curve `√(2 a |err|)` brakes too late by `v dt / 2`: it passed these goals
+        // by up to 10.5 mrad.
+        let mut worst_pass = 0.0f32;
+        for dt in [0.002, 0.01] {
+            for k in 0..120 {
+                let dist = 1e-5 * 1.1f32.powi(k);
+                let mut rng = <StdRng as rand::SeedableRng>::seed_from_u64(1);
+                let mut g = TargetGenerator::new(&cfg, [0.0; 6], &mut rng);
+                g.goal = [dist, 0.0, 0.0, 0.0, 0.0, 0.0];
+                for step in 0.. {
+                    let before = g.commanded_rate[0];
+                    g.advance(&cfg, dt, false, &mut rng);
+                    assert!((g.commanded_rate[0] - before).abs() <= a * dt * 1.000_01);
+                    worst_pass = worst_pass.max(g.commanded[0] - dist);
+                    if g.commanded[0] == dist && g.commanded_rate[0] == 0.0 {
+                        break;
+                    }
+                    assert!(step < 10_000, "dt {dt}: never came to rest {dist} rad away");
+                }
+            }
+        }
+        assert!(worst_pass < 1e-6, "passed a goal by {worst_pass} rad");
+        // A goal 1 mrad ahead of a joint at full speed cannot be stopped on: the
+        // joint passes it, brakes at max_accel, comes back and rests exactly on it.
+        let dt = 0.002;
+        let mut rng = <StdRng as rand::SeedableRng>::seed_from_u64(1);
+        let mut g = TargetGenerator::new(&cfg, [0.0; 6], &mut rng);
+        g.commanded_rate[0] = cfg.max_speed[0];
+        g.goal = [0.001, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let mut furthest = 0.0f32;
+        let mut steps = 0;
+        while g.commanded[0] != g.goal[0] || g.commanded_rate[0] != 0.0 {
+            let before = g.commanded_rate[0];
+            g.advance(&cfg, dt, false, &mut rng);
+            assert!((g.commanded_rate[0] - before).abs() <= cfg.max_accel * dt * 1.000_01);
+            furthest = furthest.max(g.commanded[0]);
+            steps += 1;
+            assert!(steps < 1000, "never came to rest on the goal");
+        }
+        // Braking from 2π/3 rad/s at 10 rad/s² in steps of 2 ms takes v²/2a − v·dt/2 =
+        // 0.2172 rad.
+        let v = cfg.max_speed[0];
+        let stop = v * v / (2.0 * cfg.max_accel) - 0.5 * v * dt;
+        assert!(
+            (furthest - stop).abs() < 1e-4,
+            "went {furthest} rad, not {stop}"
+        );
+        g.advance(&cfg, dt, false, &mut rng);
+        assert_eq!((g.commanded[0], g.commanded_rate[0]), (0.001, 0.0));
     }
 }
