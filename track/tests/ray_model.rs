@@ -484,9 +484,10 @@ fn a_readings_own_sigma_is_used_and_a_missing_or_unusable_one_falls_back_to_the_
 
 #[test]
 fn the_human_centre_pushes_each_return_one_mid_prior_radius_along_its_floor_ray() {
-    // One return 1 m along +x from (0, 0) and one 0.8 m along +y from (1, -1): with a prior
-    // of radii 0.1–0.3 m each floor point moves 0.2 m further, to (1.2, 0) and (1, 0),
-    // averaged to (1.1, 0).
+    // One return 1 m along +x from (0, 0) and one 1 m down a ray tilted 37° below +y from
+    // (1, -1), 0.8 m across the floor: with a prior of radii 0.1–0.3 m each floor point moves
+    // 0.2 m further, to (1.2, 0) and (1, 0), averaged to (1.1, 0). Without a human return
+    // there is no centre.
     let cfg = RayModelConfig {
         body: BodyPrior {
             radius_min: 0.1,
@@ -512,7 +513,13 @@ fn the_human_centre_pushes_each_return_one_mid_prior_radius_along_its_floor_ray(
         ..Reading::default()
     };
     readings[0] = ret([0.0, 0.0, 1.0], [1.0, 0.0, 0.0], 1.0);
-    readings[1] = ret([1.0, -1.0, 1.0], [0.0, 1.0, 0.0], 0.8);
+    let l = m.likelihood(&readings[..], None).unwrap();
+    assert_eq!((l.humans(), l.human_centre()), (1, Some([1.2, 0.0])));
+    readings[0].label = Label::NoReturn;
+    let l = m.likelihood(&readings, None).unwrap();
+    assert_eq!((l.humans(), l.human_centre()), (0, None));
+    readings[0] = ret([0.0, 0.0, 1.0], [1.0, 0.0, 0.0], 1.0);
+    readings[1] = ret([1.0, -1.0, 1.5], [0.0, 0.8, -0.6], 1.0);
     let l = m.likelihood(&readings, None).unwrap();
     assert_eq!(l.humans(), 2);
     let c = l.human_centre().unwrap();
