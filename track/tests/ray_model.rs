@@ -607,6 +607,30 @@ fn one_beams_log_likelihood_is_the_documented_mixture() {
                 "{cone_model:?}, {:?}: off by {worst}",
                 r.label
             );
+            // The gate statistic of a particle: its `Human` beams' Gaussian exponent
+            // -(zr² + zl²)/2, 0 without a human return.
+            let (x, y, rad) = (1.6, 0.1, 0.2);
+            let (t, miss) = m.expected_range(0, &r, x, y, rad).unwrap();
+            let want = if r.is_human() {
+                let zr = (r.distance - t) / sigma;
+                let zl = miss.max(0.0) / cfg.lateral_sigma;
+                -0.5 * (zr * zr + zl * zl)
+            } else {
+                0.0
+            };
+            let view = ParticleView {
+                x: &[x],
+                y: &[y],
+                vx: &[0.0],
+                vy: &[0.0],
+                radius: &[rad],
+            };
+            let gate = m.likelihood(&[r], None).unwrap().add(view, &mut [0.0]);
+            assert!(
+                (gate - want).abs() <= 1e-4 * want.abs().max(1.0) && (want == 0.0) != r.is_human(),
+                "{cone_model:?}, {:?}: gate {gate} against {want}",
+                r.label
+            );
         }
     }
 }
