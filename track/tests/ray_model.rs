@@ -3,6 +3,8 @@
 
 mod synthetic;
 
+use insideout_env::geometry::ray_vertical_capsule;
+use insideout_env::rapier3d::prelude::Vector as Vec3;
 use insideout_env::{Cone, Label, Reading, SensorLayout, SensorSpec};
 use insideout_track::{
     BodyPrior, ConeModel, Likelihood, ParticleView, RayModel, RayModelConfig, RayPfConfig,
@@ -633,4 +635,78 @@ fn one_beams_log_likelihood_is_the_documented_mixture() {
             );
         }
     }
+}
+
+#[test]
+fn exact_cone_ranges_match_the_capsule_cast_ray_by_ray() {
+    // Sensors tilted down at the feet from 0.5 m and up at the head from 1.5 m, and one level
+    // at the waist, 2,325 bodies each (radii 0.15-0.25 m) on a grid in front: the exact
+    // model's range against the nearest of its cone's nine rays cast at the capsule (height
+    // 1.75 m, rounded below r and above 1.75 - r). Level, the body is a cylinder and the two
+    // agree (measured 6.8e-6 m at worst). At the feet and the head the model takes a ray's
+    // radius where it enters the full-radius cylinder, not the capsule: measured median
+    // errors 0.2 µm and 1.9 mm, 90th percentiles 3.5 mm and 23 mm, worst 96 and 77 mm, and
+    // bodies no ray meets with margins down to -0.143 m.
+    let m = model(ConeModel::Exact);
+    let cone = synthetic::cone();
+    let cases = [(0.5f32, -25f32), (1.5, 20.0), (1.0, 0.0)];
+    let mut errs: [Vec<f32>; 3] = Default::default();
+    let mut deepest = [0.0f32; 3];
+    for (k, (z, elev)) in cases.into_iter().enumerate() {
+        let e = elev.to_radians();
+        let dir = [e.cos(), 0.0, e.sin()];
+        let up = [-e.sin(), 0.0, e.cos()];
+        let reading = Reading {
+            distance: 2.0,
+            label: Label::NoReturn,
+            origin: [0.0, 0.0, z],
+            direction: dir,
+            up,
+            point: [2.0 * dir[0], 0.0, z + 2.0 * dir[2]],
+            ..Reading::default()
+        };
+        for i in 0..=30 {
+            for j in -12..=12 {
+                for rad in [0.15f32, 0.2, 0.25] {
+                    let (x, y) = (0.3 + 0.05 * i as f32, 0.04 * j as f32);
+                    let (t, miss) = m.expected_range(0, &reading, x, y, rad).unwrap();
+                    let truth = cone
+                        .pattern(dir, up)
+                        .filter_map(|d| {
+                            let o = Vec3::from(reading.origin);
+                            ray_vertical_capsule(o, Vec3::from(d), x, y, rad, 1.75 - rad, rad)
+                        })
+                        .fold(f32::INFINITY, f32::min);
+                    if truth < f32::INFINITY {
+                        errs[k].push((t - truth).abs());
+                    } else {
+                        deepest[k] = deepest[k].min(miss);
+                    }
+                }
+            }
+        }
+    }
+    let q = |e: &mut Vec<f32>, p: f32| {
+        e.sort_by(f32::total_cmp);
+        e[((e.len() - 1) as f32 * p) as usize]
+    };
+    let [feet, head, level] = &mut errs;
+    assert!(feet.len() > 1000 && head.len() > 500 && level.len() > 1500);
+    assert!(q(level, 1.0) < 1e-4, "level: worst {}", q(level, 1.0));
+    assert!(
+        deepest[2] >= 0.0,
+        "level: a body no ray meets at margin {}",
+        deepest[2]
+    );
+    for (name, e, median, p90) in [("feet", feet, 1e-4, 0.006), ("head", head, 0.004, 0.03)] {
+        let (m50, m90, worst) = (q(e, 0.5), q(e, 0.9), q(e, 1.0));
+        assert!(
+            m50 < median && m90 < p90 && worst < 0.12,
+            "{name}: {m50} {m90} {worst}"
+        );
+    }
+    assert!(
+        deepest[0] > -0.16 && deepest[1] > -0.16,
+        "margins {deepest:?}"
+    );
 }
