@@ -710,3 +710,74 @@ fn exact_cone_ranges_match_the_capsule_cast_ray_by_ray() {
         "margins {deepest:?}"
     );
 }
+
+#[test]
+fn the_wedge_is_the_nearest_of_the_floor_rays_within_its_half_angle() {
+    // A level sensor at the waist looking along +x: the wedge model's range must be the
+    // nearest hit, over every floor-plane direction within the cone's half angle, on the
+    // body's circle (2,001 directions, f64), and a body no direction meets must get the
+    // smallest floor distance from those rays to its circle as its margin. Tilted by 10°,
+    // a body centred on the axis reads its floor range over cos 10°.
+    let m = model(ConeModel::Wedge);
+    let half = synthetic::cone().half_angle as f64;
+    let reading = |elev: f32| {
+        let e = elev.to_radians();
+        Reading {
+            distance: 2.0,
+            label: Label::NoReturn,
+            origin: [0.0, 0.0, 1.0],
+            direction: [e.cos(), 0.0, e.sin()],
+            up: [-e.sin(), 0.0, e.cos()],
+            point: [2.0 * e.cos(), 0.0, 1.0 + 2.0 * e.sin()],
+            ..Reading::default()
+        }
+    };
+    let level = reading(0.0);
+    let (mut worst_t, mut worst_m, mut hits, mut misses) = (0.0f64, 0.0f64, 0, 0);
+    for i in 0..=36 {
+        for j in -20..=20 {
+            for rad in [0.15f32, 0.25] {
+                let (x, y) = (0.2 + 0.05 * i as f64, 0.05 * j as f64);
+                let (t, miss) = m
+                    .expected_range(0, &level, x as f32, y as f32, rad)
+                    .unwrap();
+                let r = rad as f64;
+                let (mut near, mut gap) = (f64::INFINITY, f64::INFINITY);
+                for k in 0..=2000 {
+                    let a = -half + 2.0 * half * k as f64 / 2000.0;
+                    let (dx, dy) = (a.cos(), a.sin());
+                    let along = x * dx + y * dy;
+                    let perp2 = x * x + y * y - along * along;
+                    if along > 0.0 && perp2 <= r * r {
+                        near = near.min(along - (r * r - perp2).sqrt());
+                    }
+                    let dist = if along > 0.0 {
+                        perp2.max(0.0).sqrt()
+                    } else {
+                        x.hypot(y)
+                    };
+                    gap = gap.min(dist - r);
+                }
+                if near < f64::INFINITY {
+                    hits += 1;
+                    worst_t = worst_t.max((t as f64 - near.max(0.0)).abs());
+                } else {
+                    misses += 1;
+                    worst_m = worst_m.max((miss as f64 - gap).abs());
+                }
+            }
+        }
+    }
+    // Measured: 1,326 bodies hit, 1,708 missed; the range within 2.4e-7 m of the rays', the
+    // margin within 9.1e-8 m.
+    assert!(hits > 1000 && misses > 1000, "{hits} hits, {misses} misses");
+    assert!(worst_t < 1e-5, "range off by {worst_t} m");
+    assert!(worst_m < 1e-5, "margin off by {worst_m} m");
+    let tilted = reading(10.0);
+    let (t, miss) = m.expected_range(0, &tilted, 1.2, 0.0, 0.2).unwrap();
+    let want = 1.0 / 10f32.to_radians().cos();
+    assert!(
+        (t - want).abs() < 1e-4 && miss < 0.0,
+        "tilted: {t} against {want}"
+    );
+}
