@@ -781,3 +781,57 @@ fn the_wedge_is_the_nearest_of_the_floor_rays_within_its_half_angle() {
         "tilted: {t} against {want}"
     );
 }
+
+#[test]
+fn a_tilted_wedge_sees_the_capsule_at_the_band_its_cone_spans() {
+    // A sensor at 1.2 m tilted up 25°, a body centred on its axis x m out: the cone spans the
+    // heights zc ± along·sin(half) about its axis' height zc = 1.2 + x tan 25° (along = x /
+    // cos 25°), and the wedge reads the capsule's radius at the height of that band nearest
+    // its straight part [r, 1.75 - r]: full radius while the band reaches the straight part,
+    // the head's profile above, nothing once the band clears the head. Range (x - radius) /
+    // cos 25°.
+    let m = model(ConeModel::Wedge);
+    let (e, half) = (25f64.to_radians(), synthetic::cone().half_angle as f64);
+    let reading = Reading {
+        distance: 2.0,
+        label: Label::NoReturn,
+        origin: [0.0, 0.0, 1.2],
+        direction: [e.cos() as f32, 0.0, e.sin() as f32],
+        up: [-e.sin() as f32, 0.0, e.cos() as f32],
+        point: [2.0 * e.cos() as f32, 0.0, 1.2 + 2.0 * e.sin() as f32],
+        ..Reading::default()
+    };
+    let (mut full, mut rounded, mut unseen) = (0, 0, 0);
+    for i in 0..=60 {
+        for rad in [0.15f64, 0.2, 0.25] {
+            let x = 0.3 + 0.05 * i as f64;
+            let along = x / e.cos();
+            let (zc, slack) = (1.2 + x * e.tan(), along * half.sin());
+            let z = zc.clamp(rad, 1.75 - rad).clamp(zc - slack, zc + slack);
+            let dz = (z - (1.75 - rad)).max(rad - z).max(0.0);
+            let r = if dz < rad {
+                (rad * rad - dz * dz).sqrt()
+            } else {
+                0.0
+            };
+            let (t, _) = m
+                .expected_range(0, &reading, x as f32, 0.0, rad as f32)
+                .unwrap();
+            if r > 0.0 {
+                let want = (x - r) / e.cos();
+                assert!(
+                    (t as f64 - want).abs() < 1e-4,
+                    "x {x} r {rad}: {t} against {want}"
+                );
+                if r < rad { rounded += 1 } else { full += 1 }
+            } else {
+                assert_eq!(t, f32::INFINITY, "x {x} r {rad}: the band clears the head");
+                unseen += 1;
+            }
+        }
+    }
+    assert!(
+        full > 5 && rounded > 5 && unseen > 5,
+        "{full} {rounded} {unseen}"
+    );
+}
