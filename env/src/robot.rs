@@ -325,11 +325,10 @@ impl TargetGenerator {
             let wanted = err.signum() * brake.min(cap);
             let v = self.commanded_rate[j];
             let v_new = wanted.clamp(v - a * dt, v + a * dt);
-            // Land exactly on the goal when this step would reach it and both the landing
-            // rate and the stop after it are within the acceleration limit. A goal too close
-            // to stop for (one just re-drawn ahead of a moving joint) is passed and come back
-            // to.
-            // (Reaching is judged on the rounded sum, so rounding cannot step past the goal.)
+            // Land exactly on the goal when this step would reach it (judged on the rounded
+            // sum, so rounding cannot step past it) and both the landing rate and the stop
+            // after it are within the acceleration limit. A goal too close to stop for (one
+            // just re-drawn ahead of a moving joint) is passed and come back to.
             let next = self.commanded[j] + v_new * dt;
             let land = err / dt;
             if (self.goal[j] - next) * err <= 0.0
