@@ -646,12 +646,14 @@ fn exact_cone_ranges_match_the_capsule_cast_ray_by_ray() {
     // agree (measured 6.8e-6 m at worst). At the feet and the head the model takes a ray's
     // radius where it enters the full-radius cylinder, not the capsule: measured median
     // errors 0.2 µm and 1.9 mm, 90th percentiles 3.5 mm and 23 mm, worst 96 and 77 mm, and
-    // bodies no ray meets with margins down to -0.143 m.
+    // bodies no ray meets with margins down to -0.143 m. A body no ray meets reads the range
+    // at which the ray passing nearest it comes closest.
     let m = model(ConeModel::Exact);
     let cone = synthetic::cone();
     let cases = [(0.5f32, -25f32), (1.5, 20.0), (1.0, 0.0)];
     let mut errs: [Vec<f32>; 3] = Default::default();
     let mut deepest = [0.0f32; 3];
+    let (mut approach, mut passed) = (0.0f32, 0);
     for (k, (z, elev)) in cases.into_iter().enumerate() {
         let e = elev.to_radians();
         let dir = [e.cos(), 0.0, e.sin()];
@@ -681,6 +683,21 @@ fn exact_cone_ranges_match_the_capsule_cast_ray_by_ray() {
                         errs[k].push((t - truth).abs());
                     } else {
                         deepest[k] = deepest[k].min(miss);
+                        // No ray meets it: the range is where the ray passing nearest it in
+                        // the floor plane comes closest (the ray's own parameter).
+                        let (gap, along) = cone
+                            .pattern(dir, up)
+                            .map(|d| {
+                                let a = d[0] * d[0] + d[1] * d[1];
+                                let proj = d[0] * x + d[1] * y;
+                                let perp = (x * x + y * y - proj * proj / a).max(0.0).sqrt();
+                                (if proj > 0.0 { perp } else { x.hypot(y) }, proj / a)
+                            })
+                            .fold((f32::INFINITY, 0.0), |b, g| if g.0 < b.0 { g } else { b });
+                        if k == 2 && gap < 1.0 {
+                            approach = approach.max((t - along.max(0.0)).abs());
+                            passed += 1;
+                        }
                     }
                 }
             }
@@ -697,6 +714,12 @@ fn exact_cone_ranges_match_the_capsule_cast_ray_by_ray() {
         deepest[2] >= 0.0,
         "level: a body no ray meets at margin {}",
         deepest[2]
+    );
+    // Measured: within 1.2e-7 m over the level sensor's bodies no ray meets.
+    assert!(passed > 100, "{passed} bodies passed by every ray");
+    assert!(
+        approach < 1e-4,
+        "level: closest approach off by {approach} m"
     );
     for (name, e, median, p90) in [("feet", feet, 1e-4, 0.006), ("head", head, 0.004, 0.03)] {
         let (m50, m90, worst) = (q(e, 0.5), q(e, 0.9), q(e, 1.0));
