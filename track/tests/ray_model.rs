@@ -732,6 +732,27 @@ fn exact_cone_ranges_match_the_capsule_cast_ray_by_ray() {
         deepest[0] > -0.16 && deepest[1] > -0.16,
         "margins {deepest:?}"
     );
+    // A body behind the sensor, and one 3.5 m out under a cone tilted up 20° from 1.5 m,
+    // whose lowest ray is above the 1.75 m head there: no ray can see either, so neither
+    // range nor margin says anything.
+    let look = |z: f32, elev: f32, x: f32| {
+        let e = elev.to_radians();
+        let r = Reading {
+            distance: 2.0,
+            label: Label::NoReturn,
+            origin: [0.0, 0.0, z],
+            direction: [e.cos(), 0.0, e.sin()],
+            up: [-e.sin(), 0.0, e.cos()],
+            ..Reading::default()
+        };
+        m.expected_range(0, &r, x, 0.0, 0.2).unwrap()
+    };
+    assert_eq!(look(1.0, 0.0, -0.6), (f32::INFINITY, f32::INFINITY));
+    assert_eq!(look(1.5, 20.0, 3.5), (f32::INFINITY, f32::INFINITY));
+    assert!(
+        look(1.5, 20.0, 1.0).1 < 0.0,
+        "the same cone sees the body 1 m out"
+    );
 }
 
 #[test]
