@@ -247,15 +247,15 @@ impl Beam {
 
     /// The exact cone's `(range, signed margin)` for every particle of a chunk (positions `x`, `y`,
     /// radii `rad`, body height `top`), into `t` and `miss` (`ts` is scratch): each ray of
-    /// `rays` (this beam's) against the body as a vertical cylinder of the capsule's radius at
-    /// the height where the ray enters it (the rounded head and feet matter: a ray over the
-    /// shoulder that a full cylinder would stop is a no-return, which would otherwise read as
-    /// evidence of a thinner person; on the env, a 0.25 m person was read as 0.23 m without
-    /// this and its 95% region held the truth 73% of the time). A ray passing above the head or below
-    /// the floor carries no information. The margin is, over the rays, the smallest
-    /// floor-plane distance from a ray to the body's surface, negative by how deep the
-    /// deepest ray passes inside it. When some ray hits, the range is the nearest hit;
-    /// otherwise it is where the nearest ray passes the body, as in the wedge.
+    /// `rays` (this beam's) cast against the body's capsule (the rounded head and feet matter:
+    /// a ray over the shoulder that a full cylinder would stop is a no-return, which would
+    /// otherwise read as evidence of a thinner person; on the env, a 0.25 m person was read as
+    /// 0.23 m without this and its 95% region held the truth 73% of the time). A ray passing
+    /// above the head or below the floor carries no information. The margin is, over the
+    /// rays, the smallest floor-plane distance from a ray to the body's surface (the capsule's
+    /// radius at the height where the ray enters its full-radius cylinder), negative by how
+    /// deep the deepest ray passes inside it. When some ray hits, the range is the nearest
+    /// hit; otherwise it is where the nearest ray passes the body, as in the wedge.
     #[allow(clippy::too_many_arguments)]
     pub fn exact(
         &self,
@@ -315,23 +315,46 @@ impl Beam {
             let w2 = wx * wx + wy * wy;
             let perp2 = (w2 - proj * s).max(0.0);
             let r0 = rad[i];
-            let r = if ROUNDED {
-                // The capsule's radius where the ray enters the full-radius cylinder (or, if
-                // it passes outside, at its closest approach): a tilted ray hitting the head
-                // or the feet meets the rounded end there, not the cylinder.
-                let enter = s - ((r0 * r0 - perp2).max(0.0) * ray.inv_a).sqrt();
-                profile(r0, top, o[2] + enter * ray.dz)
-            } else {
-                r0
-            };
-            let r2 = r * r;
             let ahead = s > 0.0;
+            let (r, tk, gap) = if ROUNDED {
+                // Where the ray enters the full-radius cylinder (or, if it passes outside,
+                // its closest approach). Entered along the straight part, that is the hit;
+                // above or below it the ray can only meet the body through the end sphere
+                // there (the column over the straight part is the sphere's or empty), which
+                // is solved exactly. The margin takes the capsule's radius at that height,
+                // and a ray that misses the end sphere is at least its clearance from it
+                // away: a ray over the shoulder is not evidence against the body.
+                let enter = s - ((r0 * r0 - perp2).max(0.0) * ray.inv_a).sqrt();
+                let z = o[2] + enter * ray.dz;
+                let r = profile(r0, top, z);
+                let gap = if ahead { perp2.sqrt() } else { w2.sqrt() } - r;
+                let on_side = perp2 <= r0 * r0 && z >= r0 && z <= top - r0;
+                let (tk, gap) = if on_side {
+                    (enter, gap)
+                } else {
+                    let zc = if z < r0 { r0 } else { top - r0 };
+                    let (ox, oy, oz) = (-wx, -wy, o[2] - zc);
+                    let b = ox * ray.d[0] + oy * ray.d[1] + oz * ray.dz;
+                    let dd = ray.d[0] * ray.d[0] + ray.d[1] * ray.d[1] + ray.dz * ray.dz;
+                    let oo = ox * ox + oy * oy + oz * oz;
+                    let h = b * b - dd * (oo - r0 * r0);
+                    if h >= 0.0 {
+                        ((-b - h.sqrt()) / dd, gap)
+                    } else {
+                        let clear = (oo - b * b / dd).max(0.0).sqrt() - r0;
+                        (f32::INFINITY, gap.max(clear))
+                    }
+                };
+                let hit = ahead && tk >= 0.0 && r0 > 0.0;
+                (r, if hit { tk } else { f32::INFINITY }, gap)
+            } else {
+                let r2 = r0 * r0;
+                let th = s - ((r2 - perp2).max(0.0) * ray.inv_a).sqrt();
+                let hit = ahead && r0 > 0.0 && perp2 <= r2 && th >= 0.0;
+                let gap = if ahead { perp2.sqrt() } else { w2.sqrt() } - r0;
+                (r0, if hit { th } else { f32::INFINITY }, gap)
+            };
             let seen = r > 0.0;
-            let through = perp2 <= r2;
-            let th = s - ((r2 - perp2).max(0.0) * ray.inv_a).sqrt();
-            let hit = ahead && seen && through && th >= 0.0;
-            let tk = if hit { th } else { f32::INFINITY };
-            let gap = if ahead { perp2.sqrt() } else { w2.sqrt() } - r;
             let mk = if seen && ahead { gap } else { f32::INFINITY };
             t[i] = if tk < t[i] { tk } else { t[i] };
             let better = mk < miss[i];

@@ -641,13 +641,13 @@ fn one_beams_log_likelihood_is_the_documented_mixture() {
 fn exact_cone_ranges_match_the_capsule_cast_ray_by_ray() {
     // Sensors tilted down at the feet from 0.5 m and up at the head from 1.5 m, and one level
     // at the waist, 2,325 bodies each (radii 0.15-0.25 m) on a grid in front: the exact
-    // model's range against the nearest of its cone's nine rays cast at the capsule (height
-    // 1.75 m, rounded below r and above 1.75 - r). Level, the body is a cylinder and the two
-    // agree (measured 6.8e-6 m at worst). At the feet and the head the model takes a ray's
-    // radius where it enters the full-radius cylinder, not the capsule: measured median
-    // errors 0.2 µm and 1.9 mm, 90th percentiles 3.5 mm and 23 mm, worst 96 and 77 mm, and
-    // bodies no ray meets with margins down to -0.143 m. A body no ray meets reads the range
-    // at which the ray passing nearest it comes closest.
+    // model's range must be the nearest of its cone's nine rays cast at the capsule (height
+    // 1.75 m, rounded below r and above 1.75 - r), and a body no ray meets must get a margin
+    // of at least 0 and read the range at which the ray passing nearest it comes closest.
+    // Measured: worst range errors 72 µm (feet), 8.2 µm (head), 6.8 µm (level), all f32
+    // rounding. (Until 2026-12-20 the model took a rounded ray's radius where it entered the
+    // full-radius cylinder: errors up to 96 mm at the feet and 77 mm at the head, and bodies
+    // no ray met with margins down to -0.143 m.)
     let m = model(ConeModel::Exact);
     let cone = synthetic::cone();
     let cases = [(0.5f32, -25f32), (1.5, 20.0), (1.0, 0.0)];
@@ -709,28 +709,18 @@ fn exact_cone_ranges_match_the_capsule_cast_ray_by_ray() {
     };
     let [feet, head, level] = &mut errs;
     assert!(feet.len() > 1000 && head.len() > 500 && level.len() > 1500);
-    assert!(q(level, 1.0) < 1e-4, "level: worst {}", q(level, 1.0));
+    for (name, e) in [("feet", feet), ("head", head), ("level", level)] {
+        assert!(q(e, 1.0) < 3e-4, "{name}: worst {}", q(e, 1.0));
+    }
     assert!(
-        deepest[2] >= 0.0,
-        "level: a body no ray meets at margin {}",
-        deepest[2]
+        deepest.iter().all(|d| *d >= 0.0),
+        "a body no ray meets at margins {deepest:?}"
     );
     // Measured: within 1.2e-7 m over the level sensor's bodies no ray meets.
     assert!(passed > 100, "{passed} bodies passed by every ray");
     assert!(
         approach < 1e-4,
         "level: closest approach off by {approach} m"
-    );
-    for (name, e, median, p90) in [("feet", feet, 1e-4, 0.006), ("head", head, 0.004, 0.03)] {
-        let (m50, m90, worst) = (q(e, 0.5), q(e, 0.9), q(e, 1.0));
-        assert!(
-            m50 < median && m90 < p90 && worst < 0.12,
-            "{name}: {m50} {m90} {worst}"
-        );
-    }
-    assert!(
-        deepest[0] > -0.16 && deepest[1] > -0.16,
-        "margins {deepest:?}"
     );
     // A body behind the sensor, and one 3.5 m out under a cone tilted up 20° from 1.5 m,
     // whose lowest ray is above the 1.75 m head there: no ray can see either, so neither
