@@ -507,9 +507,10 @@ mod tests {
     #[test]
     fn the_commanded_profile_keeps_to_max_accel_and_lands_on_its_goals() {
         // Random goals for 10⁵ steps of 2 ms and of 10 ms: no joint's rate ever changes by
-        // more than max_accel·dt in a step, nor exceeds its speed limit. (Measured before the
-        // stepped braking curve: up to 13× max_accel, on 3,787 of 3·10⁶ joint-steps at 2 ms,
-        // all on the step that landed on a goal.)
+        // more than max_accel·dt in a step, nor exceeds its speed limit. (The profile before
+        // the stepped braking curve fails this at 13.0× max_accel; over 5·10⁵ steps of 2 ms,
+        // 3,787 of its 3·10⁶ joint-steps broke the limit, all on the step that landed on a
+        // goal.)
         let cfg = RobotConfig::default();
         let a = cfg.max_accel;
         for dt in [0.002, 0.01] {
@@ -532,8 +533,8 @@ mod tests {
         }
         // From rest, a goal anywhere from 10 µrad to 0.84 rad away is reached without passing
         // it by more than float rounding (measured: at most 0.24 µrad) and held exactly. The
-        // continuous curve `√(2 a |err|)` brakes too late by `v dt / 2`: it passed these goals
-        // by up to 10.5 mrad.
+        // continuous curve `√(2 a |err|)` brakes too late by `v dt / 2`: with the landing held
+        // to max_accel as here, it passed these goals by up to 10.5 mrad.
         let mut worst_pass = 0.0f32;
         for dt in [0.002, 0.01] {
             for k in 0..120 {

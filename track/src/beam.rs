@@ -316,7 +316,10 @@ impl Beam {
             let perp2 = (w2 - proj * s).max(0.0);
             let r0 = rad[i];
             let ahead = s > 0.0;
-            let (r, tk, gap) = if ROUNDED {
+            // The floor distance the margin starts from: to the ray, or behind the sensor to
+            // the origin.
+            let reach = if ahead { perp2.sqrt() } else { w2.sqrt() };
+            let (r, tk, clear) = if ROUNDED {
                 // Where the ray enters the full-radius cylinder (or, if it passes outside,
                 // its closest approach). Entered along the straight part, that is the hit;
                 // above or below it the ray can only meet the body through the end sphere
@@ -326,11 +329,9 @@ impl Beam {
                 // away: a ray over the shoulder is not evidence against the body.
                 let enter = s - ((r0 * r0 - perp2).max(0.0) * ray.inv_a).sqrt();
                 let z = o[2] + enter * ray.dz;
-                let r = profile(r0, top, z);
-                let gap = if ahead { perp2.sqrt() } else { w2.sqrt() } - r;
                 let on_side = perp2 <= r0 * r0 && z >= r0 && z <= top - r0;
-                let (tk, gap) = if on_side {
-                    (enter, gap)
+                let (tk, clear) = if on_side {
+                    (enter, f32::NEG_INFINITY)
                 } else {
                     let zc = if z < r0 { r0 } else { top - r0 };
                     let (ox, oy, oz) = (-wx, -wy, o[2] - zc);
@@ -339,22 +340,22 @@ impl Beam {
                     let oo = ox * ox + oy * oy + oz * oz;
                     let h = b * b - dd * (oo - r0 * r0);
                     if h >= 0.0 {
-                        ((-b - h.sqrt()) / dd, gap)
+                        ((-b - h.sqrt()) / dd, f32::NEG_INFINITY)
                     } else {
-                        let clear = (oo - b * b / dd).max(0.0).sqrt() - r0;
-                        (f32::INFINITY, gap.max(clear))
+                        (f32::INFINITY, (oo - b * b / dd).max(0.0).sqrt() - r0)
                     }
                 };
                 let hit = ahead && tk >= 0.0 && r0 > 0.0;
-                (r, if hit { tk } else { f32::INFINITY }, gap)
+                let tk = if hit { tk } else { f32::INFINITY };
+                (profile(r0, top, z), tk, clear)
             } else {
                 let r2 = r0 * r0;
                 let th = s - ((r2 - perp2).max(0.0) * ray.inv_a).sqrt();
                 let hit = ahead && r0 > 0.0 && perp2 <= r2 && th >= 0.0;
-                let gap = if ahead { perp2.sqrt() } else { w2.sqrt() } - r0;
-                (r0, if hit { th } else { f32::INFINITY }, gap)
+                (r0, if hit { th } else { f32::INFINITY }, f32::NEG_INFINITY)
             };
             let seen = r > 0.0;
+            let gap = (reach - r).max(clear);
             let mk = if seen && ahead { gap } else { f32::INFINITY };
             t[i] = if tk < t[i] { tk } else { t[i] };
             let better = mk < miss[i];

@@ -10,7 +10,7 @@ use insideout_track::{
     BodyPrior, ConeModel, Likelihood, ParticleView, RayModel, RayModelConfig, RayPfConfig,
     TrackError,
 };
-use synthetic::{layout, ring_readings};
+use synthetic::{aimed, layout, ring_readings};
 
 fn model(cone: ConeModel) -> RayModel {
     let cfg = RayModelConfig {
@@ -551,15 +551,7 @@ fn one_beams_log_likelihood_is_the_documented_mixture() {
             cone,
         }],
     };
-    let reading = |distance: f32, label: Label| Reading {
-        distance,
-        label,
-        origin: [0.0, 0.0, 1.0],
-        direction: [1.0, 0.0, 0.0],
-        up: [0.0, 0.0, 1.0],
-        point: [distance, 0.0, 1.0],
-        ..Reading::default()
-    };
+    let reading = |distance: f32, label: Label| aimed([0.0, 0.0, 1.0], 0.0, distance, label);
     let mut particles = vec![];
     for i in 0..=24 {
         for j in -12..=12 {
@@ -655,18 +647,8 @@ fn exact_cone_ranges_match_the_capsule_cast_ray_by_ray() {
     let mut deepest = [0.0f32; 3];
     let (mut approach, mut passed) = (0.0f32, 0);
     for (k, (z, elev)) in cases.into_iter().enumerate() {
-        let e = elev.to_radians();
-        let dir = [e.cos(), 0.0, e.sin()];
-        let up = [-e.sin(), 0.0, e.cos()];
-        let reading = Reading {
-            distance: 2.0,
-            label: Label::NoReturn,
-            origin: [0.0, 0.0, z],
-            direction: dir,
-            up,
-            point: [2.0 * dir[0], 0.0, z + 2.0 * dir[2]],
-            ..Reading::default()
-        };
+        let reading = aimed([0.0, 0.0, z], elev, 2.0, Label::NoReturn);
+        let (dir, up) = (reading.direction, reading.up);
         for i in 0..=30 {
             for j in -12..=12 {
                 for rad in [0.15f32, 0.2, 0.25] {
@@ -726,15 +708,7 @@ fn exact_cone_ranges_match_the_capsule_cast_ray_by_ray() {
     // whose lowest ray is above the 1.75 m head there: no ray can see either, so neither
     // range nor margin says anything.
     let look = |z: f32, elev: f32, x: f32| {
-        let e = elev.to_radians();
-        let r = Reading {
-            distance: 2.0,
-            label: Label::NoReturn,
-            origin: [0.0, 0.0, z],
-            direction: [e.cos(), 0.0, e.sin()],
-            up: [-e.sin(), 0.0, e.cos()],
-            ..Reading::default()
-        };
+        let r = aimed([0.0, 0.0, z], elev, 2.0, Label::NoReturn);
         m.expected_range(0, &r, x, 0.0, 0.2).unwrap()
     };
     assert_eq!(look(1.0, 0.0, -0.6), (f32::INFINITY, f32::INFINITY));
@@ -754,18 +728,7 @@ fn the_wedge_is_the_nearest_of_the_floor_rays_within_its_half_angle() {
     // a body centred on the axis reads its floor range over cos 10°.
     let m = model(ConeModel::Wedge);
     let half = synthetic::cone().half_angle as f64;
-    let reading = |elev: f32| {
-        let e = elev.to_radians();
-        Reading {
-            distance: 2.0,
-            label: Label::NoReturn,
-            origin: [0.0, 0.0, 1.0],
-            direction: [e.cos(), 0.0, e.sin()],
-            up: [-e.sin(), 0.0, e.cos()],
-            point: [2.0 * e.cos(), 0.0, 1.0 + 2.0 * e.sin()],
-            ..Reading::default()
-        }
-    };
+    let reading = |elev: f32| aimed([0.0, 0.0, 1.0], elev, 2.0, Label::NoReturn);
     let level = reading(0.0);
     let (mut worst_t, mut worst_m, mut hits, mut misses) = (0.0f64, 0.0f64, 0, 0);
     for i in 0..=36 {
@@ -826,15 +789,7 @@ fn a_tilted_wedge_sees_the_capsule_at_the_band_its_cone_spans() {
     // cos 25°.
     let m = model(ConeModel::Wedge);
     let (e, half) = (25f64.to_radians(), synthetic::cone().half_angle as f64);
-    let reading = Reading {
-        distance: 2.0,
-        label: Label::NoReturn,
-        origin: [0.0, 0.0, 1.2],
-        direction: [e.cos() as f32, 0.0, e.sin() as f32],
-        up: [-e.sin() as f32, 0.0, e.cos() as f32],
-        point: [2.0 * e.cos() as f32, 0.0, 1.2 + 2.0 * e.sin() as f32],
-        ..Reading::default()
-    };
+    let reading = aimed([0.0, 0.0, 1.2], 25.0, 2.0, Label::NoReturn);
     let (mut full, mut rounded, mut unseen) = (0, 0, 0);
     for i in 0..=60 {
         for rad in [0.15f64, 0.2, 0.25] {

@@ -143,3 +143,23 @@ pub fn ring_at(
 pub fn ring_readings(centre: [f32; 2], z: f32, px: f32, py: f32) -> Vec<Reading> {
     ring_at(centre, z, 0.0, px, py, 0.2)
 }
+
+/// A reading of `label` at `distance` from a sensor at `origin` looking along +x, tilted up by
+/// `elev_deg` (negative: down), its `up` in the x-z plane.
+pub fn aimed(origin: [f32; 3], elev_deg: f32, distance: f32, label: Label) -> Reading {
+    let e = elev_deg.to_radians();
+    let direction = [e.cos(), 0.0, e.sin()];
+    Reading {
+        distance,
+        label,
+        origin,
+        direction,
+        up: [-e.sin(), 0.0, e.cos()],
+        point: [
+            origin[0] + distance * direction[0],
+            origin[1],
+            origin[2] + distance * direction[2],
+        ],
+        ..Reading::default()
+    }
+}
