@@ -1,12 +1,14 @@
 //! Would rapier's impulse joints make the dynamic arm cheaper? The env's dynamic world twice:
-//! as built (a multibody, [`insideout_env::ArmMode::Dynamic`]) and with its six multibody joints
-//! replaced by impulse joints with the same frames and motors. Both follow one smooth commanded
+//! as built (a multibody whose joint servos are implicit springs, [`insideout_env::ArmMode::Dynamic`])
+//! and with its six multibody joints replaced by impulse joints with the same frames and
+//! acceleration-based motors of the same gains (impulse joints have no implicit joint
+//! springs). Both follow one smooth commanded
 //! trajectory inside the joint limits; the example prints each one's physics steps per second
 //! and how far its links' origins stray from the forward kinematics of the command.
 //!
 //! `cargo run --release -p insideout-env --example impulse_arm -- [steps] [row]` (a row number
-//! runs that row only, for `valgrind --tool=callgrind`). The rows: the env's own motors
-//! (stiffness 1e4 1/s², damping 200 1/s) on either arm, then motors 100× stiffer, which the
+//! runs that row only, for `valgrind --tool=callgrind`). The rows: the env's own gains
+//! (stiffness 1e4 1/s², damping 200 1/s) on either arm, then gains 100× stiffer, which the
 //! impulse arm needs to track at all, at 1, 2 and 4 solver iterations.
 
 use std::time::Instant;
@@ -30,7 +32,7 @@ fn command(cfg: &RobotConfig, t: f32) -> ([f32; NUM_JOINTS], [f32; NUM_JOINTS]) 
     (q, qd)
 }
 
-/// One row of the table: which arm, rapier's solver iterations, the motors.
+/// One row of the table: which arm, rapier's solver iterations, the servo or motor gains.
 #[derive(Clone, Copy)]
 struct Setup {
     impulse: bool,
@@ -71,8 +73,9 @@ impl Arm {
             }
             std::array::from_fn(|i| {
                 let (parent, child) = (world.links[i], world.links[i + 1]);
-                let mut joint = arm_joint(&robot, i);
+                let mut joint = arm_joint(i);
                 joint.set_motor(JointAxis::AngX, q0[i], 0.0, robot.stiffness, robot.damping);
+                joint.set_motor_max_force(JointAxis::AngX, 1.0e6);
                 world
                     .physics
                     .impulse_joints

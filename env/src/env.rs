@@ -74,9 +74,9 @@ use crate::walk::WalkStep;
 use crate::world::World;
 
 /// The joint speed (rad/s, from the change of angle over one physics step) below which a
-/// dynamic arm counts as settled at reset. The motors' hold leaves the solver's reported
-/// joint velocities at up to 0.018 rad/s (measured over ten resets) while the angles stand
-/// still, so the test reads the angles.
+/// dynamic arm counts as settled at reset. Read from the angles, not the reported joint
+/// velocities: the joint motors the servos replaced left those at up to 0.018 rad/s while the
+/// angles stood still (the servos: 0.0008 rad/s, over ten resets; `env/tests/arm_motion.rs`).
 const SETTLED_SPEED: f32 = 1e-3;
 
 /// How long (s) a dynamic arm's joints must stay below [`SETTLED_SPEED`] to count as settled.
@@ -262,8 +262,8 @@ impl Env {
     }
 
     /// Holds a dynamic arm at its start pose until it is still. Placed at rest, it sags under
-    /// gravity and rings (up to 0.24 rad/s, for up to about 0.4 s at the defaults) before its
-    /// motors hold it; a real arm holds its pose before a cell starts, so the first frame must
+    /// gravity and rings (up to 0.24 rad/s, for up to about 0.4 s, measured with the joint
+    /// motors the servos replaced) before its servos hold it; a real arm holds its pose before a cell starts, so the first frame must
     /// not see that ringing (a safety monitor would score it as the arm moving). Physics
     /// steps until no joint angle has changed faster than [`SETTLED_SPEED`] for
     /// [`SETTLED_FOR`] (one still step is not enough: a ringing joint stands still at each

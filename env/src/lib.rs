@@ -1,7 +1,7 @@
 //! # insideout-env
 //!
 //! A simulated work cell for inside-out human sensing: a UR10 arm (a rapier3d multibody of six
-//! revolute joints driven by joint motors) carries three rings of 16 single-zone time-of-flight
+//! revolute joints driven by joint servos) carries three rings of 16 single-zone time-of-flight
 //! rangers on its links, while a person (a kinematic capsule) walks around it. Each step yields
 //! the rangers' readings — every return labelled by what it hit, which is how the paper solves
 //! data association — and the joint state, in the [`Observation`]; the ground truth (the

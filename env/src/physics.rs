@@ -14,8 +14,8 @@ pub struct PhysicsConfig {
     /// One `env.step()`: the ToF sensor period (s), a whole number of physics steps.
     /// Default 0.030 (the VL53L0X's default timing budget).
     pub sensor_period: f32,
-    /// Rapier solver iterations. Default 1: no contacts are solved in this scene (see `world.rs`),
-    /// and the multibody's joint motors track as well with 1 as with 4, at 2.8x the speed.
+    /// Rapier solver iterations. Default 1: no contacts are solved in this scene and the arm's
+    /// servos are springs in the multibody's own solve, not solver constraints (see `world.rs`).
     pub solver_iterations: usize,
     /// Gravity along −z (m/s²). Default 9.81.
     pub gravity: f32,

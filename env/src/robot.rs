@@ -42,7 +42,7 @@ pub const LINK_NAMES: [&str; NUM_JOINTS + 1] = [
     "wrist_3",
 ];
 
-/// The arm's configuration: joint target ranges, speed limits and motor gains.
+/// The arm's configuration: joint target ranges, speed limits and servo gains.
 ///
 /// `Default` is the paper's setup: uniform random joint targets, re-drawn every 2–4 s, inside
 /// ranges that keep every link above the floor.
@@ -58,15 +58,16 @@ pub struct RobotConfig {
     /// 120°/s for base and shoulder, 180°/s for elbow and wrists.
     pub max_speed: [f32; NUM_JOINTS],
     /// Maximum joint acceleration of the commanded target (rad/s²): it speeds up and brakes at
-    /// this rate, so the motors never overshoot the speed limits. Default 10.
+    /// this rate, so the servos never overshoot the speed limits. Default 10.
     pub max_accel: f32,
     /// Shortest time between two random targets (s). Default 2.0.
     pub target_period_min: f32,
     /// Longest time between two random targets (s); each period is uniform in [min, max]. Default 4.0.
     pub target_period_max: f32,
-    /// Motor stiffness (acceleration-based, 1/s²). Default 1e4.
+    /// Joint servo stiffness (acceleration-based, 1/s²: scaled by each joint's effective
+    /// inertia, see `world.rs`). Default 1e4.
     pub stiffness: f32,
-    /// Motor damping (acceleration-based, 1/s). Default 200.
+    /// Joint servo damping (acceleration-based, 1/s). Default 200.
     pub damping: f32,
     /// Capsule radius of each link 1..=6 (m). Default 0.075, 0.075, 0.06, 0.045, 0.045, 0.045.
     pub link_radius: [f32; NUM_JOINTS],
@@ -82,8 +83,9 @@ pub struct RobotConfig {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ArmMode {
-    /// A rapier multibody of six revolute joints whose motors track the commanded trajectory
-    /// (gravity, inertia and the motors' lag included). Default.
+    /// A rapier multibody of six revolute joints whose servos (a spring and a damper on each
+    /// joint) track the commanded trajectory (gravity, inertia and the servos' lag included).
+    /// Default.
     #[default]
     Dynamic,
     /// The arm follows the rate- and acceleration-limited commanded trajectory exactly, as a
@@ -175,7 +177,7 @@ impl RobotConfig {
                 "must not exceed robot.target_period_max",
             ));
         }
-        // Above these the 2 ms acceleration-based motors stop being stable.
+        // The range the servos were checked in (the `safety` figures use the defaults).
         check_positive("robot.stiffness", self.stiffness)?;
         check_range("robot.stiffness", self.stiffness, 0.0, 1.0e5)?;
         check_positive("robot.damping", self.damping)?;

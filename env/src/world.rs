@@ -7,7 +7,7 @@
 //! and the joint target ranges keep the arm above the floor instead of the floor pushing it.
 //! Ray casts ignore collision groups and see every collider except the sensor's own link.
 //!
-//! The arm is one of two things ([`ArmMode`]): a rapier multibody whose joint motors track the
+//! The arm is one of two things ([`ArmMode`]): a rapier multibody whose joint servos track the
 //! commanded trajectory, stepped every `dt` (dynamic), or six kinematic rigid bodies posed from
 //! the DH forward kinematics of the commanded trajectory (kinematic). Either way its links are
 //! the same colliders with the same labels in the same rapier world: the casters, the own-link
@@ -17,6 +17,15 @@
 //! broad phase, which only its query pipeline (the reference caster, [`World::cast`]) reads, is
 //! refitted on demand by [`World::refresh_queries`]: its collision-detection update allocates
 //! (about 16 blocks a call), and the default caster never needs it.
+//!
+//! A dynamic joint's servo is a spring and a damper on the joint itself, which rapier's
+//! multibody integrates implicitly in its mass matrix (MuJoCo's position actuator with joint
+//! damping, as the MuJoCo anchor's arm has). [`RobotConfig`]'s gains are accelerations: they
+//! are scaled by the joint's effective inertia (the inverse of the diagonal of the inverse
+//! joint-space inertia matrix), refreshed every [`SERVO_REFRESH_STEPS`] physics steps, which is
+//! what rapier's acceleration-based joint motor does every step. The velocity target enters as
+//! the spring's rest angle led by `rate · damping / stiffness`. Motors would add six
+//! constraints to rapier's solver every step; the springs add nothing to it.
 //!
 //! Every change of pose gives the world a new [`World::stamp`], unique across worlds: a caster
 //! that keeps the scene's layout between scans re-reads the poses only when the stamp moved.
@@ -53,6 +62,10 @@ fn groups(member: Group) -> InteractionGroups {
     InteractionGroups::new(member, Group::NONE, InteractionTestMode::And)
 }
 
+/// Physics steps between two refreshes of the joint servos' effective inertias: 30 ms at the
+/// default 2 ms step, in which a UR10's joint-space inertia changes by a few per cent at most.
+pub const SERVO_REFRESH_STEPS: u32 = 15;
+
 /// The physics world and the handles of what lives in it.
 pub struct World {
     /// Rapier's sets and pipelines.
@@ -75,6 +88,10 @@ pub struct World {
     stamp: u64,
     /// Kinematic mode: colliders moved since rapier's broad phase was last refitted.
     queries_stale: bool,
+    /// Dynamic mode: each joint's effective inertia (kg·m²), the scale of its servo's gains.
+    servo_inertia: [f32; NUM_JOINTS],
+    /// Dynamic mode: physics steps since `servo_inertia` was computed (`u32::MAX`: never).
+    servo_age: u32,
 }
 
 impl World {
@@ -109,7 +126,7 @@ impl World {
 
         let links = build_arm(&mut physics, robot, kinematic);
         let joints = (!kinematic).then(|| {
-            std::array::from_fn(|i| insert_joint(&mut physics, robot, links[i], links[i + 1], i))
+            std::array::from_fn(|i| insert_joint(&mut physics, links[i], links[i + 1], i))
         });
 
         let human_centre_z = body.height / 2.0;
@@ -140,6 +157,8 @@ impl World {
             id,
             stamp: id,
             queries_stale: true,
+            servo_inertia: [0.0; NUM_JOINTS],
+            servo_age: u32::MAX,
         };
         world.set_joint_angles(q0);
         world
@@ -200,10 +219,11 @@ impl World {
         mb.generalized_velocity_mut().fill(0.0);
         mb.forward_kinematics(&self.physics.bodies, true);
         mb.update_rigid_bodies(&mut self.physics.bodies, true);
+        self.servo_age = u32::MAX;
     }
 
     /// Commands the arm along the rate-limited trajectory: joint targets `target` (rad) and
-    /// their rates `rate` (rad/s). Dynamic: the joint motors' set points. Kinematic: the links
+    /// their rates `rate` (rad/s). Dynamic: the joint servos' set points (module docs). Kinematic: the links
     /// are placed at the DH forward kinematics of `target` exactly (the rays see it after the
     /// next [`World::step`]), and the joint velocities are `rate`.
     pub fn command(
@@ -222,18 +242,28 @@ impl World {
             }
             return;
         };
-        for j in 0..NUM_JOINTS {
-            if let Some((mb, id)) = self.physics.multibody_joints.get_mut(joints[j])
-                && let Some(link) = mb.link_mut(id)
-            {
-                link.joint.data.set_motor(
-                    JointAxis::AngX,
-                    target[j],
-                    rate[j],
-                    cfg.stiffness,
-                    cfg.damping,
-                );
+        let Some((mb, _)) = self.physics.multibody_joints.get_mut(joints[0]) else {
+            return;
+        };
+        if self.servo_age >= SERVO_REFRESH_STEPS {
+            let inv = mb.dof_inverse_inertia(&self.physics.bodies);
+            for (j, link) in mb.links().skip(1).take(NUM_JOINTS).enumerate() {
+                self.servo_inertia[j] = 1.0 / inv[link.assembly_id()];
             }
+            self.servo_age = 0;
+        }
+        let lead = cfg.damping / cfg.stiffness;
+        let ang_x = JointAxis::AngX as usize;
+        let mut dofs = [0; NUM_JOINTS];
+        for (j, link) in mb.links_mut().skip(1).take(NUM_JOINTS).enumerate() {
+            let stiffness = cfg.stiffness * self.servo_inertia[j];
+            link.joint
+                .set_spring(ang_x, stiffness, target[j] + lead * rate[j]);
+            dofs[j] = link.assembly_id();
+        }
+        let damping = mb.damping_mut();
+        for (j, dof) in dofs.iter().enumerate() {
+            damping[*dof] = cfg.damping * self.servo_inertia[j];
         }
     }
 
@@ -255,6 +285,7 @@ impl World {
     pub fn step(&mut self) {
         if self.joints.is_some() {
             self.physics.step();
+            self.servo_age = self.servo_age.saturating_add(1);
         } else {
             self.place_colliders();
             self.queries_stale = true;
@@ -473,20 +504,18 @@ fn build_arm(
 }
 
 /// The arm's joint `i` (0-based) between DH frames i (parent) and i+1 (child): a revolute about
-/// the parent's z axis, its motor at angle 0 with `cfg`'s stiffness and damping. Rapier's
-/// revolute axis is the joint frame's x, so the joint frame in the parent is a rotation taking
-/// x to z; in the child it is the same frame seen through the zero-angle DH transform. Public
-/// (through [`crate::low_level`]) so that an experiment can build the same joint as another
-/// kind of rapier joint.
-pub fn arm_joint(cfg: &RobotConfig, i: usize) -> GenericJoint {
+/// the parent's z axis, with no motor (the multibody's servo is a joint spring, set by
+/// [`World::command`]). Rapier's revolute axis is the joint frame's x, so the joint frame in the
+/// parent is a rotation taking x to z; in the child it is the same frame seen through the
+/// zero-angle DH transform. Public (through [`crate::low_level`]) so that an experiment can
+/// build the same joint as another kind of rapier joint and give it a motor.
+pub fn arm_joint(i: usize) -> GenericJoint {
     let x_to_z = Rotation::from_rotation_y(-std::f32::consts::FRAC_PI_2);
     let frame1 = Pose::from_rotation(x_to_z);
     let frame2 = dh_transform(i, 0.0).inverse() * frame1;
     GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
         .local_frame1(frame1)
         .local_frame2(frame2)
-        .motor_position(JointAxis::AngX, 0.0, cfg.stiffness, cfg.damping)
-        .motor_max_force(JointAxis::AngX, 1.0e6)
         .contacts_enabled(false)
         .build()
 }
@@ -494,12 +523,11 @@ pub fn arm_joint(cfg: &RobotConfig, i: usize) -> GenericJoint {
 /// Inserts [`arm_joint`] `i` between `parent` and `child` as a multibody joint.
 fn insert_joint(
     physics: &mut PhysicsWorld,
-    cfg: &RobotConfig,
     parent: RigidBodyHandle,
     child: RigidBodyHandle,
     i: usize,
 ) -> MultibodyJointHandle {
-    let joint = arm_joint(cfg, i);
+    let joint = arm_joint(i);
     let h = physics
         .multibody_joints
         .insert(parent, child, joint, true)

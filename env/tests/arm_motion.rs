@@ -6,7 +6,7 @@
 use insideout_env::kinematics::forward_kinematics;
 use insideout_env::prelude::*;
 use insideout_env::rapier3d::prelude::Vector as Vec3;
-use insideout_env::{ArmMode, NUM_JOINTS, low_level};
+use insideout_env::{ArmMode, Body, NUM_JOINTS, PhysicsConfig, RobotConfig, low_level};
 
 fn env(mode: ArmMode) -> Env {
     let mut cfg = EnvConfig::default();
@@ -156,7 +156,7 @@ fn kinematic_links_are_posed_at_the_forward_kinematics_of_the_command() {
 #[test]
 fn the_two_arm_modes_follow_the_same_trajectory() {
     // Same seed: the same random goals and commanded trajectory; the dynamic arm tracks it
-    // with its motors' lag, the kinematic arm exactly.
+    // with its servos' lag, the kinematic arm exactly.
     let (mut d, mut k) = (env(ArmMode::Dynamic), env(ArmMode::Kinematic));
     d.reset(Some(11));
     k.reset(Some(11));
@@ -174,11 +174,12 @@ fn the_two_arm_modes_follow_the_same_trajectory() {
             n += 1;
         }
     }
-    // The dynamic arm's tracking error over these 30 s: measured max 0.053 rad (3.1°), rms
-    // 0.0104 rad (0.6°); the bounds leave a third for other seeds and platforms.
+    // The dynamic arm's tracking error over these 30 s: measured max 0.0275 rad (1.6°), rms
+    // 0.0047 rad (0.3°); the bounds leave a third for other seeds and platforms. The joint
+    // motors these servos replaced (2026-12-20) lagged twice as far: 0.053 and 0.0104 rad.
     let rms = (sq / n as f64).sqrt();
     assert!(
-        worst < 0.07 && rms < 0.014,
+        worst < 0.037 && rms < 0.0065,
         "dynamic vs kinematic joint angles: max {worst} rad, rms {rms} rad"
     );
 }
@@ -201,13 +202,13 @@ fn kinematic_mode_is_deterministic() {
 
 #[test]
 fn a_dynamic_arm_starts_still() {
-    // Placed at rest, the arm sags under gravity and rings before its motors hold it; reset
+    // Placed at rest, the arm sags under gravity and rings before its servos hold it; reset
     // lets that settle, so a safety monitor's first frames see an arm at rest. Held at speed
     // 0 for six frames (0.18 s) from reset, over ten seeds, at the default 2 ms physics step
-    // and at 0.5 ms: measured largest angle change in a frame 2.4e-5 and 4.5e-5 rad, reported
-    // speed 0.018 and 0.0025 rad/s (the motors' hold: see `SETTLED_SPEED` in env.rs); without
-    // the settling, 6.0e-3 rad and 0.24 rad/s at 2 ms. Settling took 62-212 physics steps at
-    // 2 ms.
+    // and at 0.5 ms: measured largest angle change in a frame 1.9e-5 and 5.2e-5 rad, reported
+    // speed 0.0008 and 0.0019 rad/s (see `SETTLED_SPEED` in env.rs). The joint motors these
+    // servos replaced reported 0.018 rad/s at 2 ms while the angles stood still; without the
+    // settling they moved 6.0e-3 rad and 0.24 rad/s at 2 ms.
     for dt in [0.002, 0.0005] {
         let mut cfg = EnvConfig::default();
         cfg.robot.mode = ArmMode::Dynamic;
@@ -239,8 +240,50 @@ fn a_dynamic_arm_starts_still() {
             "dt {dt}: a held arm moved {moved} rad in one frame after reset"
         );
         assert!(
-            speed < 0.035,
+            speed < 0.005,
             "dt {dt}: a held arm reported {speed} rad/s after reset"
         );
     }
+}
+
+#[test]
+fn a_joint_moved_through_rapier_between_steps_is_seen_by_the_next_step() {
+    // The vendored rapier skips the forward kinematics at the start of a step when none of
+    // its inputs changed (vendor/README.md). A joint displaced through rapier's own API must
+    // still be where the next step's dynamics start: the step must come out the same whether
+    // or not the caller ran the forward kinematics itself. 0.3 rad on the elbow changes the
+    // gravity torques, so a step from the stale pose ends at other joint velocities.
+    let robot = RobotConfig::default();
+    let q0 = [0.0, -1.6, 0.5, -1.0, 0.0, 0.0];
+    let run = |explicit_fk: bool| {
+        let mut world = low_level::World::new(
+            &PhysicsConfig::default(),
+            &robot,
+            &Body::default(),
+            &q0,
+            2.0,
+            2.0,
+        );
+        let joints = world.joints.expect("a dynamic world has joints");
+        world.command(&robot, &q0, &[0.0; NUM_JOINTS]);
+        world.step();
+        let (mb, _) = world.physics.multibody_joints.get_mut(joints[0]).unwrap();
+        let mut disp = [0.0; NUM_JOINTS];
+        disp[mb.link(2 + 1).unwrap().assembly_id()] = 0.3;
+        mb.apply_displacements(&disp[..mb.ndofs()]);
+        if explicit_fk {
+            mb.forward_kinematics(&world.physics.bodies, true);
+        }
+        world.step();
+        (world.joint_angles(), world.joint_velocities())
+    };
+    let ((qa, va), (qb, vb)) = (run(true), run(false));
+    assert_eq!(qa, qb, "joint angles after the step");
+    assert_eq!(va, vb, "joint velocities after the step");
+    assert!(
+        (qa[2] - q0[2] - 0.3).abs() < 0.01,
+        "the elbow is at {} rad, displaced from {}",
+        qa[2],
+        q0[2]
+    );
 }

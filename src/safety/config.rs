@@ -51,7 +51,7 @@ impl Default for SafetyConfig {
             paper_network: false,
             ..PaperConfig::default()
         };
-        // The closed loop brakes the arm, and the motors' lag is part of how far it travels
+        // The closed loop brakes the arm, and the servos' lag is part of how far it travels
         // before it stops: the dynamic arm, not the paper run's kinematic one.
         paper.env.robot.mode = ArmMode::Dynamic;
         SafetyConfig {
