@@ -174,7 +174,7 @@ fn the_two_arm_modes_follow_the_same_trajectory() {
             n += 1;
         }
     }
-    // The dynamic arm's tracking error over these 30 s: measured max 0.0275 rad (1.6°), rms
+    // The dynamic arm's tracking error over these 30 s: measured max 0.0274 rad (1.6°), rms
     // 0.0047 rad (0.3°); the bounds leave a third for other seeds and platforms. The joint
     // motors these servos replaced (2026-12-20) lagged twice as far: 0.053 and 0.0104 rad.
     let rms = (sq / n as f64).sqrt();
