@@ -443,16 +443,19 @@ fn effective_inertias(
     let mut out = [0.0; NUM_JOINTS];
     if !placed && assembled.nrows() == mb.ndofs() && mb.ndofs() == NUM_JOINTS {
         let ang_x = JointAxis::AngX as usize;
-        let mut m = rapier3d::na::SMatrix::<f32, NUM_JOINTS, NUM_JOINTS>::from_fn(|r, c| {
-            assembled[(dofs[r], dofs[c])]
-        });
+        let mut m = [[0.0; NUM_JOINTS]; NUM_JOINTS];
+        for (r, row) in m.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                *v = assembled[(dofs[r], dofs[c])];
+            }
+        }
         for (j, link) in mb.links().skip(1).take(NUM_JOINTS).enumerate() {
             let (stiffness, _) = link.joint().spring(ang_x);
-            m[(j, j)] -= mb.damping()[dofs[j]] * dt + stiffness * dt * dt;
+            m[j][j] -= mb.damping()[dofs[j]] * dt + stiffness * dt * dt;
         }
-        if let Some(inv) = m.cholesky().map(|c| c.inverse()) {
-            for (j, v) in out.iter_mut().enumerate() {
-                *v = 1.0 / inv[(j, j)];
+        if let Some(diag) = inverse_diagonal(&m) {
+            for (v, d) in out.iter_mut().zip(diag) {
+                *v = 1.0 / d;
             }
             return out;
         }
@@ -462,6 +465,40 @@ fn effective_inertias(
         *v = 1.0 / inv[dofs[j]];
     }
     out
+}
+
+/// The diagonal of the inverse of a symmetric positive-definite `m`, through its Cholesky
+/// factor L: (M⁻¹)_jj = Σ_i (L⁻¹)_ij². `None` where `m` is not positive definite. Written
+/// out for the 6 × 6 case: nalgebra's generic `cholesky().inverse()` took 4 % of a dynamic
+/// frame's time.
+fn inverse_diagonal(m: &[[f32; NUM_JOINTS]; NUM_JOINTS]) -> Option<[f32; NUM_JOINTS]> {
+    const N: usize = NUM_JOINTS;
+    let mut l = [[0.0f32; N]; N];
+    for j in 0..N {
+        let d = m[j][j] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f32>();
+        if !(d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        l[j][j] = d.sqrt();
+        for i in j + 1..N {
+            let s = m[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f32>();
+            l[i][j] = s / l[j][j];
+        }
+    }
+    // inv[i][j] = (L⁻¹)_ij, lower triangular: forward substitution, one column at a time.
+    let mut inv = [[0.0f32; N]; N];
+    for j in 0..N {
+        inv[j][j] = 1.0 / l[j][j];
+        for i in j + 1..N {
+            let s: f32 = (j..i).map(|k| l[i][k] * inv[k][j]).sum();
+            inv[i][j] = -s / l[i][i];
+        }
+    }
+    let mut out = [0.0; N];
+    for (j, o) in out.iter_mut().enumerate() {
+        *o = (j..N).map(|i| inv[i][j] * inv[i][j]).sum();
+    }
+    Some(out)
 }
 
 /// What a collider is, from the tag this scene stores in its `user_data`.
@@ -567,4 +604,39 @@ fn insert_joint(
         mb.set_self_contacts_enabled(false);
     }
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_inverse_diagonal_matches_the_full_inverse() {
+        // M = B Bᵀ + I/2 for a fixed B with entries in [-1, 1]: symmetric positive definite,
+        // every entry coupled, condition number about 40.
+        let b = |r: usize, c: usize| ((r * 7 + c * 13) % 11) as f32 / 5.0 - 1.0;
+        let mut m = [[0.0f32; NUM_JOINTS]; NUM_JOINTS];
+        for (r, row) in m.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                *v = (0..NUM_JOINTS).map(|k| b(r, k) * b(c, k)).sum::<f32>()
+                    + if r == c { 0.5 } else { 0.0 };
+            }
+        }
+        let full = rapier3d::na::Matrix6::from_fn(|r, c| f64::from(m[r][c]))
+            .try_inverse()
+            .expect("positive definite");
+        let diag = inverse_diagonal(&m).expect("positive definite");
+        for j in 0..NUM_JOINTS {
+            let rel = (f64::from(diag[j]) / full[(j, j)] - 1.0).abs();
+            assert!(
+                rel < 1e-4,
+                "joint {j}: {} against {}",
+                diag[j],
+                full[(j, j)]
+            );
+        }
+        let mut indefinite = m;
+        indefinite[2][2] = -1.0;
+        assert_eq!(inverse_diagonal(&indefinite), None);
+    }
 }
