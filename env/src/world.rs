@@ -22,9 +22,9 @@
 //! multibody integrates implicitly in its mass matrix (MuJoCo's position actuator with joint
 //! damping, as the MuJoCo anchor's arm has). [`RobotConfig`]'s gains are accelerations: they
 //! are scaled every physics step by the joint's effective inertia (the inverse of the diagonal
-//! of the inverse joint-space inertia matrix), as rapier's acceleration-based joint motor does;
-//! it changes fast (over 30 ms, by 47 % for some joint at the 99th percentile of 20,000
-//! frames, as wrist axes line up), so a slower refresh would detune the servos. The velocity target enters as
+//! of the inverse joint-space inertia matrix), as rapier's acceleration-based joint motor does.
+//! That inertia changes fast (over 30 ms, by 47 % for some joint at the 99th percentile of
+//! 20,000 frames), so a slower refresh would detune the servos. The velocity target enters as
 //! the spring's rest angle led by `rate · damping / stiffness`. Motors would add six
 //! constraints to rapier's solver every step; the springs add nothing to it.
 //!
@@ -218,9 +218,9 @@ impl World {
     }
 
     /// Commands the arm along the rate-limited trajectory: joint targets `target` (rad) and
-    /// their rates `rate` (rad/s). Dynamic: the joint servos' set points (module docs). Kinematic: the links
-    /// are placed at the DH forward kinematics of `target` exactly (the rays see it after the
-    /// next [`World::step`]), and the joint velocities are `rate`.
+    /// their rates `rate` (rad/s). Dynamic: the joint servos' set points (module docs).
+    /// Kinematic: the links are placed at the DH forward kinematics of `target` exactly (the
+    /// rays see it after the next [`World::step`]), and the joint velocities are `rate`.
     pub fn command(
         &mut self,
         cfg: &RobotConfig,
@@ -427,8 +427,9 @@ impl World {
 /// joint-space inertia matrix M, the inertia the joint's servo moves with the other joints
 /// free (what rapier's acceleration-based motor scales its gains by). From the mass matrix
 /// rapier assembled for the last step, less the servos' own `dt · damping + dt² · stiffness`
-/// on its diagonal: no second assembly (which would cost about a third of a step). Where
-/// there was no step since the arm was `placed` (a reset), rapier assembles M anew.
+/// on its diagonal: no second assembly (rapier's `dof_inverse_inertia` re-runs the forward
+/// kinematics and the assembly, about half a physics step). Where there was no step since
+/// the arm was `placed` (a reset), rapier assembles M anew.
 fn effective_inertias(
     mb: &mut Multibody,
     bodies: &RigidBodySet,
