@@ -33,7 +33,7 @@
 //! negative when they overlap. It is what speed-and-separation monitoring keeps positive.
 //!
 //! ## Start state
-//! Joint angles uniform in the target ranges, at rest (a dynamic arm held by its motors until
+//! Joint angles uniform in the target ranges, at rest (a dynamic arm held by its servos until
 //! its gravity sag has settled); the person uniform in the room (outside the keep-out disc),
 //! random heading, mean speed.
 //!
@@ -263,8 +263,9 @@ impl Env {
 
     /// Holds a dynamic arm at its start pose until it is still. Placed at rest, it sags under
     /// gravity and rings (up to 0.24 rad/s, for up to about 0.4 s, measured with the joint
-    /// motors the servos replaced) before its servos hold it; a real arm holds its pose before a cell starts, so the first frame must
-    /// not see that ringing (a safety monitor would score it as the arm moving). Physics
+    /// motors the servos replaced) before its servos hold it; a real arm holds its pose before
+    /// a cell starts, so the first frame must not see that ringing (a safety monitor would
+    /// score it as the arm moving). Physics
     /// steps until no joint angle has changed faster than [`SETTLED_SPEED`] for
     /// [`SETTLED_FOR`] (one still step is not enough: a ringing joint stands still at each
     /// turn), for at most [`SETTLE_TIME`]; the walk and the clock wait. A non-finite angle
@@ -310,7 +311,7 @@ impl Env {
     /// Teleports the arm to joint angles `q` (rad, at rest, holding there) and the person to floor
     /// point (`x`, `y`) (m, standing still), steps the physics once so the rays see it, and senses.
     /// For tests and scripted scenes; the episode goes on from there. Unlike [`Env::reset`] it
-    /// does not let a dynamic arm settle, so the rays see the links at `q` itself; the motors then
+    /// does not let a dynamic arm settle, so the rays see the links at `q` itself; the servos then
     /// hold the arm against gravity, ringing for a few tenths of a second.
     pub fn set_state(
         &mut self,
@@ -396,7 +397,7 @@ impl Env {
     }
 
     /// One sensor period of targets, walk and physics. Dynamic arm: a rapier step every `dt`
-    /// with the motors on the commanded trajectory. Kinematic arm: the trajectory and the walk
+    /// with the servos on the commanded trajectory. Kinematic arm: the trajectory and the walk
     /// advance every `dt` as in dynamic mode (the same draws), and one rapier step at the end
     /// poses the links and the person where they are then: nothing in between is observed.
     pub(crate) fn advance_physics(&mut self) {

@@ -13,7 +13,7 @@ pub struct RobotState {
     pub joint_angles: [f32; NUM_JOINTS],
     /// Joint velocities (rad/s).
     pub joint_velocities: [f32; NUM_JOINTS],
-    /// The rate-limited target sent to the motors (rad).
+    /// The rate-limited target sent to the joint servos (rad).
     pub commanded: [f32; NUM_JOINTS],
     /// The goal the commanded target moves toward (rad).
     pub goal: [f32; NUM_JOINTS],

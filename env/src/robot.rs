@@ -273,7 +273,7 @@ pub fn link_axis(i: usize) -> (Vector, Vector) {
 pub struct TargetGenerator {
     /// The goal drawn (or given) last (rad).
     pub goal: [f32; NUM_JOINTS],
-    /// The rate-limited target sent to the motors (rad).
+    /// The rate-limited target sent to the joint servos (rad).
     pub commanded: [f32; NUM_JOINTS],
     /// The commanded target's rate of change (rad/s).
     pub commanded_rate: [f32; NUM_JOINTS],

@@ -25,7 +25,7 @@ The minimum distance between the person's capsule and any arm link (m), negative
 overlap: what speed-and-separation monitoring keeps positive.
 
 ## Starting state
-Joint angles uniform in the target ranges, at rest (a dynamic arm held by its motors until its
+Joint angles uniform in the target ranges, at rest (a dynamic arm held by its servos until its
 gravity sag has settled); the person uniform in the room outside the keep-out disc, random
 heading, mean speed.
 
