@@ -240,16 +240,18 @@ impl World {
         let Some((mb, _)) = self.physics.multibody_joints.get_mut(joints[0]) else {
             return;
         };
+        let mut dofs = [0; NUM_JOINTS];
+        for (j, link) in mb.links().skip(1).take(NUM_JOINTS).enumerate() {
+            dofs[j] = link.assembly_id();
+        }
         let dt = self.physics.integration_parameters.dt;
-        let inertia = effective_inertias(mb, &self.physics.bodies, dt, self.placed);
+        let inertia = effective_inertias(mb, &dofs, &self.physics.bodies, dt, self.placed);
         let lead = cfg.damping / cfg.stiffness;
         let ang_x = JointAxis::AngX as usize;
-        let mut dofs = [0; NUM_JOINTS];
         for (j, link) in mb.links_mut().skip(1).take(NUM_JOINTS).enumerate() {
             let stiffness = cfg.stiffness * inertia[j];
             link.joint
                 .set_spring(ang_x, stiffness, target[j] + lead * rate[j]);
-            dofs[j] = link.assembly_id();
         }
         let damping = mb.damping_mut();
         for (j, dof) in dofs.iter().enumerate() {
@@ -429,17 +431,15 @@ impl World {
 /// rapier assembled for the last step, less the servos' own `dt · damping + dt² · stiffness`
 /// on its diagonal: no second assembly (rapier's `dof_inverse_inertia` re-runs the forward
 /// kinematics and the assembly, about half a physics step). Where there was no step since
-/// the arm was `placed` (a reset), rapier assembles M anew.
+/// the arm was `placed` (a reset), rapier assembles M anew. `dofs[j]`: joint `j`'s index
+/// among the multibody's degrees of freedom.
 fn effective_inertias(
     mb: &mut Multibody,
+    dofs: &[usize; NUM_JOINTS],
     bodies: &RigidBodySet,
     dt: f32,
     placed: bool,
 ) -> [f32; NUM_JOINTS] {
-    let mut dofs = [0; NUM_JOINTS];
-    for (j, link) in mb.links().skip(1).take(NUM_JOINTS).enumerate() {
-        dofs[j] = link.assembly_id();
-    }
     let assembled = mb.augmented_mass();
     let mut out = [0.0; NUM_JOINTS];
     if !placed && assembled.nrows() == mb.ndofs() && mb.ndofs() == NUM_JOINTS {
