@@ -23,7 +23,7 @@
 use rapier3d::prelude::{ColliderHandle, Pose, Vector};
 
 use crate::label::Label;
-use crate::packet::{CapsuleFrom, CuboidFrom, CylinderFrom, F, LANES, Packet};
+use crate::packet::{CapsuleFrom, CuboidFrom, CylinderFrom, F, LANES, Packet, splat3};
 use crate::robot::NUM_JOINTS;
 use crate::sensor::{Return, Sensor};
 use crate::world::World;
@@ -163,6 +163,25 @@ impl Spheres {
             mask |= m.to_bitmask() << (LANES * r);
         }
         mask
+    }
+
+    /// Lane mask: the ray of each lane (origin `o`, direction `d`, out to `range`) can meet
+    /// sphere `i`. [`Spheres::cone_mask`] for single rays (half-angle 0: `q ≤ ρ` and `p ≥ 0`),
+    /// with lanes over rays instead of shapes, and squared to save the root.
+    #[inline(always)]
+    fn reached_by(&self, i: usize, o: &[F; 3], d: &Packet, range: f32) -> F {
+        let (r, l) = (i / LANES, i % LANES);
+        let s = F::splat;
+        let vx = s(self.x[r].as_array()[l]) - o[0];
+        let vy = s(self.y[r].as_array()[l]) - o[1];
+        let vz = s(self.z[r].as_array()[l]) - o[2];
+        let rho = s(self.rho[r].as_array()[l]);
+        let reach = s(range) + rho;
+        let l2 = vx * vx + vy * vy + vz * vz;
+        let p = vx * d.x + vy * d.y + vz * d.z;
+        let rr = rho * rho;
+        let ahead = p.simd_ge(s(0.0)) & (l2 - p * p).simd_le(rr) & l2.simd_le(reach * reach);
+        l2.simd_le(rr) | ahead
     }
 }
 
@@ -396,7 +415,8 @@ impl AnalyticCaster {
         self.scan_sensors(sensors, poses, max_range, f);
     }
 
-    /// Casts every sensor against the gathered scene.
+    /// Casts every sensor against the gathered scene: a run of single-ray sensors on one link
+    /// four to a packet, lane by lane ([`AnalyticCaster::cast_singles`]); a cone by itself.
     #[inline(always)]
     fn scan_sensors(
         &self,
@@ -408,13 +428,96 @@ impl AnalyticCaster {
         // The sensors come ring by ring: one rotation matrix per run of sensors on a link.
         let mut link = usize::MAX;
         let mut frame = Frame::of(&poses[0]);
-        for (i, s) in sensors.iter().enumerate() {
+        let mut i = 0;
+        while i < sensors.len() {
+            let s = &sensors[i];
             if s.link != link {
                 link = s.link;
                 frame = Frame::of(&poses[link]);
             }
-            f(i, self.cast_in(s, &frame, max_range));
+            if s.rays.len() > 1 {
+                f(i, self.cast_in(s, &frame, max_range));
+                i += 1;
+                continue;
+            }
+            let run = sensors[i..]
+                .iter()
+                .take(LANES)
+                .take_while(|t| t.link == link && t.rays.len() == 1)
+                .count();
+            let group = &sensors[i..i + run];
+            for (l, ret) in self.cast_singles(group, &frame, max_range).enumerate() {
+                f(i + l, ret);
+            }
+            i += run;
         }
+    }
+
+    /// The returns of up to [`LANES`] single-ray sensors on one link (its pose `frame`), one
+    /// sensor per lane: each lane's origin and direction, the shapes culled by whether some
+    /// lane's ray can meet their bounding sphere, the survivors tested lane by lane. A padding
+    /// lane repeats the last sensor and is not returned.
+    #[inline(always)]
+    fn cast_singles<'a>(
+        &'a self,
+        group: &'a [Sensor],
+        frame: &Frame,
+        max_range: f32,
+    ) -> impl Iterator<Item = Option<Return>> + 'a {
+        let lane = |k: usize| &group[k.min(group.len() - 1)];
+        let local = |v: fn(&Sensor) -> Vector| {
+            let v: [Vector; LANES] = std::array::from_fn(|k| v(lane(k)));
+            [
+                F::new(v.map(|p| p.x)),
+                F::new(v.map(|p| p.y)),
+                F::new(v.map(|p| p.z)),
+            ]
+        };
+        let dirs = frame.packet(&local(|s| s.rays[0]));
+        let at = frame.packet(&local(|s| s.origin));
+        let origin = [
+            at.x + F::splat(frame.t.x),
+            at.y + F::splat(frame.t.y),
+            at.z + F::splat(frame.t.z),
+        ];
+        let allowed = self.not_on_link[group[0].link.min(NUM_JOINTS + 1)];
+        let mut t = [F::splat(f32::INFINITY)];
+        let mut id = [F::splat(0.0)];
+        // In kind order, as `cast_chunk`: the earlier shape keeps a tied ray.
+        for kind in 0..3 {
+            let mut m = allowed & self.of_kind[kind];
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
+                m &= m - 1;
+                if !self.spheres.reached_by(i, &origin, &dirs, max_range).any() {
+                    continue;
+                }
+                let k = self.slots[i].index as usize;
+                let dirs = [dirs];
+                match kind {
+                    0 => {
+                        let s = CapsuleFrom::new(&origin, &self.capsules[k]);
+                        fold_in(&mut t, &mut id, &dirs, i, |d| s.cast(d));
+                    }
+                    1 => {
+                        let s = CylinderFrom::new(&origin, &self.cylinders[k]);
+                        fold_in(&mut t, &mut id, &dirs, i, |d| s.cast(d));
+                    }
+                    _ => {
+                        let s = CuboidFrom::new(&origin, &self.cuboids[k]);
+                        fold_in(&mut t, &mut id, &dirs, i, |d| s.cast(d));
+                    }
+                }
+            }
+        }
+        let (t, id) = (t[0].to_array(), id[0].to_array());
+        (0..group.len()).map(move |l| {
+            (t[l] <= max_range).then(|| Return {
+                distance: t[l],
+                label: self.labels[id[l] as usize],
+                ray: 0,
+            })
+        })
     }
 
     /// [`AnalyticCaster::cast`] with the link's pose as a matrix.
@@ -476,6 +579,7 @@ impl AnalyticCaster {
         packets: &[[F; 3]],
     ) -> Option<(f32, usize, usize, usize)> {
         let dirs: [Packet; P] = std::array::from_fn(|p| frame.packet(&packets[p]));
+        let origin = splat3(origin);
         let mut t = [F::splat(f32::INFINITY); P];
         let mut id = [F::splat(0.0); P];
         // One kind after the other, in rapier's collider order within a kind: on an exact tie
@@ -485,21 +589,21 @@ impl AnalyticCaster {
         while m != 0 {
             let i = m.trailing_zeros() as usize;
             m &= m - 1;
-            let s = CapsuleFrom::new(origin, &self.capsules[self.slots[i].index as usize]);
+            let s = CapsuleFrom::new(&origin, &self.capsules[self.slots[i].index as usize]);
             fold_in(&mut t, &mut id, &dirs, i, |d| s.cast(d));
         }
         let mut m = mask & self.of_kind[1];
         while m != 0 {
             let i = m.trailing_zeros() as usize;
             m &= m - 1;
-            let s = CylinderFrom::new(origin, &self.cylinders[self.slots[i].index as usize]);
+            let s = CylinderFrom::new(&origin, &self.cylinders[self.slots[i].index as usize]);
             fold_in(&mut t, &mut id, &dirs, i, |d| s.cast(d));
         }
         let mut m = mask & self.of_kind[2];
         while m != 0 {
             let i = m.trailing_zeros() as usize;
             m &= m - 1;
-            let s = CuboidFrom::new(origin, &self.cuboids[self.slots[i].index as usize]);
+            let s = CuboidFrom::new(&origin, &self.cuboids[self.slots[i].index as usize]);
             fold_in(&mut t, &mut id, &dirs, i, |d| s.cast(d));
         }
         // The chunk's minimum, then the first lane that holds it (the earlier ray on a tie).

@@ -1,13 +1,15 @@
-//! Packet ray casting: four rays from one origin tested together against one shape, one ray
-//! per SIMD lane ([`wide::f32x4`]: SSE2 on x86-64, NEON on aarch64, plain arrays elsewhere).
+//! Packet ray casting: four rays tested together against one shape, one ray per SIMD lane
+//! ([`wide::f32x4`]: SSE2 on x86-64, NEON on aarch64, plain arrays elsewhere).
 //!
-//! A sensor's cone rays share their origin and differ only in direction, so everything that
-//! depends on the origin and the shape alone (the capsule's axis seen from the origin, whether
-//! the origin is inside) is worked out once per shape in scalar code ([`CapsuleFrom`],
-//! [`CylinderFrom`], [`CuboidFrom`]) and only the direction-dependent part runs in the lanes.
-//! Every branch of the scalar ray tests in `analytic.rs` becomes a lane select, so a packet
-//! returns, lane by lane, exactly what the scalar test returns for that ray (the tests below
-//! check it), and the casters' agreement with rapier carries over.
+//! Everything that depends on the rays' origins and the shape alone (the capsule's axis seen
+//! from the origin, whether the origin is inside) is worked out once per shape
+//! ([`CapsuleFrom`], [`CylinderFrom`], [`CuboidFrom`]), and only the direction-dependent part
+//! runs per packet. The origins are lanes too: the rays of a sensor's cone share one (splatted,
+//! and the set-up then serves every packet of the cone), while single-ray sensors go four to a
+//! packet, each lane with its own. Every branch of the scalar ray tests in `analytic.rs`
+//! becomes a lane select, so a packet returns, lane by lane, exactly what the scalar test
+//! returns for that ray (the tests below check it), and the casters' agreement with rapier
+//! carries over.
 
 use rapier3d::prelude::Vector;
 use wide::f32x4;
@@ -59,15 +61,44 @@ impl Packet {
 
 /// Splats a vector into three lanes-wide registers.
 #[inline(always)]
-fn splat3(v: Vector) -> [F; 3] {
+pub(crate) fn splat3(v: Vector) -> [F; 3] {
     [F::splat(v.x), F::splat(v.y), F::splat(v.z)]
 }
 
-/// A capsule (segment start `a`, axis `ba`, squared radius `rr`) seen from one origin: the
-/// origin-only terms of `analytic::ray_capsule`.
+/// `a − b`, lane by lane.
+#[inline(always)]
+fn sub3(a: &[F; 3], b: &[F; 3]) -> [F; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// `a·b`, lane by lane, summed in `Vector::dot`'s order (the scalar tests' rounding).
+#[inline(always)]
+fn dot3(a: &[F; 3], b: &[F; 3]) -> F {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// `a × b`, lane by lane, in `Vector::cross`'s order.
+#[inline(always)]
+fn cross3(a: &[F; 3], b: &[F; 3]) -> [F; 3] {
+    [
+        a[1] * b[2] - b[1] * a[2],
+        a[2] * b[0] - b[2] * a[0],
+        a[0] * b[1] - b[0] * a[1],
+    ]
+}
+
+/// `a − b·s`, lane by lane.
+#[inline(always)]
+fn sub_scaled3(a: &[F; 3], b: &[F; 3], s: F) -> [F; 3] {
+    [a[0] - b[0] * s, a[1] - b[1] * s, a[2] - b[2] * s]
+}
+
+/// A capsule (segment start `a`, axis `ba`, squared radius `rr`) seen from the lanes' origins:
+/// the origin-only terms of `analytic::ray_capsule`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct CapsuleFrom {
-    inside: bool,
+    /// Lane mask: the origin is inside the capsule.
+    inside: F,
     ba: [F; 3],
     op: [F; 3],
     oa: [F; 3],
@@ -81,31 +112,33 @@ pub(crate) struct CapsuleFrom {
 
 impl CapsuleFrom {
     #[inline(always)]
-    pub fn new(o: Vector, c: &Capsule) -> Self {
-        let (ba, baba, rr) = (c.ba, c.baba, c.rr);
-        let oa = o - c.a;
-        let op = oa.cross(ba);
-        let baoa = ba.dot(oa);
-        let s = (baoa * c.inv_baba).clamp(0.0, 1.0);
-        let q = oa - ba * s;
-        let ob = oa - ba;
+    pub fn new(o: &[F; 3], c: &Capsule) -> Self {
+        let (ba, baba, rr) = (splat3(c.ba), F::splat(c.baba), F::splat(c.rr));
+        let oa = sub3(o, &splat3(c.a));
+        let op = cross3(&oa, &ba);
+        let baoa = dot3(&ba, &oa);
+        let s = (baoa * F::splat(c.inv_baba))
+            .fast_max(ZERO)
+            .fast_min(F::splat(1.0));
+        let q = sub_scaled3(&oa, &ba, s);
+        let ob = sub3(&oa, &ba);
         CapsuleFrom {
-            inside: q.dot(q) <= rr,
-            ba: splat3(ba),
-            op: splat3(op),
-            oa: splat3(oa),
-            k0: F::splat(op.dot(op) - rr * baba),
-            baoa: F::splat(baoa),
-            baba: F::splat(baba),
-            c_a: F::splat(oa.dot(oa) - rr),
-            c_b: F::splat(ob.dot(ob) - rr),
+            inside: dot3(&q, &q).simd_le(rr),
+            ba,
+            op,
+            oa,
+            k0: dot3(&op, &op) - rr * baba,
+            baoa,
+            baba,
+            c_a: dot3(&oa, &oa) - rr,
+            c_b: dot3(&ob, &ob) - rr,
         }
     }
 
     /// Distances along the four rays (0 inside, `INFINITY` on a miss).
     #[inline(always)]
     pub fn cast(&self, d: &Packet) -> F {
-        if self.inside {
+        if self.inside.all() {
             return ZERO;
         }
         let [bx, by, bz] = self.ba;
@@ -119,7 +152,7 @@ impl CapsuleFrom {
         // Every ray misses the infinite cylinder around the axis: the common case.
         let meets = h.simd_ge(ZERO);
         if !meets.any() {
-            return INF;
+            return sel(self.inside, ZERO, INF);
         }
         let bard = d.dot(&self.ba);
         let t = (-k1 - h.fast_max(ZERO).sqrt()) / k2;
@@ -137,14 +170,16 @@ impl CapsuleFrom {
         let hs = b * b - dd * c;
         let ts = (-b - hs.fast_max(ZERO).sqrt()) / dd;
         let t_end = sel(hs.simd_ge(ZERO) & ts.simd_ge(ZERO), ts, INF);
-        sel(meets, sel(side, t_side, t_end), INF)
+        sel(self.inside, ZERO, sel(meets, sel(side, t_side, t_end), INF))
     }
 }
 
-/// A finite cylinder seen from one origin: the origin-only terms of `analytic::ray_cylinder`.
+/// A finite cylinder seen from the lanes' origins: the origin-only terms of
+/// `analytic::ray_cylinder`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct CylinderFrom {
-    inside: bool,
+    /// Lane mask: the origin is inside the cylinder.
+    inside: F,
     axis: [F; 3],
     op: [F; 3],
     oz: F,
@@ -155,27 +190,29 @@ pub(crate) struct CylinderFrom {
 
 impl CylinderFrom {
     #[inline(always)]
-    pub fn new(o: Vector, cyl: &Cylinder) -> Self {
-        let rel = o - cyl.centre;
-        let oz = rel.dot(cyl.axis);
-        let op = rel - cyl.axis * oz;
-        let rr = cyl.radius * cyl.radius;
-        let opop = op.dot(op);
+    pub fn new(o: &[F; 3], cyl: &Cylinder) -> Self {
+        let axis = splat3(cyl.axis);
+        let rel = sub3(o, &splat3(cyl.centre));
+        let oz = dot3(&rel, &axis);
+        let op = sub_scaled3(&rel, &axis, oz);
+        let rr = F::splat(cyl.radius * cyl.radius);
+        let h = F::splat(cyl.half_height);
+        let opop = dot3(&op, &op);
         CylinderFrom {
-            inside: opop <= rr && oz.abs() <= cyl.half_height,
-            axis: splat3(cyl.axis),
-            op: splat3(op),
-            oz: F::splat(oz),
-            c: F::splat(opop - rr),
-            h: F::splat(cyl.half_height),
-            rr: F::splat(rr),
+            inside: opop.simd_le(rr) & oz.abs().simd_le(h),
+            axis,
+            op,
+            oz,
+            c: opop - rr,
+            h,
+            rr,
         }
     }
 
     /// Distances along the four rays (0 inside, `INFINITY` on a miss).
     #[inline(always)]
     pub fn cast(&self, d: &Packet) -> F {
-        if self.inside {
+        if self.inside.all() {
             return ZERO;
         }
         let dz = d.dot(&self.axis);
@@ -203,41 +240,37 @@ impl CylinderFrom {
             let cap_hit = moves & t.simd_ge(ZERO) & t.simd_lt(best) & pp.simd_le(self.rr);
             best = sel(cap_hit, t, best);
         }
-        best
+        sel(self.inside, ZERO, best)
     }
 }
 
-/// An oriented box seen from one origin: the origin-only terms of `analytic::ray_cuboid`.
+/// An oriented box seen from the lanes' origins: the origin-only terms of `analytic::ray_cuboid`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct CuboidFrom {
     rows: [[F; 3]; 3],
-    /// Per axis: `−h − ok` and `h − ok` (`ok` the origin's coordinate), and whether `|ok| > h`
-    /// (then a ray parallel to that slab misses).
+    /// Per axis: `−h − ok` and `h − ok` (`ok` the origin's coordinate), and the lane mask
+    /// `|ok| > h` (then a ray parallel to that slab misses).
     lo: [F; 3],
     hi: [F; 3],
-    out: [bool; 3],
+    out: [F; 3],
 }
 
 impl CuboidFrom {
     #[inline(always)]
-    pub fn new(o: Vector, cub: &Cuboid) -> Self {
-        let rel = o - cub.centre;
+    pub fn new(o: &[F; 3], cub: &Cuboid) -> Self {
+        let rel = sub3(o, &splat3(cub.centre));
+        let rows = cub.rows.map(splat3);
         let mut lo = [ZERO; 3];
         let mut hi = [ZERO; 3];
-        let mut out = [false; 3];
+        let mut out = [ZERO; 3];
         for k in 0..3 {
-            let ok = rel.dot(cub.rows[k]);
-            let hk = cub.half[k];
-            lo[k] = F::splat(-hk - ok);
-            hi[k] = F::splat(hk - ok);
-            out[k] = ok.abs() > hk;
+            let ok = dot3(&rel, &rows[k]);
+            let hk = F::splat(cub.half[k]);
+            lo[k] = -hk - ok;
+            hi[k] = hk - ok;
+            out[k] = ok.abs().simd_gt(hk);
         }
-        CuboidFrom {
-            rows: cub.rows.map(splat3),
-            lo,
-            hi,
-            out,
-        }
+        CuboidFrom { rows, lo, hi, out }
     }
 
     /// Distances along the four rays (0 inside, `INFINITY` on a miss).
@@ -250,9 +283,7 @@ impl CuboidFrom {
         for k in 0..3 {
             let dk = d.dot(&self.rows[k]);
             let parallel = dk.simd_eq(ZERO);
-            if self.out[k] {
-                miss |= parallel;
-            }
+            miss |= parallel & self.out[k];
             let inv = F::splat(1.0) / dk;
             let a = self.lo[k] * inv;
             let b = self.hi[k] * inv;
@@ -297,17 +328,32 @@ mod tests {
     }
 
     /// Random origins in and around each shape, four random directions each, some of them
-    /// along the axes (parallel cases): every lane equals the scalar test.
+    /// along the axes (parallel cases): every lane equals the scalar test. Every other case
+    /// gives each lane its own origin (single-ray sensors four to a packet); the rest share one
+    /// (a cone).
     #[test]
     fn packets_equal_the_scalar_tests_lane_by_lane() {
         let mut rng = StdRng::seed_from_u64(3);
         let (mut hits, mut insides) = (0, 0);
         for case in 0..20_000 {
-            let o = Vector::new(
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-            );
+            let mut point = || {
+                Vector::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                )
+            };
+            let shared = point();
+            let origins: [Vector; 4] = if case % 2 == 0 {
+                [shared; 4]
+            } else {
+                std::array::from_fn(|_| point())
+            };
+            let lanes = [
+                F::new(origins.map(|v| v.x)),
+                F::new(origins.map(|v| v.y)),
+                F::new(origins.map(|v| v.z)),
+            ];
             let mut d = [
                 unit(&mut rng),
                 unit(&mut rng),
@@ -334,7 +380,7 @@ mod tests {
             };
             let r = rng.random_range(0.02..0.4);
             let cap = Capsule::new(a, b, r);
-            let pc = CapsuleFrom::new(o, &cap).cast(&p);
+            let pc = CapsuleFrom::new(&lanes, &cap).cast(&p);
             let cyl = Cylinder {
                 centre: Vector::new(0.1, -0.2, 0.05),
                 axis: if case % 3 == 0 {
@@ -345,7 +391,7 @@ mod tests {
                 half_height: rng.random_range(0.02..0.5),
                 radius: rng.random_range(0.02..0.5),
             };
-            let py = CylinderFrom::new(o, &cyl).cast(&p);
+            let py = CylinderFrom::new(&lanes, &cyl).cast(&p);
             let rot = if case % 3 == 0 {
                 Rotation::IDENTITY
             } else {
@@ -356,8 +402,8 @@ mod tests {
                 rows: [rot * Vector::X, rot * Vector::Y, rot * Vector::Z],
                 half: Vector::new(0.4, 0.3, rng.random_range(0.01..0.5)),
             };
-            let pb = CuboidFrom::new(o, &cub).cast(&p);
-            for (l, &dir) in d.iter().enumerate() {
+            let pb = CuboidFrom::new(&lanes, &cub).cast(&p);
+            for (l, (&dir, &o)) in d.iter().zip(&origins).enumerate() {
                 let scalar = [
                     ray_capsule(o, dir, &cap),
                     ray_cylinder(o, dir, &cyl),

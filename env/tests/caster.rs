@@ -52,15 +52,20 @@ fn base_cylinder_distance(o: Vector, d: Vector) -> f64 {
 }
 
 /// Tallies of the comparison: returns agreeing to 1e-4 m, rays grazing the base cylinder
-/// where rapier's GJK is off but the analytic return is exact, and agreeing returns credited
+/// where rapier's GJK is off but the analytic return is exact, agreeing returns credited
 /// to different rays of the cone (two rays within 1e-4 m of each other, which the two casters
-/// may order differently; none in any test here, each tallied on its own).
+/// may order differently; none in any test here, each tallied on its own), and a hit within
+/// 1e-4 m of the range that one caster rounds inside it and the other outside.
 #[derive(Default, Debug)]
 struct Tally {
     exact: usize,
     gjk_off: usize,
     other_ray: usize,
+    range_edge: usize,
 }
+
+/// The sensors' range in every test here (the default config's, m).
+const RANGE: f32 = 2.0;
 
 /// The reference with the base cylinder cast exactly: rapier's query pipeline for every other
 /// collider, [`base_cylinder_distance`] for the base. Nearest over `dirs`.
@@ -141,7 +146,12 @@ fn agree(
         }
         return;
     }
-    let exact = exact_reference(world, origin, dirs, exclude_link, 2.0);
+    let at_edge = |x: Option<Return>| x.is_none_or(|x| x.distance >= RANGE - TOL);
+    if at_edge(a) && at_edge(r) {
+        tally.range_edge += 1;
+        return;
+    }
+    let exact = exact_reference(world, origin, dirs, exclude_link, RANGE);
     assert!(
         same(a, exact),
         "{what}: analytic {a:?} vs rapier {r:?} (exact {exact:?})"
@@ -189,6 +199,10 @@ fn assert_mostly_exact(t: &Tally) {
     assert!(
         t.other_ray * 10_000 <= t.exact,
         "too many returns credited to another ray: {t:?}"
+    );
+    assert!(
+        t.range_edge * 10_000 <= t.exact,
+        "too many hits rounded across the range: {t:?}"
     );
 }
 
@@ -293,8 +307,15 @@ fn sensors_on_their_links_surface_see_past_their_own_link_on_every_link() {
 
 #[test]
 fn casters_agree_on_teleported_poses_and_origins_inside_the_person() {
+    // Cones, and single rays (cast four sensors to a packet, each lane its own origin).
+    for rays in [9, 1] {
+        teleported_poses_agree(rays);
+    }
+}
+
+fn teleported_poses_agree(rays: usize) {
     let mut cfg = EnvConfig::default();
-    cfg.sensors.rays_per_sensor = 9;
+    cfg.sensors.rays_per_sensor = rays;
     let robot = cfg.robot.clone();
     let (body, room) = (cfg.human.body, cfg.room);
     let mut env = Env::new(cfg).unwrap();
@@ -319,7 +340,13 @@ fn casters_agree_on_teleported_poses_and_origins_inside_the_person() {
             }
         }
         env.set_state(q, x, y).unwrap();
-        compare_frame(&mut env, &mut a, &mut r, &mut tally, &format!("pose {k}"));
+        compare_frame(
+            &mut env,
+            &mut a,
+            &mut r,
+            &mut tally,
+            &format!("{rays} rays, pose {k}"),
+        );
         if on_sensor {
             let zeros = a
                 .iter()
@@ -328,12 +355,15 @@ fn casters_agree_on_teleported_poses_and_origins_inside_the_person() {
                 .count();
             assert!(
                 zeros >= 1,
-                "pose {k}: a sensor inside the person must read 0 m Human"
+                "{rays} rays, pose {k}: a sensor inside the person must read 0 m Human"
             );
             inside += zeros;
         }
     }
-    assert!(inside >= 50, "only {inside} sensors inside the person");
+    assert!(
+        inside >= 50,
+        "{rays} rays: only {inside} sensors inside the person"
+    );
     assert_mostly_exact(&tally);
 }
 
