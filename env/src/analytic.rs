@@ -22,6 +22,7 @@
 
 use rapier3d::prelude::{ColliderHandle, Pose, Vector};
 
+use crate::frame::Frame;
 use crate::label::Label;
 use crate::packet::{CapsuleFrom, CuboidFrom, CylinderFrom, F, LANES, Packet, splat3};
 use crate::robot::NUM_JOINTS;
@@ -372,13 +373,14 @@ impl AnalyticCaster {
         self.cast_in(sensor, &Frame::of(link_pose), max_range)
     }
 
-    /// The nearest return of every sensor (link poses `poses`), in order, to `f(i, return)`;
-    /// gathers the scene first if it moved.
+    /// The nearest return of every sensor (link poses `poses`, the same as `frames`), in
+    /// order, to `f(i, return)`; gathers the scene first if it moved.
     pub(crate) fn scan(
         &mut self,
         world: &World,
         sensors: &[Sensor],
         poses: &[Pose; NUM_JOINTS + 1],
+        frames: &[Frame; NUM_JOINTS + 1],
         max_range: f32,
         mut f: impl FnMut(usize, Option<Return>),
     ) {
@@ -393,10 +395,10 @@ impl AnalyticCaster {
         if std::arch::is_x86_feature_detected!("avx") {
             // SAFETY: the CPU has AVX (checked just above), the only requirement of
             // `scan_avx`.
-            unsafe { self.scan_avx(sensors, poses, max_range, &mut f) };
+            unsafe { self.scan_avx(sensors, frames, max_range, &mut f) };
             return;
         }
-        self.scan_sensors(sensors, poses, max_range, &mut f);
+        self.scan_sensors(sensors, frames, max_range, &mut f);
     }
 
     /// [`AnalyticCaster::scan_sensors`] compiled for AVX: the same SSE lane operations in the
@@ -408,11 +410,11 @@ impl AnalyticCaster {
     fn scan_avx(
         &self,
         sensors: &[Sensor],
-        poses: &[Pose; NUM_JOINTS + 1],
+        frames: &[Frame; NUM_JOINTS + 1],
         max_range: f32,
         f: &mut impl FnMut(usize, Option<Return>),
     ) {
-        self.scan_sensors(sensors, poses, max_range, f);
+        self.scan_sensors(sensors, frames, max_range, f);
     }
 
     /// Casts every sensor against the gathered scene: a run of single-ray sensors on one link
@@ -421,22 +423,16 @@ impl AnalyticCaster {
     fn scan_sensors(
         &self,
         sensors: &[Sensor],
-        poses: &[Pose; NUM_JOINTS + 1],
+        frames: &[Frame; NUM_JOINTS + 1],
         max_range: f32,
         f: &mut impl FnMut(usize, Option<Return>),
     ) {
-        // The sensors come ring by ring: one rotation matrix per run of sensors on a link.
-        let mut link = usize::MAX;
-        let mut frame = Frame::of(&poses[0]);
         let mut i = 0;
         while i < sensors.len() {
             let s = &sensors[i];
-            if s.link != link {
-                link = s.link;
-                frame = Frame::of(&poses[link]);
-            }
+            let (link, frame) = (s.link, &frames[s.link]);
             if s.rays.len() > 1 {
-                f(i, self.cast_in(s, &frame, max_range));
+                f(i, self.cast_in(s, frame, max_range));
                 i += 1;
                 continue;
             }
@@ -446,7 +442,7 @@ impl AnalyticCaster {
                 .take_while(|t| t.link == link && t.rays.len() == 1)
                 .count();
             let group = &sensors[i..i + run];
-            for (l, ret) in self.cast_singles(group, &frame, max_range).enumerate() {
+            for (l, ret) in self.cast_singles(group, frame, max_range).enumerate() {
                 f(i + l, ret);
             }
             i += run;
@@ -741,48 +737,6 @@ fn fold_in<const P: usize>(
         let nearer = ti.simd_lt(t[p]);
         t[p] = nearer.bitselect(ti, t[p]);
         id[p] = nearer.bitselect(shape, id[p]);
-    }
-}
-
-/// A link's pose as a rotation matrix (columns `c0`, `c1`, `c2`) and translation: one
-/// conversion from the quaternion per link and scan instead of one per transformed vector.
-#[derive(Clone, Copy, Debug)]
-struct Frame {
-    c0: Vector,
-    c1: Vector,
-    c2: Vector,
-    t: Vector,
-}
-
-impl Frame {
-    #[inline]
-    fn of(pose: &Pose) -> Frame {
-        let q = pose.rotation;
-        let (x2, y2, z2) = (q.x + q.x, q.y + q.y, q.z + q.z);
-        let (xx, xy, xz) = (q.x * x2, q.x * y2, q.x * z2);
-        let (yy, yz, zz) = (q.y * y2, q.y * z2, q.z * z2);
-        let (wx, wy, wz) = (q.w * x2, q.w * y2, q.w * z2);
-        Frame {
-            c0: Vector::new(1.0 - (yy + zz), xy + wz, xz - wy),
-            c1: Vector::new(xy - wz, 1.0 - (xx + zz), yz + wx),
-            c2: Vector::new(xz + wy, yz - wx, 1.0 - (xx + yy)),
-            t: pose.translation,
-        }
-    }
-
-    #[inline(always)]
-    fn vector(&self, v: Vector) -> Vector {
-        self.c0 * v.x + self.c1 * v.y + self.c2 * v.z
-    }
-
-    #[inline(always)]
-    fn point(&self, p: Vector) -> Vector {
-        self.vector(p) + self.t
-    }
-
-    #[inline(always)]
-    fn packet(&self, lanes: &[F; 3]) -> Packet {
-        Packet::rotated(lanes, self.c0, self.c1, self.c2)
     }
 }
 

@@ -62,6 +62,7 @@ use crate::capsule::segment_distance;
 use crate::caster::{Caster, CasterKind};
 use crate::config::EnvConfig;
 use crate::error::{ConfigError, EnvError};
+use crate::frame::Frame;
 use crate::human::{HumanPose, Walker};
 use crate::info::{Info, RobotState};
 use crate::observation::Observation;
@@ -437,6 +438,7 @@ impl Env {
             self.world.refresh_queries();
         }
         let poses = self.world.link_poses();
+        let frames = Frame::of_links(&poses);
         let (sensors, layout, obs, info, rng) = (
             &self.sensors,
             &self.layout.sensors,
@@ -450,11 +452,12 @@ impl Env {
             &self.world,
             sensors,
             &poses,
+            &frames,
             tof.scan_range(),
             |i, ret| {
                 let s = &sensors[i];
                 (obs.readings[i], info.true_hits[i]) =
-                    make_reading(&layout[i].cone, s, &poses[s.link], ret, rng);
+                    make_reading(&layout[i].cone, s, &frames[s.link], ret, rng);
             },
         );
         self.obs.joint_angles = self.world.joint_angles();

@@ -21,8 +21,8 @@
 //! and solver), `robot.rs`
 //! (UR10 kinematics and joint targets), `body.rs`, `walk.rs`, `room.rs`, `human.rs` (the
 //! simulated walker), `sensor.rs` (sensor geometry and layout), `tof.rs` (the ranger model),
-//! `zones.rs` (multizone rangers: kinds, zone grid), `label.rs`, `status.rs`, `reading.rs`, `world.rs` (the rapier scene), `caster.rs` + `analytic.rs` (ray
-//! casting), `observation.rs`, `info.rs`, `action.rs`, `env.rs` (the Gymnasium contract),
+//! `zones.rs` (multizone rangers: kinds, zone grid), `label.rs`, `status.rs`, `reading.rs`, `world.rs` (the rapier scene), `caster.rs` + `analytic.rs` + `packet.rs` (ray
+//! casting), `frame.rs` (link poses as matrices, for sensing), `observation.rs`, `info.rs`, `action.rs`, `env.rs` (the Gymnasium contract),
 //! `vec_env.rs`, `samples.rs`, `space.rs`, `monitor.rs` (the robot's check for stuck sensors),
 //! `capsule.rs` (capsule distances and ray casts),
 //! `render.rs` (top-down figures), `validate.rs` (the checks configs are built from),
@@ -50,6 +50,7 @@ mod caster;
 mod config;
 mod env;
 mod error;
+mod frame;
 mod human;
 mod info;
 mod label;

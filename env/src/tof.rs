@@ -19,11 +19,11 @@
 
 use rand::{RngExt, rngs::StdRng};
 use rand_distr::{Distribution, StandardNormal};
-use rapier3d::prelude::Pose;
 use serde::{Deserialize, Serialize};
 
 use crate::caster::CasterKind;
 use crate::error::ConfigError;
+use crate::frame::Frame;
 use crate::label::Label;
 use crate::reading::Reading;
 use crate::robot::{LINK_NAMES, NUM_JOINTS};
@@ -416,19 +416,19 @@ impl TofConfig {
 
 /// Turns a noise-free nearest return into a reading with the range model of `cone` (the
 /// reading's kind): no target beyond its range, bias and range noise, dropouts and invalid
-/// readings, the reported status and sigma; and fills the world-frame geometry. `link_pose` is
-/// the world pose of the sensor's link. Returns the reading and the true hit of the ray that
+/// readings, the reported status and sigma; and fills the world-frame geometry. `link` is
+/// the world pose of the sensor's link (the frame its rays were cast in). Returns the reading and the true hit of the ray that
 /// returned (world frame, m; the reading's `point` when there is no return, a dropout or an
 /// invalid reading).
 pub(crate) fn make_reading(
     cone: &Cone,
     sensor: &Sensor,
-    link_pose: &Pose,
+    link: &Frame,
     ret: Option<Return>,
     rng: &mut StdRng,
 ) -> (Reading, [f32; 3]) {
-    let origin = link_pose.transform_point(sensor.origin);
-    let dir = link_pose.transform_vector(sensor.rays[0]);
+    let origin = link.point(sensor.origin);
+    let dir = link.vector(sensor.rays[0]);
     // Draw the noise variates unconditionally so the random stream does not depend on what was
     // hit; the dropout and invalid draws only when their probability is set (the default
     // single-zone ranger draws one normal per reading, as it always has).
@@ -453,8 +453,7 @@ pub(crate) fn make_reading(
     let point = origin + dir * distance;
     let hit = match ret {
         Some(r) if status == Status::Valid => {
-            let sub = link_pose
-                .transform_vector(sensor.rays[(r.ray as usize).min(sensor.rays.len() - 1)]);
+            let sub = link.vector(sensor.rays[(r.ray as usize).min(sensor.rays.len() - 1)]);
             origin + sub * r.distance
         }
         _ => point,
@@ -464,7 +463,7 @@ pub(crate) fn make_reading(
         label,
         origin: origin.into(),
         direction: dir.into(),
-        up: link_pose.transform_vector(sensor.up).into(),
+        up: link.vector(sensor.up).into(),
         point: point.into(),
         status,
         sigma: cone.noise_sigma(distance),
