@@ -456,8 +456,14 @@ impl Env {
             tof.scan_range(),
             |i, ret| {
                 let s = &sensors[i];
-                (obs.readings[i], info.true_hits[i]) =
-                    make_reading(&layout[i].cone, s, &frames[s.link], ret, rng);
+                info.true_hits[i] = make_reading(
+                    &layout[i].cone,
+                    s,
+                    &frames[s.link],
+                    ret,
+                    rng,
+                    &mut obs.readings[i],
+                );
             },
         );
         self.obs.joint_angles = self.world.joint_angles();

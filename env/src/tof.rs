@@ -417,16 +417,18 @@ impl TofConfig {
 /// Turns a noise-free nearest return into a reading with the range model of `cone` (the
 /// reading's kind): no target beyond its range, bias and range noise, dropouts and invalid
 /// readings, the reported status and sigma; and fills the world-frame geometry. `link` is
-/// the world pose of the sensor's link (the frame its rays were cast in). Returns the reading and the true hit of the ray that
+/// the world pose of the sensor's link (the frame its rays were cast in). Returns the true hit of the ray that
 /// returned (world frame, m; the reading's `point` when there is no return, a dropout or an
-/// invalid reading).
+/// invalid reading). Writes the reading into `out` field by field: building it on the stack
+/// and copying it cost a store-forwarding stall per reading (a third of a 48-ray scan's time).
 pub(crate) fn make_reading(
     cone: &Cone,
     sensor: &Sensor,
     link: &Frame,
     ret: Option<Return>,
     rng: &mut StdRng,
-) -> (Reading, [f32; 3]) {
+    out: &mut Reading,
+) -> [f32; 3] {
     let origin = link.point(sensor.origin);
     let dir = link.vector(sensor.rays[0]);
     // Draw the noise variates unconditionally so the random stream does not depend on what was
@@ -458,17 +460,15 @@ pub(crate) fn make_reading(
         }
         _ => point,
     };
-    let reading = Reading {
-        distance,
-        label,
-        origin: origin.into(),
-        direction: dir.into(),
-        up: link.vector(sensor.up).into(),
-        point: point.into(),
-        status,
-        sigma: cone.noise_sigma(distance),
-    };
-    (reading, hit.into())
+    out.distance = distance;
+    out.label = label;
+    out.origin = origin.into();
+    out.direction = dir.into();
+    out.up = link.vector(sensor.up).into();
+    out.point = point.into();
+    out.status = status;
+    out.sigma = cone.noise_sigma(distance);
+    hit.into()
 }
 
 #[cfg(test)]
