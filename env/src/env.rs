@@ -459,7 +459,7 @@ impl Env {
                 info.true_hits[i] = make_reading(
                     &layout[i].cone,
                     s,
-                    &frames[s.link],
+                    &poses[s.link],
                     ret,
                     rng,
                     &mut obs.readings[i],

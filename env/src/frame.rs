@@ -1,11 +1,12 @@
 //! [`Frame`]: a link's world pose as a rotation matrix and translation, the form in which the
-//! sensing code transforms sensor geometry (origins, ray directions, `up`) from the link frame
-//! to the world frame.
+//! analytic caster transforms sensor origins and ray directions from the link frame to the
+//! world frame.
 //!
 //! A pose's quaternion costs about twice the arithmetic of a matrix per transformed vector, and
 //! a scan transforms several vectors per sensor, so each link's quaternion is converted once per
-//! scan. The casters and the ranger model use the same frame, so a reading's origin and
-//! direction are bit for bit the ray that was cast.
+//! scan. (The ranger model still transforms a reading's geometry with the quaternion: the two
+//! agree to float rounding, and the readings, and so every figure measured on them, stay those
+//! measured before this type existed.)
 
 use rapier3d::prelude::{Pose, Vector};
 

@@ -19,11 +19,11 @@
 
 use rand::{RngExt, rngs::StdRng};
 use rand_distr::{Distribution, StandardNormal};
+use rapier3d::prelude::Pose;
 use serde::{Deserialize, Serialize};
 
 use crate::caster::CasterKind;
 use crate::error::ConfigError;
-use crate::frame::Frame;
 use crate::label::Label;
 use crate::reading::Reading;
 use crate::robot::{LINK_NAMES, NUM_JOINTS};
@@ -416,21 +416,21 @@ impl TofConfig {
 
 /// Turns a noise-free nearest return into a reading with the range model of `cone` (the
 /// reading's kind): no target beyond its range, bias and range noise, dropouts and invalid
-/// readings, the reported status and sigma; and fills the world-frame geometry. `link` is
-/// the world pose of the sensor's link (the frame its rays were cast in). Returns the true hit of the ray that
+/// readings, the reported status and sigma; and fills the world-frame geometry. `link_pose` is
+/// the world pose of the sensor's link. Returns the true hit of the ray that
 /// returned (world frame, m; the reading's `point` when there is no return, a dropout or an
 /// invalid reading). Writes the reading into `out` field by field: building it on the stack
 /// and copying it cost a store-forwarding stall per reading (a third of a 48-ray scan's time).
 pub(crate) fn make_reading(
     cone: &Cone,
     sensor: &Sensor,
-    link: &Frame,
+    link_pose: &Pose,
     ret: Option<Return>,
     rng: &mut StdRng,
     out: &mut Reading,
 ) -> [f32; 3] {
-    let origin = link.point(sensor.origin);
-    let dir = link.vector(sensor.rays[0]);
+    let origin = link_pose.transform_point(sensor.origin);
+    let dir = link_pose.transform_vector(sensor.rays[0]);
     // Draw the noise variates unconditionally so the random stream does not depend on what was
     // hit; the dropout and invalid draws only when their probability is set (the default
     // single-zone ranger draws one normal per reading, as it always has).
@@ -455,7 +455,8 @@ pub(crate) fn make_reading(
     let point = origin + dir * distance;
     let hit = match ret {
         Some(r) if status == Status::Valid => {
-            let sub = link.vector(sensor.rays[(r.ray as usize).min(sensor.rays.len() - 1)]);
+            let sub = link_pose
+                .transform_vector(sensor.rays[(r.ray as usize).min(sensor.rays.len() - 1)]);
             origin + sub * r.distance
         }
         _ => point,
@@ -464,7 +465,7 @@ pub(crate) fn make_reading(
     out.label = label;
     out.origin = origin.into();
     out.direction = dir.into();
-    out.up = link.vector(sensor.up).into();
+    out.up = link_pose.transform_vector(sensor.up).into();
     out.point = point.into();
     out.status = status;
     out.sigma = cone.noise_sigma(distance);
