@@ -8,10 +8,14 @@
 //! of the fixed ones (floor, base) — for the life of a world, and re-reads only the moving
 //! colliders' world poses (as of the last physics step, the poses rapier's own queries see), and
 //! only when the world's [`World::stamp`] says something moved, into a structure-of-arrays
-//! layout. Each sensor then culls, in one SIMD pass over the shapes, those whose bounding sphere
-//! lies outside its cone and range, and casts its rays against the survivors four at a time,
-//! one ray per SIMD lane (`packet.rs`): the rays of a cone share their origin, so the
-//! origin-dependent part of each shape test is done once per shape.
+//! layout. A sensor with a cone of rays then culls, in one SIMD pass over the shapes, those
+//! whose bounding sphere lies outside its cone and range, and casts its rays against the
+//! survivors four at a time, one ray per SIMD lane (`packet.rs`): the rays of a cone share
+//! their origin, so the origin-dependent part of each shape test is done once per shape.
+//! Single-ray sensors go four to a packet instead, consecutive sensors of one link, one per
+//! lane with its own origin, each shape culled by whether some lane's ray meets its bounding
+//! sphere: a sensor's cull and a packet of one live ray cost it 73 ns, a lane of a shared
+//! packet about 23 ns.
 //!
 //! The results are those of rapier's query pipeline ([`crate::world::World::cast`], kept as the
 //! reference and selectable with `sensors.caster = "rapier"`): same labels, same distances to within
