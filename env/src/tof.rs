@@ -454,6 +454,8 @@ pub(crate) fn make_reading(
     };
     let point = origin + dir * distance;
     let hit = match ret {
+        // The centre ray's direction is `dir`, already transformed.
+        Some(r) if status == Status::Valid && r.ray == 0 => origin + dir * r.distance,
         Some(r) if status == Status::Valid => {
             let sub = link_pose
                 .transform_vector(sensor.rays[(r.ray as usize).min(sensor.rays.len() - 1)]);
