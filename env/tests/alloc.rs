@@ -124,11 +124,12 @@ fn sensing_allocates_nothing_and_rapier_allocates_what_was_measured() {
             n as f64 / physics_steps as f64,
             bytes as f64 / physics_steps as f64
         );
-        // Measured 4.0 blocks and 338 B a step (2026-12-20, after the vendored rapier kept its
-        // solver velocity vectors and factorizes the plain mass matrix only when asked; 8.4 and
-        // 659 B before that, 15.2 and 824 B before its energy guard kept its buffers).
+        // Measured 3.0 blocks and 274 B a step (2026-12-20, after the vendored rapier kept its
+        // solver velocity vectors, factorizes the plain mass matrix only when asked and skips
+        // the solver's workers when nothing is to be solved; 8.4 and 659 B before that, 15.2
+        // and 824 B before its energy guard kept its buffers).
         assert!(
-            n <= 5 * physics_steps && bytes <= 420 * physics_steps,
+            n <= 4 * physics_steps && bytes <= 340 * physics_steps,
             "rapier's step allocates more than measured: {n} allocations, {bytes} B in {physics_steps} steps"
         );
         // A scan on its own allocates nothing.
