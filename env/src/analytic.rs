@@ -377,14 +377,13 @@ impl AnalyticCaster {
         self.cast_in(sensor, &Frame::of(link_pose), max_range)
     }
 
-    /// The nearest return of every sensor (link poses `poses`, the same as `frames`), in
-    /// order, to `f(i, return)`; gathers the scene first if it moved.
+    /// The nearest return of every sensor (link poses `poses`), in order, to `f(i, return)`;
+    /// gathers the scene first if it moved.
     pub(crate) fn scan(
         &mut self,
         world: &World,
         sensors: &[Sensor],
         poses: &[Pose; NUM_JOINTS + 1],
-        frames: &[Frame; NUM_JOINTS + 1],
         max_range: f32,
         mut f: impl FnMut(usize, Option<Return>),
     ) {
@@ -395,14 +394,15 @@ impl AnalyticCaster {
             }
             return;
         }
+        let frames = Frame::of_links(poses);
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx") {
             // SAFETY: the CPU has AVX (checked just above), the only requirement of
             // `scan_avx`.
-            unsafe { self.scan_avx(sensors, frames, max_range, &mut f) };
+            unsafe { self.scan_avx(sensors, &frames, max_range, &mut f) };
             return;
         }
-        self.scan_sensors(sensors, frames, max_range, &mut f);
+        self.scan_sensors(sensors, &frames, max_range, &mut f);
     }
 
     /// [`AnalyticCaster::scan_sensors`] compiled for AVX: the same SSE lane operations in the

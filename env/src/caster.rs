@@ -4,7 +4,6 @@ use rapier3d::prelude::Pose;
 use serde::{Deserialize, Serialize};
 
 use crate::analytic::AnalyticCaster;
-use crate::frame::Frame;
 use crate::robot::NUM_JOINTS;
 use crate::sensor::{Return, Sensor};
 use crate::world::World;
@@ -29,23 +28,18 @@ pub(crate) struct Caster {
 
 impl Caster {
     /// The noise-free nearest return of every sensor against `world` as of its last physics
-    /// step (`poses`: the links' world poses, and the same as `frames`), cast by `kind`;
-    /// `f(i, return)` per sensor.
-    #[allow(clippy::too_many_arguments)]
+    /// step (`poses`: the links' world poses), cast by `kind`; `f(i, return)` per sensor.
     pub fn scan(
         &mut self,
         kind: CasterKind,
         world: &World,
         sensors: &[Sensor],
         poses: &[Pose; NUM_JOINTS + 1],
-        frames: &[Frame; NUM_JOINTS + 1],
         max_range: f32,
         mut f: impl FnMut(usize, Option<Return>),
     ) {
         match kind {
-            CasterKind::Analytic => self
-                .analytic
-                .scan(world, sensors, poses, frames, max_range, f),
+            CasterKind::Analytic => self.analytic.scan(world, sensors, poses, max_range, f),
             CasterKind::Rapier => {
                 for (i, s) in sensors.iter().enumerate() {
                     f(i, world.cast(s, &poses[s.link], max_range));

@@ -62,7 +62,6 @@ use crate::capsule::segment_distance;
 use crate::caster::{Caster, CasterKind};
 use crate::config::EnvConfig;
 use crate::error::{ConfigError, EnvError};
-use crate::frame::Frame;
 use crate::human::{HumanPose, Walker};
 use crate::info::{Info, RobotState};
 use crate::observation::Observation;
@@ -438,7 +437,6 @@ impl Env {
             self.world.refresh_queries();
         }
         let poses = self.world.link_poses();
-        let frames = Frame::of_links(&poses);
         let (sensors, layout, obs, info, rng) = (
             &self.sensors,
             &self.layout.sensors,
@@ -452,7 +450,6 @@ impl Env {
             &self.world,
             sensors,
             &poses,
-            &frames,
             tof.scan_range(),
             |i, ret| {
                 let s = &sensors[i];

@@ -4,9 +4,9 @@
 //!
 //! A pose's quaternion costs about twice the arithmetic of a matrix per transformed vector, and
 //! a scan transforms several vectors per sensor, so each link's quaternion is converted once per
-//! scan. (The ranger model still transforms a reading's geometry with the quaternion: the two
-//! agree to float rounding, and the readings, and so every figure measured on them, stay those
-//! measured before this type existed.)
+//! scan. (The ranger model transforms a reading's geometry with the quaternion itself: the two
+//! agree only to float rounding, and the quaternion keeps the readings, and every figure
+//! measured on them, bit for bit what they were.)
 
 use rapier3d::prelude::{Pose, Vector};
 

@@ -12,7 +12,6 @@ use crate::action::Action;
 use crate::caster::CasterKind;
 use crate::env::Env;
 use crate::error::EnvError;
-use crate::frame::Frame;
 
 /// The env's rapier world, for inspecting or drawing it. In kinematic mode its broad phase may
 /// lag the last step: cast through [`queried_world`].
@@ -42,17 +41,11 @@ pub fn scan(env: &mut Env, caster: CasterKind, out: &mut Vec<Option<Return>>) {
         env.world.refresh_queries();
     }
     let poses = env.world.link_poses();
-    let frames = Frame::of_links(&poses);
     let max = env.config().sensors.max_range;
-    env.caster.scan(
-        caster,
-        &env.world,
-        &env.sensors,
-        &poses,
-        &frames,
-        max,
-        |i, r| out[i] = r,
-    );
+    env.caster
+        .scan(caster, &env.world, &env.sensors, &poses, max, |i, r| {
+            out[i] = r
+        });
 }
 
 /// The analytic caster with the world's colliders gathered as of the last physics step, and
