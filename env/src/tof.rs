@@ -419,8 +419,9 @@ impl TofConfig {
 /// readings, the reported status and sigma; and fills the world-frame geometry. `link_pose` is
 /// the world pose of the sensor's link. Returns the true hit of the ray that
 /// returned (world frame, m; the reading's `point` when there is no return, a dropout or an
-/// invalid reading). Writes the reading into `out` field by field: building it on the stack
-/// and copying it cost a store-forwarding stall per reading (a third of a 48-ray scan's time).
+/// invalid reading). Writes the reading into `out` field by field: built on the stack and
+/// copied, each reading cost a store-forwarding stall (31 % of the 48-ray scan's samples in
+/// `perf record`, the caller's copy inlined there).
 pub(crate) fn make_reading(
     cone: &Cone,
     sensor: &Sensor,

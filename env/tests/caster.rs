@@ -146,8 +146,9 @@ fn agree(
         }
         return;
     }
+    // One return at the range's edge, the other none.
     let at_edge = |x: Option<Return>| x.is_none_or(|x| x.distance >= RANGE - TOL);
-    if at_edge(a) && at_edge(r) {
+    if at_edge(a) && at_edge(r) && a.is_none() != r.is_none() {
         tally.range_edge += 1;
         return;
     }
