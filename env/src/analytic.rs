@@ -481,35 +481,9 @@ impl AnalyticCaster {
             at.z + F::splat(frame.t.z),
         ];
         let allowed = self.not_on_link[group[0].link.min(NUM_JOINTS + 1)];
-        let mut t = [F::splat(f32::INFINITY)];
-        let mut id = [F::splat(0.0)];
-        // In kind order, as `cast_chunk`: the earlier shape keeps a tied ray.
-        for kind in 0..3 {
-            let mut m = allowed & self.of_kind[kind];
-            while m != 0 {
-                let i = m.trailing_zeros() as usize;
-                m &= m - 1;
-                if !self.spheres.reached_by(i, &origin, &dirs, max_range).any() {
-                    continue;
-                }
-                let k = self.slots[i].index as usize;
-                let dirs = [dirs];
-                match kind {
-                    0 => {
-                        let s = CapsuleFrom::new(&origin, &self.capsules[k]);
-                        fold_in(&mut t, &mut id, &dirs, i, |d| s.cast(d));
-                    }
-                    1 => {
-                        let s = CylinderFrom::new(&origin, &self.cylinders[k]);
-                        fold_in(&mut t, &mut id, &dirs, i, |d| s.cast(d));
-                    }
-                    _ => {
-                        let s = CuboidFrom::new(&origin, &self.cuboids[k]);
-                        fold_in(&mut t, &mut id, &dirs, i, |d| s.cast(d));
-                    }
-                }
-            }
-        }
+        let (t, id) = self.fold_shapes(&origin, &[dirs], allowed, |i| {
+            self.spheres.reached_by(i, &origin, &dirs, max_range).any()
+        });
         let (t, id) = (t[0].to_array(), id[0].to_array());
         (0..group.len()).map(move |l| {
             (t[l] <= max_range).then(|| Return {
@@ -568,6 +542,54 @@ impl AnalyticCaster {
         })
     }
 
+    /// Every lane's nearest distance and its shape, over the shapes in `mask` that `keep`
+    /// (a last cull, asked shape by shape), for `P` packets of rays from the lanes' `origin`.
+    /// One kind after the other, in rapier's collider order within a kind: on an exact tie the
+    /// earlier shape keeps the ray, as in the single-ray test. Each shape's origin terms are
+    /// worked out once for all `P` packets.
+    #[inline(always)]
+    fn fold_shapes<const P: usize>(
+        &self,
+        origin: &[F; 3],
+        dirs: &[Packet; P],
+        mask: u32,
+        keep: impl Fn(usize) -> bool,
+    ) -> ([F; P], [F; P]) {
+        let mut t = [F::splat(f32::INFINITY); P];
+        let mut id = [F::splat(0.0); P];
+        let mut m = mask & self.of_kind[0];
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            if !keep(i) {
+                continue;
+            }
+            let s = CapsuleFrom::new(origin, &self.capsules[self.slots[i].index as usize]);
+            fold_in(&mut t, &mut id, dirs, i, |d| s.cast(d));
+        }
+        let mut m = mask & self.of_kind[1];
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            if !keep(i) {
+                continue;
+            }
+            let s = CylinderFrom::new(origin, &self.cylinders[self.slots[i].index as usize]);
+            fold_in(&mut t, &mut id, dirs, i, |d| s.cast(d));
+        }
+        let mut m = mask & self.of_kind[2];
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            if !keep(i) {
+                continue;
+            }
+            let s = CuboidFrom::new(origin, &self.cuboids[self.slots[i].index as usize]);
+            fold_in(&mut t, &mut id, dirs, i, |d| s.cast(d));
+        }
+        (t, id)
+    }
+
     /// The nearest hit among `P` packets of rays from `origin` against the shapes in `mask`:
     /// its distance, packet, lane and shape; `None` when every ray misses.
     #[inline(always)]
@@ -579,33 +601,8 @@ impl AnalyticCaster {
         packets: &[[F; 3]],
     ) -> Option<(f32, usize, usize, usize)> {
         let dirs: [Packet; P] = std::array::from_fn(|p| frame.packet(&packets[p]));
-        let origin = splat3(origin);
-        let mut t = [F::splat(f32::INFINITY); P];
-        let mut id = [F::splat(0.0); P];
-        // One kind after the other, in rapier's collider order within a kind: on an exact tie
-        // the earlier shape keeps the ray, as in the single-ray test. Each shape is seen from
-        // the origin once per chunk (once for up to 16 rays).
-        let mut m = mask & self.of_kind[0];
-        while m != 0 {
-            let i = m.trailing_zeros() as usize;
-            m &= m - 1;
-            let s = CapsuleFrom::new(&origin, &self.capsules[self.slots[i].index as usize]);
-            fold_in(&mut t, &mut id, &dirs, i, |d| s.cast(d));
-        }
-        let mut m = mask & self.of_kind[1];
-        while m != 0 {
-            let i = m.trailing_zeros() as usize;
-            m &= m - 1;
-            let s = CylinderFrom::new(&origin, &self.cylinders[self.slots[i].index as usize]);
-            fold_in(&mut t, &mut id, &dirs, i, |d| s.cast(d));
-        }
-        let mut m = mask & self.of_kind[2];
-        while m != 0 {
-            let i = m.trailing_zeros() as usize;
-            m &= m - 1;
-            let s = CuboidFrom::new(&origin, &self.cuboids[self.slots[i].index as usize]);
-            fold_in(&mut t, &mut id, &dirs, i, |d| s.cast(d));
-        }
+        // Each shape is seen from the origin once per chunk (once for up to 16 rays).
+        let (t, id) = self.fold_shapes(&splat3(origin), &dirs, mask, |_| true);
         // The chunk's minimum, then the first lane that holds it (the earlier ray on a tie).
         let mut low = t[0];
         for tp in &t[1..] {
