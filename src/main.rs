@@ -36,6 +36,9 @@ enum Cmd {
 }
 
 fn main() -> std::process::ExitCode {
+    // Before any thread starts: training reuses each step's memory instead of faulting it in
+    // afresh (learn/src/train/heap.rs has the measurement).
+    insideout_learn::train::retain_freed_memory();
     let result = match Cli::parse().cmd {
         Cmd::Demo(a) => cmd::demo::run(a),
         Cmd::Generate(a) => cmd::generate::run(a),

@@ -26,6 +26,7 @@ fn median_us(runs: usize, mut f: impl FnMut()) -> f64 {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    insideout_learn::train::retain_freed_memory();
     let mut cfg = EnvConfig::default();
     cfg.episode.max_steps = 400;
     let data = Dataset::generate(&cfg, 6, 0, 0, |_, _| {})?;

@@ -4,7 +4,7 @@
 //! → 2, RMSE loss, Nesterov SGD (lr 0.01, momentum 0.9), batch 256, shuffled every epoch.
 //!
 //! `cargo run --release -p insideout-learn --example mlp_bench -- [--threads 1,2] [--epochs 3]
-//! [--batch 256] [--noise] [--no-infer]`
+//! [--batch 256] [--shards 2] [--noise] [--no-infer] [--default-heap]`
 //!
 //! Training goes through [`insideout_learn::train::train`], the loop the detector uses (with a
 //! 1,000-row validation set, scored once per epoch, and the inputs' Gaussian noise off unless
@@ -18,7 +18,9 @@ use std::time::Instant;
 use burn::tensor::{Tensor, TensorData};
 use insideout_learn::features::{FeatureTable, Standardiser};
 use insideout_learn::model::{Activation, MlpConfig};
-use insideout_learn::train::{PlainMlp, TrainConfig, default_device, infer_plain, train};
+use insideout_learn::train::{
+    PlainMlp, TrainConfig, default_device, infer_plain, retain_freed_memory, train,
+};
 use rand::{RngExt, SeedableRng, rngs::StdRng};
 use rand_distr::StandardNormal;
 
@@ -62,6 +64,10 @@ fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
+    // As the insideout binary does; `--default-heap` keeps glibc's defaults, to measure it.
+    if !args.iter().any(|a| a == "--default-heap") {
+        retain_freed_memory();
+    }
     let threads: Vec<usize> = args
         .iter()
         .position(|a| a == "--threads")
@@ -70,6 +76,7 @@ fn main() {
         .unwrap_or_else(|| vec![2, 1]);
     let epochs: usize = arg(&args, "--epochs", 3);
     let batch: usize = arg(&args, "--batch", 256);
+    let shards: usize = arg(&args, "--shards", TrainConfig::default().shards);
     let noise = args.iter().any(|a| a == "--noise");
     let no_infer = args.iter().any(|a| a == "--no-infer");
     let train_t = table(ROWS, 0);
@@ -87,6 +94,7 @@ fn main() {
         momentum: 0.9,
         input_noise: if noise { 0.02 } else { 0.0 },
         target_noise: if noise { 0.005 } else { 0.0 },
+        shards,
     };
     for &t in &threads {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -98,7 +106,7 @@ fn main() {
             let trained = train(&train_t, &val_t, &cfg, 0).expect("train");
             let wall = started.elapsed().as_secs_f64();
             println!(
-                "{{\"kind\":\"rust_train\",\"threads\":{t},\"batch\":{batch},\"epochs\":{epochs},\
+                "{{\"kind\":\"rust_train\",\"threads\":{t},\"batch\":{batch},\"shards\":{shards},\"epochs\":{epochs},\
                  \"noise\":{noise},\"samples_per_s\":{:.0},\"wall_s\":{wall:.3},\
                  \"final_train_loss\":{:.4},\"loadavg\":{}}}",
                 trained.samples_per_second,

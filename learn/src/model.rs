@@ -226,3 +226,10 @@ pub fn rmse_loss(pred: Tensor<2>, target: Tensor<2>) -> Tensor<1> {
         .add_scalar(1e-8)
         .sqrt()
 }
+
+/// The sum of squared errors over both outputs of every row: a shard's share of the RMSE loss,
+/// from which the training loop forms the batch's loss and gradient when a batch is split
+/// across threads.
+pub fn squared_error_sum(pred: Tensor<2>, target: Tensor<2>) -> Tensor<1> {
+    (pred - target).powi_scalar(2).sum()
+}

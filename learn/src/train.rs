@@ -2,13 +2,15 @@
 //! RMSE loss, exponential learning-rate decay, Gaussian noise on inputs and targets, and the
 //! epoch with the lowest validation RMSE kept.
 
+mod heap;
+mod nesterov;
 pub mod plain;
 
+use std::ops::Range;
 use std::time::Instant;
 
 use burn::module::Module;
-use burn::optim::momentum::MomentumConfig;
-use burn::optim::{GradientsParams, SgdConfig};
+use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::rngs::{StdRng, Xoshiro256PlusPlus};
 use rand::seq::SliceRandom;
@@ -19,7 +21,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::LearnError;
 use crate::features::{FeatureTable, Standardiser};
-use crate::model::{Mlp, MlpConfig, rmse_loss};
+use crate::model::{Mlp, MlpConfig, rmse_loss, squared_error_sum};
+pub use heap::retain_freed_memory;
+use nesterov::Nesterov;
 pub use plain::PlainMlp;
 
 /// How to train. Defaults: the paper's optimiser and learning rate; epochs, batch size, decay
@@ -43,6 +47,13 @@ pub struct TrainConfig {
     pub input_noise: f32,
     /// Gaussian noise added to targets (m). Default 0.005.
     pub target_noise: f32,
+    /// Parts each batch is split into, each part's forward and backward pass on its own thread
+    /// when the rayon pool has one, their gradients summed before the step. The trained
+    /// weights depend on this number (it sets the order of the floating-point sums), never on
+    /// the thread count. Default 1: burn's backward pass of the whole batch, so the figures
+    /// trained before this option existed are kept bit for bit. Two, on two threads or more,
+    /// train the anchor's network 1.2–1.3× faster (the README's training table).
+    pub shards: usize,
 }
 
 impl Default for TrainConfig {
@@ -56,6 +67,7 @@ impl Default for TrainConfig {
             momentum: 0.9,
             input_noise: 0.02,
             target_noise: 0.005,
+            shards: 1,
         }
     }
 }
@@ -93,6 +105,13 @@ impl TrainConfig {
                 "train.momentum",
                 self.momentum,
                 "must be in [0, 1)",
+            ));
+        }
+        if self.shards == 0 || self.shards > 1024 {
+            return Err(LearnError::config(
+                "train.shards",
+                self.shards,
+                "must be in 1..=1024",
             ));
         }
         for (f, v) in [
@@ -149,9 +168,11 @@ pub fn default_device() -> Device {
 /// Trains a network on `train` rows, keeping the epoch with the lowest RMSE on `val` rows.
 ///
 /// Each step gathers its rows (with their noise and dropout mask drawn from a generator seeded
-/// by the seed, the epoch and the row's place in the epoch, so the same seed gives the same
-/// weights whatever the thread count), runs burn's forward, backward and Nesterov SGD on the
-/// training device, and reads the loss back (a plain read on the CPU backend).
+/// by the seed, the epoch and the row's place in the epoch), runs burn's forward and backward
+/// passes on the training device (the whole batch, or each of [`TrainConfig::shards`] parts on
+/// a thread of its own), reads the loss back (a plain read on the CPU backend) and steps the
+/// weights by Nesterov SGD. The same seed and config give the same weights whatever the thread
+/// count.
 pub fn train(
     train: &FeatureTable,
     val: &FeatureTable,
@@ -178,14 +199,7 @@ pub fn train(
 
     let device = default_device().autodiff();
     let mut model = cfg.mlp.init_seeded(dim, &device, seed ^ 0x1A17_5EED);
-    let mut optim = SgdConfig::new()
-        .with_momentum(Some(
-            MomentumConfig::new()
-                .with_momentum(cfg.momentum)
-                .with_dampening(0.0)
-                .with_nesterov(true),
-        ))
-        .init();
+    let mut optim = Nesterov::new(cfg.momentum);
     let mut rng = StdRng::seed_from_u64(seed ^ 0x5EED_7EA1);
     let mut order: Vec<usize> = (0..train.len()).collect();
     let mut best: Option<(f32, Mlp)> = None;
@@ -202,44 +216,54 @@ pub fn train(
         order.shuffle(&mut rng);
         let epoch_seed = rng.next_u64();
         let (mut loss_sum, mut batches) = (0.0f64, 0usize);
-        // The next batch is gathered while this one steps (rayon::join: on one thread they
-        // simply run one after the other; on more, the gather overlaps burn's work).
-        let chunks: Vec<&[usize]> = order.chunks(cfg.batch_size).collect();
-        let gather_at = |k: usize| {
-            gather(
-                &xt,
-                &yt,
-                dim,
-                chunks[k],
-                &noise,
-                epoch_seed,
-                k * cfg.batch_size,
-            )
-        };
-        let mut next = Some(gather_at(0));
-        for k in 0..chunks.len() {
-            let batch = next.take().expect("gathered ahead");
-            let optim = &mut optim;
-            let device = &device;
-            let step = move || {
+        for (k, chunk) in order.chunks(cfg.batch_size).enumerate() {
+            let tensors = |r: Range<usize>| {
+                let first = k * cfg.batch_size + r.start;
+                let batch = gather(&xt, &yt, dim, &chunk[r], &noise, epoch_seed, first);
                 let b = batch.y.len() / 2;
-                let x = Tensor::<2>::from_data(TensorData::new(batch.x, [b, dim]), device);
-                let y = Tensor::<2>::from_data(TensorData::new(batch.y, [b, 2]), device);
+                let x = Tensor::<2>::from_data(TensorData::new(batch.x, [b, dim]), &device);
+                let y = Tensor::<2>::from_data(TensorData::new(batch.y, [b, 2]), &device);
                 let keep = batch
                     .keep
-                    .map(|m| Tensor::<2>::from_data(TensorData::new(m, [b, noise.width]), device));
+                    .map(|m| Tensor::<2>::from_data(TensorData::new(m, [b, noise.width]), &device));
+                (x, y, keep)
+            };
+            let ranges: Vec<_> = shard_ranges(chunk.len(), cfg.shards).collect();
+            let (value, scale, grads) = if let [whole] = ranges.as_slice() {
+                // One shard: burn's own backward pass of the RMSE.
+                let (x, y, keep) = tensors(whole.clone());
                 let loss = rmse_loss(model.forward_with_keep(x, keep), y);
                 let value = loss.clone().into_scalar::<f32>();
-                if !value.is_finite() {
-                    return (model, value);
-                }
-                let grads = GradientsParams::from_grads(loss.backward(), &model);
-                (optim.step(lr, model, grads), value)
+                let grads = if value.is_finite() {
+                    vec![GradientsParams::from_grads(loss.backward(), &model)]
+                } else {
+                    Vec::new()
+                };
+                (value, 1.0, grads)
+            } else {
+                // Each shard gathers its own rows and runs forward and backward on a fork of the
+                // network: its parameters are fresh leaves of an autodiff graph of its own, so
+                // the shards' graphs never merge (burn locks a graph for the whole of its
+                // backward pass) and can run on separate threads. A fork keeps the parameter
+                // ids, so the shards' gradients add up under them.
+                let passes: Vec<(f32, GradientsParams)> = ranges
+                    .into_par_iter()
+                    .map(|r| {
+                        let (x, y, keep) = tensors(r);
+                        let replica = model.clone().fork(&device);
+                        let sq = squared_error_sum(replica.forward_with_keep(x, keep), y);
+                        let s = sq.clone().into_scalar::<f32>();
+                        (s, GradientsParams::from_grads(sq.backward(), &replica))
+                    })
+                    .collect();
+                // The batch's RMSE, L = sqrt(S / n + 1e-8) over its n = 2 rows values, from
+                // the shards' sums of squares S_k; its gradient is the shards' dS_k summed,
+                // times 1 / (2 L n), which the optimizer applies.
+                let n = 2.0 * chunk.len() as f64;
+                let rmse = (passes.iter().map(|(s, _)| *s as f64).sum::<f64>() / n + 1e-8).sqrt();
+                let grads = passes.into_iter().map(|(_, g)| g).collect();
+                (rmse as f32, (0.5 / (rmse * n)) as f32, grads)
             };
-            let ((stepped, value), ahead) =
-                rayon::join(step, || (k + 1 < chunks.len()).then(|| gather_at(k + 1)));
-            model = stepped;
-            next = ahead;
             if !value.is_finite() {
                 return Err(LearnError::Training {
                     reason: format!(
@@ -247,6 +271,7 @@ pub fn train(
                     ),
                 });
             }
+            model = optim.step(lr, scale, model, grads);
             loss_sum += value as f64;
             batches += 1;
         }
@@ -283,7 +308,18 @@ struct Noise {
     width: usize,
 }
 
-/// One step's rows, ready to become tensors.
+/// `rows` split into at most `shards` consecutive ranges whose lengths differ by at most one
+/// (the longer first).
+fn shard_ranges(rows: usize, shards: usize) -> impl Iterator<Item = std::ops::Range<usize>> {
+    let n = shards.clamp(1, rows.max(1));
+    let (base, extra) = (rows / n, rows % n);
+    (0..n).map(move |i| {
+        let start = i * base + i.min(extra);
+        start..start + base + usize::from(i < extra)
+    })
+}
+
+/// One shard's rows, ready to become tensors.
 struct Batch {
     x: Vec<f32>,
     y: Vec<f32>,
@@ -463,32 +499,81 @@ mod tests {
         w
     }
 
-    /// Same seed, same weights and history, on one thread or two (the batches are large
-    /// enough that burn splits the first products across threads); another seed differs.
+    /// Same seed, same weights and history, on one thread or two, whole batches (large enough
+    /// that burn splits the first products across threads) or two shards (then on a thread
+    /// each); another seed differs.
     #[test]
     fn the_same_seed_gives_the_same_weights_whatever_the_thread_count() {
         let (t, v) = (table(700, 150, 1), table(100, 150, 2));
-        let cfg = TrainConfig {
+        for shards in [1, 2] {
+            let cfg = TrainConfig {
+                mlp: MlpConfig {
+                    hidden: vec![256, 128],
+                    activations: vec![Activation::Relu, Activation::Tanh],
+                    dropout: 0.1,
+                },
+                epochs: 2,
+                batch_size: 256,
+                shards,
+                ..TrainConfig::default()
+            };
+            let run = |threads: usize, seed: u64| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap()
+                    .install(|| train(&t, &v, &cfg, seed).unwrap())
+            };
+            let (a, b, c) = (run(1, 5), run(2, 5), run(2, 6));
+            assert_eq!(weights(&a), weights(&b), "{shards} shards");
+            assert_eq!(a.history, b.history, "{shards} shards");
+            assert_ne!(weights(&a), weights(&c), "{shards} shards");
+        }
+    }
+
+    /// A batch split into shards has the whole batch's loss and gradient: one and three shards
+    /// (one shard of 86 rows, two of 85) give the same losses and weights to rounding, not to
+    /// the bit (the sums run in another order). A wrong share of the loss (say each shard's
+    /// own RMSE) would move the first step's weights by a third of its size.
+    #[test]
+    fn shards_give_the_whole_batchs_step_up_to_rounding() {
+        let (t, v) = (table(512, 12, 7), table(64, 12, 8));
+        let cfg = |shards| TrainConfig {
             mlp: MlpConfig {
-                hidden: vec![256, 128],
+                hidden: vec![24, 16],
                 activations: vec![Activation::Relu, Activation::Tanh],
                 dropout: 0.1,
             },
             epochs: 2,
             batch_size: 256,
+            shards,
             ..TrainConfig::default()
         };
-        let run = |threads: usize, seed: u64| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| train(&t, &v, &cfg, seed).unwrap())
+        let (one, three) = (
+            train(&t, &v, &cfg(1), 3).unwrap(),
+            train(&t, &v, &cfg(3), 3).unwrap(),
+        );
+        let (a, b) = (weights(&one), weights(&three));
+        assert_ne!(a, b, "three shards sum in another order");
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(&x, &y)| (f32::from_bits(x) - f32::from_bits(y)).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-5, "weights differ by {worst:e}");
+        for (x, y) in one.history.iter().zip(&three.history) {
+            assert!((x.train_loss - y.train_loss).abs() < 1e-5 * x.train_loss);
+        }
+        let bad = TrainConfig {
+            shards: 0,
+            ..TrainConfig::default()
         };
-        let (a, b, c) = (run(1, 5), run(2, 5), run(2, 6));
-        assert_eq!(weights(&a), weights(&b));
-        assert_eq!(a.history, b.history);
-        assert_ne!(weights(&a), weights(&c));
+        assert!(
+            bad.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("train.shards")
+        );
     }
 
     /// Without noise and dropout nothing is drawn per row, and training still learns.
