@@ -286,6 +286,16 @@ fn detector(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
     if let Detector::Network(n) = &det {
         f.insert("train_samples_per_s".into(), json!(n.samples_per_second));
     }
+    // The same training with each batch split in two, a thread each (`train.shards = 2`).
+    let sharded = TrainConfig { shards: 2, ..tc };
+    if let Detector::Network(n) =
+        Detector::train(DetectorKind::BEST, &fit, &train, &val, &sharded, 5)?
+    {
+        f.insert(
+            "train_samples_per_s_2shards".into(),
+            json!(n.samples_per_second),
+        );
+    }
     let obs = (0..val.len())
         .map(|i| val.observation(i))
         .find(|o| o.human_returns() > 0)

@@ -30,6 +30,11 @@ pub struct Args {
     /// Initial learning rate.
     #[arg(long)]
     pub lr: Option<f64>,
+    /// Parts each batch is split into, each on a thread of its own (default 1: the whole
+    /// batch; 2 trains faster on two threads, to weights that differ from one part's in
+    /// rounding).
+    #[arg(long)]
+    pub shards: Option<usize>,
     /// Hidden layer widths, comma-separated (e.g. 256,128,64).
     #[arg(long, value_delimiter = ',')]
     pub hidden: Option<Vec<usize>>,
@@ -50,6 +55,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     if let Some(lr) = args.lr {
         cfg.lr = lr;
+    }
+    if let Some(n) = args.shards {
+        cfg.shards = n;
     }
     if let Some(h) = args.hidden {
         cfg.mlp.activations = (0..h.len())

@@ -3,17 +3,18 @@
 //!
 //! burn's optimizer takes each parameter through its generic machinery (a path string built
 //! twice, a state map, dynamic dispatch) and five tensor operations, each a pass over memory:
-//! about 5 % of a training step at batch 256. Here one loop per parameter reads the shards'
-//! gradients, the velocity and the weights and writes the velocity and the weights. The
-//! arithmetic is burn's, operation for operation in f32 (the sum, the scale, `g + m·v`, then
+//! about 5 % of a training step at batch 256, all on one thread. Here one loop per parameter
+//! reads the shards' gradients, the velocity and the weights and writes the velocity and the
+//! weights, the parameters spread over the rayon pool's threads. The arithmetic is burn's, operation for operation in f32 (the sum, the scale, `g + m·v`, then
 //! `m·v + g`, then `w − lr·out`), so it matches burn's `Sgd` given the same scaled sum bit for
 //! bit (the tests check it).
 
 use std::collections::HashMap;
 
-use burn::module::{Module, ModuleMapper, Param, ParamId};
+use burn::module::{Module, ModuleMapper, ModuleVisitor, Param, ParamId};
 use burn::optim::GradientsParams;
 use burn::tensor::{Tensor, TensorData};
+use rayon::prelude::*;
 
 use crate::model::Mlp;
 
@@ -35,30 +36,45 @@ impl Nesterov {
 
     /// One step of learning rate `lr` along `scale` times the sum of `shards` (gradients of the
     /// same model, summed in the order given, then scaled). A parameter no shard has a
-    /// gradient for is left as it is.
+    /// gradient for is left as it is. The parameters are updated in parallel, each on one
+    /// thread of the current rayon pool, so the thread count changes no bit.
     pub(crate) fn step(
         &mut self,
         lr: f64,
         scale: f32,
         model: Mlp,
-        shards: Vec<GradientsParams>,
+        mut shards: Vec<GradientsParams>,
     ) -> Mlp {
-        model.map(&mut Update {
-            optim: self,
-            lr: lr as f32,
-            scale,
-            shards,
-        })
+        let mut collect = Collect {
+            shards: &mut shards,
+            jobs: Vec::new(),
+        };
+        model.visit(&mut collect);
+        let jobs: Vec<(Job, Option<Vec<f32>>)> = collect
+            .jobs
+            .into_iter()
+            .map(|j| {
+                let v = self.velocity.remove(&j.id);
+                (j, v)
+            })
+            .collect();
+        let (m, lr) = (self.momentum, lr as f32);
+        let done: Vec<(ParamId, Vec<f32>, Vec<f32>)> = jobs
+            .into_par_iter()
+            .map(|(job, v)| job.run(m, lr, scale, v))
+            .collect();
+        let mut updated = HashMap::with_capacity(done.len());
+        for (id, w, v) in done {
+            self.velocity.insert(id, v);
+            updated.insert(id, w);
+        }
+        model.map(&mut Replace { updated })
     }
 }
 
-/// The mapper that applies one step to every float parameter.
-struct Update<'a> {
-    optim: &'a mut Nesterov,
-    lr: f32,
-    scale: f32,
-    shards: Vec<GradientsParams>,
-}
+/// Reads a tensor's values when called (f32 on every backend this crate trains on), so that
+/// the copies out of burn run on the threads that need them.
+type Values = Box<dyn FnOnce() -> Vec<f32> + Send>;
 
 /// A tensor's values (f32 on every backend this crate trains on).
 fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
@@ -67,40 +83,87 @@ fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
         .expect("the network's parameters and gradients are f32")
 }
 
-impl ModuleMapper for Update<'_> {
-    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
-        let (id, tensor, mapper) = param.consume();
-        let grads: Vec<Vec<f32>> = self
-            .shards
-            .iter_mut()
-            .filter_map(|g| g.remove::<D>(id))
-            .map(values)
-            .collect();
-        let Some((first, rest)) = grads.split_first() else {
-            return Param::from_mapped_value(id, tensor, mapper);
-        };
-        let (device, shape) = (tensor.device(), tensor.shape());
-        let mut w = values(tensor);
-        let mut g = first.clone();
-        for more in rest {
-            g.iter_mut().zip(more).for_each(|(a, b)| *a += b);
+/// One parameter's update: its weights and its shards' gradients, still in burn.
+struct Job {
+    id: ParamId,
+    weights: Values,
+    grads: Vec<Values>,
+}
+
+impl Job {
+    /// The new weights and velocity, in burn's order of operations: the gradients' sum, the
+    /// scale, `g + m·v` (or `g` on the first step), then `w − (m·v + g)·lr`.
+    fn run(
+        self,
+        m: f32,
+        lr: f32,
+        scale: f32,
+        v: Option<Vec<f32>>,
+    ) -> (ParamId, Vec<f32>, Vec<f32>) {
+        let mut grads = self.grads.into_iter().map(|f| f());
+        let mut g = grads.next().expect("a job has a gradient");
+        for more in grads {
+            g.iter_mut().zip(&more).for_each(|(a, b)| *a += b);
         }
-        g.iter_mut().for_each(|a| *a *= self.scale);
-        let (m, lr) = (self.optim.momentum, self.lr);
-        match self.optim.velocity.get_mut(&id) {
-            Some(v) => {
+        g.iter_mut().for_each(|a| *a *= scale);
+        let mut w = (self.weights)();
+        let v = match v {
+            Some(mut v) => {
                 for ((w, v), g) in w.iter_mut().zip(v.iter_mut()).zip(&g) {
                     *v = *g + *v * m;
                     *w -= (*v * m + *g) * lr;
                 }
+                v
             }
             None => {
                 for (w, g) in w.iter_mut().zip(&g) {
                     *w -= (*g * m + *g) * lr;
                 }
-                self.optim.velocity.insert(id, g);
+                g
             }
+        };
+        (self.id, w, v)
+    }
+}
+
+/// The visitor that takes every float parameter with a gradient into a [`Job`].
+struct Collect<'a> {
+    shards: &'a mut Vec<GradientsParams>,
+    jobs: Vec<Job>,
+}
+
+impl ModuleVisitor for Collect<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        let grads: Vec<Values> = self
+            .shards
+            .iter_mut()
+            .filter_map(|g| g.remove::<D>(param.id))
+            .map(|t| Box::new(move || values(t)) as Values)
+            .collect();
+        if grads.is_empty() {
+            return;
         }
+        let w = param.val();
+        self.jobs.push(Job {
+            id: param.id,
+            weights: Box::new(move || values(w)),
+            grads,
+        });
+    }
+}
+
+/// The mapper that puts the updated weights into the network as fresh trainable leaves.
+struct Replace {
+    updated: HashMap<ParamId, Vec<f32>>,
+}
+
+impl ModuleMapper for Replace {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let (id, tensor, mapper) = param.consume();
+        let Some(w) = self.updated.remove(&id) else {
+            return Param::from_mapped_value(id, tensor, mapper);
+        };
+        let (device, shape) = (tensor.device(), tensor.shape());
         let updated = Tensor::<D>::from_data(TensorData::new(w, shape), &device).require_grad();
         Param::from_mapped_value(id, updated, mapper)
     }
