@@ -51,8 +51,9 @@ pub struct TrainConfig {
     /// when the rayon pool has one, their gradients summed before the step. The trained
     /// weights depend on this number (it sets the order of the floating-point sums), never on
     /// the thread count. Default 1: burn's backward pass of the whole batch, so the figures
-    /// trained before this option existed are kept bit for bit. Two, on two threads or more,
-    /// train the anchor's network 1.2–1.3× faster (the README's training table).
+    /// trained before this option existed are kept bit for bit. Two shards on two threads
+    /// train the PyTorch anchor's network at 191k–206k samples/s against 131k–138k for one
+    /// (the README's training table); on one thread they cost 15 %.
     pub shards: usize,
 }
 
