@@ -240,6 +240,7 @@ pub fn train(
                 } else {
                     Vec::new()
                 };
+                // A scale of 1 is exact: the step is burn's Sgd on burn's gradient, bit for bit.
                 (value, 1.0, grads)
             } else {
                 // Each shard gathers its own rows and runs forward and backward on a fork of the
@@ -311,7 +312,7 @@ struct Noise {
 
 /// `rows` split into at most `shards` consecutive ranges whose lengths differ by at most one
 /// (the longer first).
-fn shard_ranges(rows: usize, shards: usize) -> impl Iterator<Item = std::ops::Range<usize>> {
+fn shard_ranges(rows: usize, shards: usize) -> impl Iterator<Item = Range<usize>> {
     let n = shards.clamp(1, rows.max(1));
     let (base, extra) = (rows / n, rows % n);
     (0..n).map(move |i| {
@@ -485,6 +486,28 @@ mod tests {
         }
     }
 
+    /// `epochs` epochs of batch `batch_size` in `shards` on a ReLU-then-tanh network of
+    /// `hidden` widths, the other settings the defaults.
+    fn relu_tanh(
+        hidden: [usize; 2],
+        dropout: f64,
+        epochs: usize,
+        batch_size: usize,
+        shards: usize,
+    ) -> TrainConfig {
+        TrainConfig {
+            mlp: MlpConfig {
+                hidden: hidden.to_vec(),
+                activations: vec![Activation::Relu, Activation::Tanh],
+                dropout,
+            },
+            epochs,
+            batch_size,
+            shards,
+            ..TrainConfig::default()
+        }
+    }
+
     /// Every weight and bias, as bits.
     fn weights(t: &Trained) -> Vec<u32> {
         let mut w = Vec::new();
@@ -507,17 +530,7 @@ mod tests {
     fn the_same_seed_gives_the_same_weights_whatever_the_thread_count() {
         let (t, v) = (table(700, 150, 1), table(100, 150, 2));
         for shards in [1, 2] {
-            let cfg = TrainConfig {
-                mlp: MlpConfig {
-                    hidden: vec![256, 128],
-                    activations: vec![Activation::Relu, Activation::Tanh],
-                    dropout: 0.1,
-                },
-                epochs: 2,
-                batch_size: 256,
-                shards,
-                ..TrainConfig::default()
-            };
+            let cfg = relu_tanh([256, 128], 0.1, 2, 256, shards);
             let run = |threads: usize, seed: u64| {
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
@@ -539,17 +552,7 @@ mod tests {
     #[test]
     fn shards_give_the_whole_batchs_step_up_to_rounding() {
         let (t, v) = (table(512, 12, 7), table(64, 12, 8));
-        let cfg = |shards| TrainConfig {
-            mlp: MlpConfig {
-                hidden: vec![24, 16],
-                activations: vec![Activation::Relu, Activation::Tanh],
-                dropout: 0.1,
-            },
-            epochs: 2,
-            batch_size: 256,
-            shards,
-            ..TrainConfig::default()
-        };
+        let cfg = |shards| relu_tanh([24, 16], 0.1, 2, 256, shards);
         let (one, three) = (
             train(&t, &v, &cfg(1), 3).unwrap(),
             train(&t, &v, &cfg(3), 3).unwrap(),
@@ -582,16 +585,9 @@ mod tests {
     fn training_without_noise_or_dropout_learns() {
         let (t, v) = (table(2000, 8, 3), table(300, 8, 4));
         let cfg = TrainConfig {
-            mlp: MlpConfig {
-                hidden: vec![32, 16],
-                activations: vec![Activation::Relu, Activation::Tanh],
-                dropout: 0.0,
-            },
-            epochs: 30,
-            batch_size: 32,
             input_noise: 0.0,
             target_noise: 0.0,
-            ..TrainConfig::default()
+            ..relu_tanh([32, 16], 0.0, 30, 32, 1)
         };
         let h = train(&t, &v, &cfg, 1).unwrap().history;
         let (first, last) = (

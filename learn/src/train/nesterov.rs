@@ -5,9 +5,10 @@
 //! twice, a state map, dynamic dispatch) and five tensor operations, each a pass over memory:
 //! about 5 % of a training step at batch 256, all on one thread. Here one loop per parameter
 //! reads the shards' gradients, the velocity and the weights and writes the velocity and the
-//! weights, the parameters spread over the rayon pool's threads. The arithmetic is burn's, operation for operation in f32 (the sum, the scale, `g + m·v`, then
-//! `m·v + g`, then `w − lr·out`), so it matches burn's `Sgd` given the same scaled sum bit for
-//! bit (the tests check it).
+//! weights, the parameters spread over the rayon pool's threads. The arithmetic is burn's,
+//! operation for operation in f32 (the sum, the scale, `g + m·v`, then `m·v + g`, then
+//! `w − lr·out`), so it matches burn's `Sgd` given the same scaled sum bit for bit (the tests
+//! check it).
 
 use std::collections::HashMap;
 
@@ -19,7 +20,7 @@ use rayon::prelude::*;
 use crate::model::Mlp;
 
 /// The optimizer's state: the momentum factor and each parameter's velocity.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub(crate) struct Nesterov {
     momentum: f32,
     velocity: HashMap<ParamId, Vec<f32>>,
