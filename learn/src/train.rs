@@ -51,9 +51,10 @@ pub struct TrainConfig {
     /// when the rayon pool has one, their gradients summed before the step. The trained
     /// weights depend on this number (it sets the order of the floating-point sums), never on
     /// the thread count. Default 1: burn's backward pass of the whole batch, so the figures
-    /// trained before this option existed are kept bit for bit. Two shards on two threads
-    /// train the PyTorch anchor's network at 191k–206k samples/s against 131k–138k for one
-    /// (the README's training table); on one thread they cost 15 %.
+    /// trained before this option existed are kept bit for bit, and the training runs on one
+    /// thread. Two shards on two threads train the PyTorch anchor's network at 167k–204k
+    /// samples/s against 135k–157k for one (the README's training table); on one thread they
+    /// cost 15 %.
     pub shards: usize,
 }
 
@@ -174,7 +175,34 @@ pub fn default_device() -> Device {
 /// a thread of its own), reads the loss back (a plain read on the CPU backend) and steps the
 /// weights by Nesterov SGD. The same seed and config give the same weights whatever the thread
 /// count.
+///
+/// With one shard the training runs on one thread of its own: burn's parallel products, the
+/// only parallel work left then, cost more than they gain at these sizes (the anchor's job on
+/// two threads: 131k–138k samples/s, on one 154k–160k). [`TrainConfig::shards`] is the way to
+/// use more threads.
 pub fn train(
+    train: &FeatureTable,
+    val: &FeatureTable,
+    cfg: &TrainConfig,
+    seed: u64,
+) -> Result<Trained, LearnError> {
+    if cfg.shards == 1 && rayon::current_num_threads() > 1 {
+        if let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+            // Entered from a thread outside every pool, so that the caller only waits: a rayon
+            // worker calling `install` would take up other work of its pool meanwhile, such
+            // as more trainings, and run more of them at once than there are threads.
+            return std::thread::scope(|s| {
+                s.spawn(|| pool.install(|| train_here(train, val, cfg, seed)))
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            });
+        }
+    }
+    train_here(train, val, cfg, seed)
+}
+
+/// [`train`] on the current rayon pool.
+fn train_here(
     train: &FeatureTable,
     val: &FeatureTable,
     cfg: &TrainConfig,
