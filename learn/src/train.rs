@@ -186,17 +186,18 @@ pub fn train(
     cfg: &TrainConfig,
     seed: u64,
 ) -> Result<Trained, LearnError> {
-    if cfg.shards == 1 && rayon::current_num_threads() > 1 {
-        if let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(1).build() {
-            // Entered from a thread outside every pool, so that the caller only waits: a rayon
-            // worker calling `install` would take up other work of its pool meanwhile, such
-            // as more trainings, and run more of them at once than there are threads.
-            return std::thread::scope(|s| {
-                s.spawn(|| pool.install(|| train_here(train, val, cfg, seed)))
-                    .join()
-                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
-            });
-        }
+    if cfg.shards == 1
+        && rayon::current_num_threads() > 1
+        && let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(1).build()
+    {
+        // Entered from a thread outside every pool, so that the caller only waits: a rayon
+        // worker calling `install` would take up other work of its pool meanwhile, such as
+        // more trainings, and run more of them at once than there are threads.
+        return std::thread::scope(|s| {
+            s.spawn(|| pool.install(|| train_here(train, val, cfg, seed)))
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+        });
     }
     train_here(train, val, cfg, seed)
 }
