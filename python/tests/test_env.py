@@ -253,8 +253,10 @@ def test_the_gil_is_released_while_rust_works():
     ticks = 0
     done = threading.Event()
 
+    # Six short episodes, so that the work outlasts the 50 ms floor below with room to spare
+    # (two took 50 ms on 2026-12-20, and the test failed on its own floor).
     def work():
-        insideout.generate(2, seed=0, threads=1, episode={"max_steps": 300})
+        insideout.generate(6, seed=0, threads=1, episode={"max_steps": 300})
         done.set()
 
     t = threading.Thread(target=work)
