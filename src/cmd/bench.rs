@@ -33,7 +33,7 @@ pub struct Args {
     /// Seconds of timing per figure.
     #[arg(long, default_value_t = 0.5)]
     pub seconds: f64,
-    /// Skip the detector figures (they first train a small network for one epoch).
+    /// Skip the detector figures (they first train a small network twice, for six epochs).
     #[arg(long)]
     pub no_detector: bool,
 }
@@ -271,14 +271,17 @@ fn filters(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
 }
 
 fn detector(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
-    // A small dataset and one epoch: the network's size, not its accuracy, sets the timing.
+    // A small dataset: the network's size, not its accuracy, sets the timing. Six epochs: one
+    // (about 20 steps of batch 128) was too short to time; with it, two shards read 68k-78k
+    // samples/s in four runs once the one-shard training had moved to a thread of its own,
+    // 91k and 97k in two runs before.
     // Episodes of 1024 frames (the reset frame and 1023 steps): the last one is the batch.
     let mut cfg = EnvConfig::default();
     cfg.episode.max_steps = 1023;
     let data = Dataset::generate(&cfg, 4, 21, 0, |_, _| {})?;
     let (train, val) = (data.select(&[0, 1, 2]), data.select(&[3]));
     let tc = TrainConfig {
-        epochs: 1,
+        epochs: 6,
         ..TrainConfig::default()
     };
     let fit = CircleFitConfig::default();
