@@ -28,7 +28,7 @@ use rapier3d::prelude::{ColliderHandle, Pose, Vector};
 
 use crate::frame::Frame;
 use crate::label::Label;
-use crate::packet::{CapsuleFrom, CuboidFrom, CylinderFrom, F, LANES, Packet, splat3};
+use crate::packet::{CapsuleFrom, CuboidFrom, CylinderFrom, F, LANES, Packet, lanes3, splat3};
 use crate::robot::NUM_JOINTS;
 use crate::sensor::{Return, Sensor};
 use crate::world::World;
@@ -465,21 +465,9 @@ impl AnalyticCaster {
         max_range: f32,
     ) -> impl Iterator<Item = Option<Return>> + 'a {
         let lane = |k: usize| &group[k.min(group.len() - 1)];
-        let local = |v: fn(&Sensor) -> Vector| {
-            let v: [Vector; LANES] = std::array::from_fn(|k| v(lane(k)));
-            [
-                F::new(v.map(|p| p.x)),
-                F::new(v.map(|p| p.y)),
-                F::new(v.map(|p| p.z)),
-            ]
-        };
+        let local = |v: fn(&Sensor) -> Vector| lanes3(&std::array::from_fn(|k| v(lane(k))));
         let dirs = frame.packet(&local(|s| s.rays[0]));
-        let at = frame.packet(&local(|s| s.origin));
-        let origin = [
-            at.x + F::splat(frame.t.x),
-            at.y + F::splat(frame.t.y),
-            at.z + F::splat(frame.t.z),
-        ];
+        let origin = frame.points(&local(|s| s.origin));
         let allowed = self.not_on_link[group[0].link.min(NUM_JOINTS + 1)];
         let (t, id) = self.fold_shapes(&origin, &[dirs], allowed, |i| {
             self.spheres.reached_by(i, &origin, &dirs, max_range).any()

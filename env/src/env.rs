@@ -265,11 +265,10 @@ impl Env {
     /// gravity and rings (up to 0.24 rad/s, for up to about 0.4 s, measured with the joint
     /// motors the servos replaced) before its servos hold it; a real arm holds its pose before
     /// a cell starts, so the first frame must not see that ringing (a safety monitor would
-    /// score it as the arm moving). Physics
-    /// steps until no joint angle has changed faster than [`SETTLED_SPEED`] for
-    /// [`SETTLED_FOR`] (one still step is not enough: a ringing joint stands still at each
-    /// turn), for at most [`SETTLE_TIME`]; the walk and the clock wait. A non-finite angle
-    /// never counts as still.
+    /// score it as the arm moving). Physics steps until no joint angle has changed faster
+    /// than [`SETTLED_SPEED`] for [`SETTLED_FOR`] (one still step is not enough: a ringing
+    /// joint stands still at each turn), for at most [`SETTLE_TIME`]; the walk and the clock
+    /// wait. A non-finite angle never counts as still.
     fn settle(&mut self) {
         let dt = self.cfg.physics.dt;
         // Below 1 µrad (a few f32 steps of an angle near π) a change is rounding, not motion.

@@ -61,6 +61,17 @@ impl Frame {
     pub fn packet(&self, lanes: &[F; 3]) -> Packet {
         Packet::rotated(lanes, self.c0, self.c1, self.c2)
     }
+
+    /// Four link-frame points (x, y and z lanes) in the world frame.
+    #[inline(always)]
+    pub fn points(&self, lanes: &[F; 3]) -> [F; 3] {
+        let p = self.packet(lanes);
+        [
+            p.x + F::splat(self.t.x),
+            p.y + F::splat(self.t.y),
+            p.z + F::splat(self.t.z),
+        ]
+    }
 }
 
 #[cfg(test)]

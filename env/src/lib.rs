@@ -18,15 +18,16 @@
 //! uses), [`Room`] (the fenced floor), [`SensorLayout`] (each sensor's mounting and [`Cone`]).
 //!
 //! Layout, one concept per file: `config.rs` (the aggregate config), `physics.rs` (time steps
-//! and solver), `robot.rs`
-//! (UR10 kinematics and joint targets), `body.rs`, `walk.rs`, `room.rs`, `human.rs` (the
-//! simulated walker), `sensor.rs` (sensor geometry and layout), `tof.rs` (the ranger model),
-//! `zones.rs` (multizone rangers: kinds, zone grid), `label.rs`, `status.rs`, `reading.rs`, `world.rs` (the rapier scene), `caster.rs` + `analytic.rs` + `packet.rs` (ray
-//! casting), `frame.rs` (link poses as matrices, for sensing), `observation.rs`, `info.rs`, `action.rs`, `env.rs` (the Gymnasium contract),
-//! `vec_env.rs`, `samples.rs`, `space.rs`, `monitor.rs` (the robot's check for stuck sensors),
-//! `capsule.rs` (capsule distances and ray casts),
-//! `render.rs` (top-down figures), `validate.rs` (the checks configs are built from),
-//! `low_level/` (the world, casters and benchmark hooks below the contract).
+//! and solver), `robot.rs` (UR10 kinematics and joint targets), `body.rs`, `walk.rs`,
+//! `room.rs`, `human.rs` (the simulated walker), `sensor.rs` (sensor geometry and layout),
+//! `tof.rs` (the ranger model), `zones.rs` (multizone rangers: kinds, zone grid), `label.rs`,
+//! `status.rs`, `reading.rs`, `world.rs` (the rapier scene), `caster.rs` + `analytic.rs` +
+//! `packet.rs` (ray casting), `frame.rs` (link poses as matrices, for sensing),
+//! `observation.rs`, `info.rs`, `action.rs`, `env.rs` (the Gymnasium contract), `vec_env.rs`,
+//! `samples.rs`, `space.rs`, `monitor.rs` (the robot's check for stuck sensors), `capsule.rs`
+//! (capsule distances and ray casts), `render.rs` (top-down figures), `validate.rs` (the
+//! checks configs are built from), `low_level/` (the world, casters and benchmark hooks below
+//! the contract).
 //!
 //! ```no_run
 //! use insideout_env::prelude::*;

@@ -65,6 +65,16 @@ pub(crate) fn splat3(v: Vector) -> [F; 3] {
     [F::splat(v.x), F::splat(v.y), F::splat(v.z)]
 }
 
+/// One vector per lane, as x, y and z registers.
+#[inline(always)]
+pub(crate) fn lanes3(v: &[Vector; LANES]) -> [F; 3] {
+    [
+        F::new(v.map(|p| p.x)),
+        F::new(v.map(|p| p.y)),
+        F::new(v.map(|p| p.z)),
+    ]
+}
+
 /// `a − b`, lane by lane.
 #[inline(always)]
 fn sub3(a: &[F; 3], b: &[F; 3]) -> [F; 3] {
@@ -349,11 +359,7 @@ mod tests {
             } else {
                 std::array::from_fn(|_| point())
             };
-            let lanes = [
-                F::new(origins.map(|v| v.x)),
-                F::new(origins.map(|v| v.y)),
-                F::new(origins.map(|v| v.z)),
-            ];
+            let lanes = lanes3(&origins);
             let mut d = [
                 unit(&mut rng),
                 unit(&mut rng),

@@ -254,8 +254,8 @@ mod tests {
                 theirs = burn.step(lr, theirs, scaled);
                 assert_eq!(bits(&ours), bits(&theirs), "{shards} shards, step {step}");
             }
-            let moved = bits(&cfg.init_seeded(dim, &device, 11));
-            assert_ne!(bits(&ours), moved, "the steps moved the weights");
+            let initial = bits(&cfg.init_seeded(dim, &device, 11));
+            assert_ne!(bits(&ours), initial, "the steps moved the weights");
         }
     }
 }
