@@ -64,6 +64,7 @@ use crate::config::EnvConfig;
 use crate::error::{ConfigError, EnvError};
 use crate::human::{HumanPose, Walker};
 use crate::info::{Info, RobotState};
+use crate::label::Label;
 use crate::observation::Observation;
 use crate::reading::Reading;
 use crate::robot::{ArmMode, LinkCapsule, NUM_JOINTS, TargetGenerator, link_capsules, uniform};
@@ -173,6 +174,7 @@ impl Env {
             },
             info: Info {
                 true_hits: vec![[0.0; 3]; n],
+                labels: vec![Label::NoReturn; n],
                 ..Info::default()
             },
             done: true,
@@ -452,7 +454,7 @@ impl Env {
             tof.scan_range(),
             |i, ret| {
                 let s = &sensors[i];
-                info.true_hits[i] = make_reading(
+                (info.true_hits[i], info.labels[i]) = make_reading(
                     &layout[i].cone,
                     s,
                     &poses[s.link],

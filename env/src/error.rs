@@ -85,6 +85,15 @@ pub enum EnvError {
         /// Number of actions given.
         got: usize,
     },
+    /// An observation handed to the [`crate::Twin`] does not have one reading per sensor of the
+    /// layout the twin was built for.
+    #[error("expected {expected} readings, one per sensor of the twin's layout, got {got}")]
+    ReadingCount {
+        /// Readings per frame of the layout.
+        expected: usize,
+        /// Readings in the observation.
+        got: usize,
+    },
     /// The physics produced a non-finite state (should never happen; reported rather than returned as NaN).
     #[error("physics diverged at t = {time} s: {what} is not finite")]
     Diverged {

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::human::HumanPose;
+use crate::label::Label;
 use crate::robot::NUM_JOINTS;
 
 /// The arm's state as the controller knows it.
@@ -39,6 +40,12 @@ pub struct Info {
     /// return. A single-zone sensor cannot report it (it does not know which part of its cone
     /// returned): it exists for oracle baselines (`insideout paper --oracle-hits`) and checks.
     pub true_hits: Vec<[f32; 3]>,
+    /// Per reading (same order), what its return really hit, as the physics engine knows it:
+    /// the person, the arm, static geometry, nothing within range, or a dropout. A real sensor
+    /// never reports it; the robot's own estimate is the [`crate::Twin`]'s. Scorers read it
+    /// (which frames saw the person, how well the twin associates), and the `--oracle-labels`
+    /// baselines hand it to the estimators in the twin's place.
+    pub labels: Vec<Label>,
 }
 
 impl Info {
@@ -51,5 +58,11 @@ impl Info {
         self.step = other.step;
         self.episode_seed = other.episode_seed;
         self.true_hits.clone_from(&other.true_hits);
+        self.labels.clone_from(&other.labels);
+    }
+
+    /// Number of readings whose return truly came from the person.
+    pub fn human_returns(&self) -> usize {
+        self.labels.iter().filter(|l| **l == Label::Human).count()
     }
 }

@@ -3,9 +3,11 @@
 //! A simulated work cell for inside-out human sensing: a UR10 arm (a rapier3d multibody of six
 //! revolute joints driven by joint servos) carries three rings of 16 single-zone time-of-flight
 //! rangers on its links, while a person (a kinematic capsule) walks around it. Each step yields
-//! the rangers' readings — every return labelled by what it hit, which is how the paper solves
-//! data association — and the joint state, in the [`Observation`]; the ground truth (the
-//! person's pose, the true hit points) comes beside it in [`Info`], never inside it.
+//! the rangers' readings (distance, status, sigma, pose: what a real ranger reports) and the
+//! joint state, in the [`Observation`]; the ground truth (the person's pose, what each return
+//! really hit, the true hit points) comes beside it in [`Info`], never inside it. Telling the
+//! person from the background is the robot's own job: the [`Twin`] predicts each sensor's
+//! background from the arm's own geometry and the [`CellMap`], and classes every reading.
 //!
 //! The API follows Gymnasium: [`Env::reset`] / [`Env::step`], Box spaces, seeding, a
 //! [`VecEnv`] with next-step auto-reset. Data flows one way, world → readings → observation;
@@ -23,7 +25,8 @@
 //! `tof.rs` (the ranger model), `zones.rs` (multizone rangers: kinds, zone grid), `label.rs`,
 //! `status.rs`, `reading.rs`, `world.rs` (the rapier scene), `caster.rs` + `analytic.rs` +
 //! `packet.rs` (ray casting), `frame.rs` (link poses as matrices, for sensing),
-//! `observation.rs`, `info.rs`, `action.rs`, `env.rs` (the Gymnasium contract), `vec_env.rs`,
+//! `observation.rs`, `cell.rs` (the cell's static surfaces, as the robot is told them),
+//! `twin.rs` (the background twin: association from the robot's own model), `info.rs`, `action.rs`, `env.rs` (the Gymnasium contract), `vec_env.rs`,
 //! `samples.rs`, `space.rs`, `monitor.rs` (the robot's check for stuck sensors), `capsule.rs`
 //! (capsule distances and ray casts), `render.rs` (top-down figures), `validate.rs` (the
 //! checks configs are built from), `low_level/` (the world, casters and benchmark hooks below
@@ -35,7 +38,7 @@
 //! let (_obs, _info) = env.reset(Some(42));
 //! for _ in 0..100 {
 //!     let step = env.step(&Action::Auto)?;
-//!     let seen = step.observation.human_returns();
+//!     let seen = step.info.human_returns();
 //!     println!("{seen} returns on the person; truth ({:.2}, {:.2}) m", step.info.human.x, step.info.human.y);
 //! }
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -47,6 +50,7 @@ mod action;
 mod analytic;
 mod body;
 mod capsule;
+mod cell;
 mod caster;
 mod config;
 mod env;
@@ -69,6 +73,7 @@ mod sensor;
 mod space;
 mod status;
 mod tof;
+mod twin;
 mod validate;
 mod vec_env;
 mod walk;
@@ -78,6 +83,7 @@ pub mod zones;
 pub use action::Action;
 pub use body::Body;
 pub use caster::CasterKind;
+pub use cell::{CellMap, CellShape, MAX_CELL_SHAPES};
 pub use config::{EnvConfig, EpisodeConfig};
 pub use env::{Env, Step};
 pub use error::{ConfigError, EnvError};
@@ -99,6 +105,7 @@ pub use sensor::{Cone, SensorLayout, SensorSpec};
 pub use space::BoxSpace;
 pub use status::Status;
 pub use tof::{RingConfig, TofConfig};
+pub use twin::{Association, Twin, TwinConfig};
 pub use vec_env::VecEnv;
 pub use walk::{WalkStats, WalkStep};
 pub use zones::{MultizoneConfig, SensorKind, ZoneCell};
@@ -121,6 +128,7 @@ pub mod geometry {
 /// The names a step loop needs.
 pub mod prelude {
     pub use crate::{
-        Action, Env, EnvConfig, HumanPose, Info, Label, Observation, Reading, Step, VecEnv,
+        Action, Association, Env, EnvConfig, HumanPose, Info, Label, Observation, Reading, Step,
+        Twin, TwinConfig, VecEnv,
     };
 }

@@ -1,13 +1,13 @@
 //! [`SensorMonitor`]: the robot's own check of its readings before anything estimates from
 //! them. A time-of-flight range always carries noise, so a sensor whose returns stay flatter
 //! than its noise model allows, frame after frame, is stuck (a frozen output register, a
-//! covered or failed part): its readings are then reported as [`Label::Dropout`] — no evidence
-//! either way — until they vary again. Without it one stuck "human" return pins the detector,
+//! covered or failed part): its readings are then reported as [`Status::Dropout`] — no evidence
+//! either way — until they vary again. Without it one stuck return in front of the background pins the detector,
 //! and every tracker fed by it, to a phantom beside the sensor.
 
-use crate::label::Label;
 use crate::observation::Observation;
 use crate::sensor::SensorLayout;
+use crate::status::Status;
 
 /// Frames of history the test looks at.
 const WINDOW: usize = 10;
@@ -61,7 +61,7 @@ impl SensorMonitor {
     }
 
     /// Updates every sensor's history with `obs` and marks the readings of stuck sensors as
-    /// [`Label::Dropout`] (distance `max_range`). Returns how many were marked. Readings
+    /// [`Status::Dropout`] (distance `max_range`). Returns how many were marked. Readings
     /// beyond the layout's length are left alone.
     pub fn check(&mut self, obs: &mut Observation) -> usize {
         let mut marked = 0;
@@ -70,7 +70,7 @@ impl SensorMonitor {
             else {
                 break;
             };
-            if !r.label.is_return() || !r.distance.is_finite() {
+            if r.status != Status::Valid || !r.distance.is_finite() {
                 // A dropout or no return breaks the run of returns.
                 *h = History::default();
                 self.stuck[i] = false;
@@ -87,7 +87,7 @@ impl SensorMonitor {
                 var < (FLAT * sigma).powi(2)
             };
             if self.stuck[i] {
-                r.label = Label::Dropout;
+                r.status = Status::Dropout;
                 r.distance = spec.cone.max_range;
                 for k in 0..3 {
                     r.point[k] = r.origin[k] + r.distance * r.direction[k];
@@ -115,11 +115,11 @@ mod tests {
             if env.is_done() {
                 env.reset(None);
             }
-            // Sensor 7 freezes at 0.8 m, labelled human, from frame 100 on.
+            // Sensor 7 freezes at 0.8 m, a valid return, from frame 100 on.
             if k >= 100 {
                 let r = &mut obs.readings[7];
                 r.distance = 0.8;
-                r.label = Label::Human;
+                r.status = Status::Valid;
             }
             let n = mon.check(&mut obs);
             let frozen = mon.stuck()[7];
@@ -127,7 +127,7 @@ mod tests {
             if k >= 100 + WINDOW {
                 frozen_flags += frozen as usize;
                 frames += 1;
-                assert_eq!(obs.readings[7].label, Label::Dropout);
+                assert_eq!(obs.readings[7].status, Status::Dropout);
             }
         }
         assert_eq!(
@@ -149,7 +149,7 @@ mod tests {
             readings: vec![crate::Reading::default(); layout.len()],
             ..Observation::default()
         };
-        obs.readings[0].label = Label::Static;
+        obs.readings[0].status = Status::Valid;
         for k in 0..12 {
             let mut o = obs.clone();
             o.readings[0].distance = 1.0;

@@ -21,11 +21,6 @@ pub struct Observation {
 }
 
 impl Observation {
-    /// Number of readings labelled [`crate::Label::Human`].
-    pub fn human_returns(&self) -> usize {
-        self.readings.iter().filter(|r| r.is_human()).count()
-    }
-
     /// Copies `other` into `self`, reusing `self`'s buffer (no allocation once sized).
     pub fn copy_from(&mut self, other: &Observation) {
         self.readings.clone_from(&other.readings);

@@ -1,11 +1,11 @@
 //! [`Reading`]: one sensor's (or one zone's) output in one frame — what a real robot has: the
-//! measured range, the label, the sensor's status and reported range sigma, and the sensor's
-//! pose from its own kinematics, all in the world frame. No ground
-//! truth lives here: the true hit point of the return is in [`crate::Info::true_hits`].
+//! measured range, the sensor's status and reported range sigma, and the sensor's pose from its
+//! own kinematics, all in the world frame. No ground truth lives here: what the return hit is
+//! [`crate::Info::labels`] and where it really came from [`crate::Info::true_hits`]; telling the
+//! person from the background is the robot's own job ([`crate::Twin`]).
 
 use serde::{Deserialize, Serialize};
 
-use crate::label::Label;
 use crate::status::Status;
 
 /// One sensor's reading, in the world frame.
@@ -14,8 +14,6 @@ pub struct Reading {
     /// Measured distance (m), noise included, clamped to [0, max_range] as the sensor's output
     /// register is. `max_range` when there is no return or a dropout.
     pub distance: f32,
-    /// What the nearest return hit.
-    pub label: Label,
     /// Sensor origin, world frame (m).
     pub origin: [f32; 3],
     /// Unit centre direction of the sensor (its frame's +z), world frame; for a zone of a
@@ -38,11 +36,4 @@ pub struct Reading {
     /// hand-built reading): consumers then use the layout's noise model.
     #[serde(default)]
     pub sigma: f32,
-}
-
-impl Reading {
-    /// Whether this reading observes the human.
-    pub fn is_human(&self) -> bool {
-        self.label == Label::Human
-    }
 }

@@ -1102,8 +1102,10 @@ pub fn render_frame(env: &Env, px: u32) -> Figure {
             width,
         });
     }
-    for r in &env.observation().readings {
-        let end = if r.label == Label::NoReturn || r.label == Label::Dropout {
+    // A figure of the truth: the rays are coloured by what they really hit (`Info::labels`).
+    let labels = &env.info().labels;
+    for (r, &label) in env.observation().readings.iter().zip(labels) {
+        let end = if label == Label::NoReturn || label == Label::Dropout {
             let d = cfg.sensors.max_range;
             [
                 r.origin[0] + r.direction[0] * d,
@@ -1112,11 +1114,11 @@ pub fn render_frame(env: &Env, px: u32) -> Figure {
         } else {
             [r.point[0], r.point[1]]
         };
-        let width = if r.is_human() { 2.0 } else { 1.0 };
+        let width = if label == Label::Human { 2.0 } else { 1.0 };
         fig.shapes.push(Shape::Line {
             a: [r.origin[0], r.origin[1]],
             b: end,
-            color: label_color(r.label),
+            color: label_color(label),
             width,
         });
     }
@@ -1152,7 +1154,7 @@ pub fn render_frame(env: &Env, px: u32) -> Figure {
     fig.caption(format!(
         "t = {:.2} s, {} human returns, separation {:.2} m",
         info.time,
-        env.observation().human_returns(),
+        env.info().human_returns(),
         info.min_separation
     ));
     fig

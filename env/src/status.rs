@@ -13,8 +13,8 @@
 //! | 3 | [`Status::Dropout`] | — (no frame delivered: a bus error, a lost interrupt) | `max_range` |
 //!
 //! Out of range is no target: a return beyond the sensor's `max_range` gives `NoTarget`. An
-//! `Invalid` or `Dropout` reading is labelled [`crate::Label::Dropout`] (no evidence either way),
-//! so every consumer that reads labels treats it as it treats a dropout today.
+//! `Invalid` or `Dropout` reading carries no evidence either way: its truth label is
+//! [`crate::Label::Dropout`], and the [`crate::Twin`] classes it so from the status alone.
 
 use serde::{Deserialize, Serialize};
 

@@ -417,9 +417,9 @@ impl TofConfig {
 /// Turns a noise-free nearest return into a reading with the range model of `cone` (the
 /// reading's kind): no target beyond its range, bias and range noise, dropouts and invalid
 /// readings, the reported status and sigma; and fills the world-frame geometry. `link_pose` is
-/// the world pose of the sensor's link. Returns the true hit of the ray that
-/// returned (world frame, m; the reading's `point` when there is no return, a dropout or an
-/// invalid reading). Writes the reading into `out` field by field: built on the stack and
+/// the world pose of the sensor's link. Returns the truth of the reading: the true hit of the
+/// ray that returned (world frame, m; the reading's `point` when there is no return, a dropout
+/// or an invalid reading) and what it hit. Writes the reading into `out` field by field: built on the stack and
 /// copied, each reading cost a store-forwarding stall (31 % of the 48-ray scan's samples in
 /// `perf record`, the caller's copy inlined there).
 pub(crate) fn make_reading(
@@ -429,7 +429,7 @@ pub(crate) fn make_reading(
     ret: Option<Return>,
     rng: &mut StdRng,
     out: &mut Reading,
-) -> [f32; 3] {
+) -> ([f32; 3], Label) {
     let origin = link_pose.transform_point(sensor.origin);
     let dir = link_pose.transform_vector(sensor.rays[0]);
     // Draw the noise variates unconditionally so the random stream does not depend on what was
@@ -465,14 +465,13 @@ pub(crate) fn make_reading(
         _ => point,
     };
     out.distance = distance;
-    out.label = label;
     out.origin = origin.into();
     out.direction = dir.into();
     out.up = link_pose.transform_vector(sensor.up).into();
     out.point = point.into();
     out.status = status;
     out.sigma = cone.noise_sigma(distance);
-    hit.into()
+    (hit.into(), label)
 }
 
 #[cfg(test)]

@@ -46,7 +46,7 @@ fn ray_distance_equals_analytic_capsule_distance() {
     let (x, y) = point_from(&s, 1.2 + h.radius, 0.0);
     let obs = env.set_state(UPRIGHT, x, y).unwrap().clone();
     let r = obs.readings[3];
-    assert_eq!(r.label, Label::Human, "{r:?}");
+    assert_eq!(env.info().labels[3], Label::Human, "{r:?}");
     let expect = ray_vertical_capsule(
         v(r.origin),
         v(r.direction),
@@ -70,7 +70,8 @@ fn ray_distance_equals_analytic_capsule_distance() {
     );
     // Every human return of the frame agrees with the analytic capsule.
     let mut checked = 0;
-    for r in obs.readings.iter().filter(|r| r.is_human()) {
+    let labels = &env.info().labels;
+    for (r, _) in obs.readings.iter().zip(labels).filter(|(_, l)| **l == Label::Human) {
         let e = ray_vertical_capsule(
             v(r.origin),
             v(r.direction),
@@ -105,11 +106,11 @@ fn target_beyond_max_range_gives_no_return() {
     // Surface 1.95 m away: a return; 2.05 m: none.
     let (x, y) = point_from(&s, 1.95 + r_h, 0.0);
     let near = env.set_state(UPRIGHT, x, y).unwrap().readings[i];
-    assert_eq!(near.label, Label::Human);
+    assert_eq!(env.info().labels[i], Label::Human);
     assert!((near.distance - 1.95).abs() < 2e-3);
     let (x, y) = point_from(&s, 2.05 + r_h, 0.0);
     let far = env.set_state(UPRIGHT, x, y).unwrap().readings[i];
-    assert_eq!(far.label, Label::NoReturn, "{far:?}");
+    assert_eq!(env.info().labels[i], Label::NoReturn, "{far:?}");
     assert_eq!(far.distance, 2.0);
 }
 
@@ -133,7 +134,7 @@ fn cone_sees_a_target_inside_it_and_not_outside() {
         let r = env.set_state(UPRIGHT, x, y).unwrap().readings[5];
         let hit = env.info().true_hits[5];
         assert_eq!(
-            r.is_human(),
+            env.info().labels[5] == Label::Human,
             seen,
             "rays {rays}, yaw {yaw}: {r:?} (half-angle {half})"
         );
@@ -172,8 +173,9 @@ fn a_link_in_front_of_a_sensor_is_labelled_robot_not_human() {
             )
         });
         let obs = env.set_state(q, 1.9, 1.9).unwrap().clone();
+        let labels = env.info().labels.clone();
         for (i, r) in obs.readings.iter().enumerate() {
-            if r.label != Label::Robot || r.distance > 1.0 || r.direction[2].abs() > 0.3 {
+            if labels[i] != Label::Robot || r.distance > 1.0 || r.direction[2].abs() > 0.3 {
                 continue;
             }
             let (x, y) = point_from(r, r.distance + 0.3 + r_h, 0.0);
@@ -182,7 +184,7 @@ fn a_link_in_front_of_a_sensor_is_labelled_robot_not_human() {
             }
             let behind = env.set_state(q, x, y).unwrap().readings[i];
             assert_eq!(
-                behind.label,
+                env.info().labels[i],
                 Label::Robot,
                 "sensor {i}: the link in front must win: {behind:?}"
             );

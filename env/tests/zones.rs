@@ -38,9 +38,10 @@ fn every_reading_reports_the_status_and_sigma_of_its_model() {
         steps(cfg, 150, |env, step| {
             let layout = env.sensor_layout();
             assert_eq!(step.observation.readings.len(), layout.len());
-            for (r, spec) in step.observation.readings.iter().zip(&layout.sensors) {
+            let readings = step.observation.readings.iter().zip(&step.info.labels);
+            for ((r, label), spec) in readings.zip(&layout.sensors) {
                 let cone = &spec.cone;
-                match r.label {
+                match label {
                     Label::NoReturn => {
                         // Nothing within range: no target, at the sensor's max range.
                         assert_eq!(r.status, Status::NoTarget, "{name}: {r:?}");
@@ -206,11 +207,12 @@ fn a_target_placed_in_one_zone_returns_in_that_zone_only_at_the_analytic_distanc
     ];
     for q in poses {
         let obs = env.set_state(q, 1.9, 1.9).unwrap().clone();
+        let labels = env.info().labels.clone();
         for (k, zone) in obs.readings.iter().enumerate() {
             // A zone that sees the bare floor (not the arm) at 0.6 m or more: put the ball on
             // its centre ray, resting on the floor.
             let (o, d) = (zone.origin, zone.direction);
-            let floor_hit = zone.label == Label::Static && zone.point[2].abs() < 1e-3;
+            let floor_hit = labels[k] == Label::Static && zone.point[2].abs() < 1e-3;
             if !floor_hit || d[2] > -0.3 || zone.distance < 0.6 || zone.distance > 3.0 {
                 continue;
             }
@@ -220,13 +222,14 @@ fn a_target_placed_in_one_zone_returns_in_that_zone_only_at_the_analytic_distanc
                 continue;
             }
             let seen = env.set_state(q, c[0], c[1]).unwrap().clone();
+            let seen_labels = env.info().labels.clone();
             let block = k - k % zones;
             for (m, other) in seen.readings[block..block + zones].iter().enumerate() {
                 if block + m == k {
                     assert_eq!((other.origin, other.direction), (o, d));
                     let want = ray_sphere(o, d, c, r).expect("the centre ray hits the ball");
                     assert_eq!(
-                        other.label,
+                        seen_labels[block + m],
                         Label::Human,
                         "zone {m} of reading block {block}"
                     );
@@ -237,7 +240,7 @@ fn a_target_placed_in_one_zone_returns_in_that_zone_only_at_the_analytic_distanc
                     );
                 } else {
                     assert_ne!(
-                        other.label,
+                        seen_labels[block + m],
                         Label::Human,
                         "zone {m} sees the ball placed in zone {}",
                         k % zones

@@ -9,7 +9,7 @@
 //!   head's hemisphere. With one point (or collinear ones) the problem is underdetermined; a weak
 //!   prior toward the start picks the solution on the far side of the points from the sensors.
 
-use insideout_env::{Body, Observation};
+use insideout_env::{Body, Label, Observation};
 use serde::{Deserialize, Serialize};
 
 use crate::error::LearnError;
@@ -87,14 +87,20 @@ pub struct FloorHit {
     pub direction: [f32; 2],
 }
 
-/// The human-labelled hits of `obs`, floor-projected.
-pub fn floor_hits(obs: &Observation, cfg: &CircleFitConfig, out: &mut Vec<FloorHit>) {
+/// The hits of `obs` that `labels` (one per reading) class as the person, floor-projected.
+pub fn floor_hits(
+    obs: &Observation,
+    labels: &[Label],
+    cfg: &CircleFitConfig,
+    out: &mut Vec<FloorHit>,
+) {
     out.clear();
     out.extend(
         obs.readings
             .iter()
-            .filter(|r| r.is_human())
-            .map(|r| FloorHit {
+            .zip(labels)
+            .filter(|(_, l)| **l == Label::Human)
+            .map(|(r, _)| FloorHit {
                 point: [r.point[0], r.point[1]],
                 radius: cfg.body.radius_at(r.point[2]),
                 direction: [r.direction[0], r.direction[1]],
@@ -184,18 +190,24 @@ pub fn fit_circle(hits: &[FloorHit], start: [f32; 2], cfg: &CircleFitConfig) -> 
     [cx as f32, cy as f32]
 }
 
-/// The circle-fit detector on an observation: `None` without human returns.
-pub fn circle_fit(obs: &Observation, cfg: &CircleFitConfig) -> Option<[f32; 2]> {
+/// The circle-fit detector on an observation classed by `labels`: `None` without a reading
+/// classed as the person.
+pub fn circle_fit(obs: &Observation, labels: &[Label], cfg: &CircleFitConfig) -> Option<[f32; 2]> {
     let mut hits = Vec::new();
-    floor_hits(obs, cfg, &mut hits);
+    floor_hits(obs, labels, cfg, &mut hits);
     let start = pushed_out(&hits)?;
     Some(fit_circle(&hits, start, cfg))
 }
 
-/// The pushed-out-mean detector on an observation: `None` without human returns.
-pub fn pushed_out_mean(obs: &Observation, cfg: &CircleFitConfig) -> Option<[f32; 2]> {
+/// The pushed-out-mean detector on an observation classed by `labels`: `None` without a
+/// reading classed as the person.
+pub fn pushed_out_mean(
+    obs: &Observation,
+    labels: &[Label],
+    cfg: &CircleFitConfig,
+) -> Option<[f32; 2]> {
     let mut hits = Vec::new();
-    floor_hits(obs, cfg, &mut hits);
+    floor_hits(obs, labels, cfg, &mut hits);
     pushed_out(&hits)
 }
 

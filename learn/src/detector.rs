@@ -16,9 +16,10 @@ use std::str::FromStr;
 use burn::module::Module;
 use burn::store::ModuleRecord;
 use burn::tensor::Bytes;
-use insideout_env::Observation;
+use insideout_env::{Label, Observation};
 use serde::{Deserialize, Serialize};
 
+use crate::classed::Classed;
 use crate::circle_fit::{CircleFitConfig, fit_circle, floor_hits, pushed_out};
 use crate::error::LearnError;
 use crate::features::{FeatureSpec, FeatureTable, Layout, Standardiser};
@@ -210,8 +211,8 @@ impl Detector {
     pub fn train(
         kind: DetectorKind,
         fit: &CircleFitConfig,
-        train_data: &Dataset,
-        val_data: &Dataset,
+        train_data: Classed<'_>,
+        val_data: Classed<'_>,
         cfg: &TrainConfig,
         seed: u64,
     ) -> Result<Detector, LearnError> {
@@ -222,7 +223,7 @@ impl Detector {
             DetectorKind::CircleFit => Ok(Detector::CircleFit(fit)),
             DetectorKind::OracleCircleFit => Ok(Detector::OracleCircleFit(fit.for_true_hits())),
             DetectorKind::Network { layout, joints } => {
-                let spec = FeatureSpec::new(layout, joints, &train_data.meta.env.sensors, fit);
+                let spec = FeatureSpec::new(layout, joints, &train_data.data.meta.env.sensors, fit);
                 let tt = FeatureTable::build(&spec, train_data)?;
                 let vt = FeatureTable::build(&spec, val_data)?;
                 let t = train(&tt, &vt, cfg, seed)?;
@@ -258,29 +259,44 @@ impl Detector {
         }
     }
 
-    /// The person's floor position (x, y) in metres, world frame; `None` when the observation
-    /// has no human return, and also when it does not fit the detector's layout (use
-    /// [`Detector::try_predict`] to tell the two apart).
-    pub fn predict(&self, obs: &Observation) -> Option<[f32; 2]> {
-        self.try_predict(obs).ok().flatten()
+    /// The person's floor position (x, y) in metres, world frame, from `obs` with its readings
+    /// classed by `labels` (one per reading: the twin's association); `None` when no reading
+    /// is classed as the person, and also when the input does not fit the detector's layout
+    /// (use [`Detector::try_predict`] to tell the two apart).
+    pub fn predict(&self, obs: &Observation, labels: &[Label]) -> Option<[f32; 2]> {
+        self.try_predict(obs, labels).ok().flatten()
     }
 
     /// [`Detector::predict`], with a [`LearnError::Layout`] for an observation whose sensor count
-    /// differs from the one the network was trained on.
-    pub fn try_predict(&self, obs: &Observation) -> Result<Option<[f32; 2]>, LearnError> {
+    /// differs from the one the network was trained on, or classes that are not one per
+    /// reading.
+    pub fn try_predict(
+        &self,
+        obs: &Observation,
+        labels: &[Label],
+    ) -> Result<Option<[f32; 2]>, LearnError> {
+        if labels.len() != obs.readings.len() {
+            return Err(LearnError::Layout {
+                reason: format!(
+                    "{} classes for an observation of {} readings",
+                    labels.len(),
+                    obs.readings.len()
+                ),
+            });
+        }
         let mut hits = Vec::new();
         match self {
             Detector::PushedOut(c) => {
-                floor_hits(obs, c, &mut hits);
+                floor_hits(obs, labels, c, &mut hits);
                 Ok(pushed_out(&hits))
             }
             Detector::CircleFit(c) | Detector::OracleCircleFit(c) => {
-                floor_hits(obs, c, &mut hits);
+                floor_hits(obs, labels, c, &mut hits);
                 Ok(pushed_out(&hits).map(|s| fit_circle(&hits, s, c)))
             }
             Detector::Network(n) => {
                 let mut x = Vec::with_capacity(n.spec.dim());
-                let Some(base) = n.spec.extract(obs, &mut x, &mut hits)? else {
+                let Some(base) = n.spec.extract(obs, labels, &mut x, &mut hits)? else {
                     return Ok(None);
                 };
                 n.standardiser.apply(&mut x);
@@ -320,15 +336,19 @@ impl Detector {
         Ok(())
     }
 
-    /// Predictions for every frame of `data` (`None` where a frame has no human return), the
-    /// frames batched through the network (the same numbers as [`Detector::predict`] frame by
-    /// frame).
-    pub fn predict_dataset(&self, data: &Dataset) -> Result<Vec<Option<[f32; 2]>>, LearnError> {
+    /// Predictions for every frame of `classed` (`None` where no reading of a frame is classed
+    /// as the person), the frames batched through the network (the same numbers as
+    /// [`Detector::predict`] frame by frame).
+    pub fn predict_dataset(
+        &self,
+        classed: Classed<'_>,
+    ) -> Result<Vec<Option<[f32; 2]>>, LearnError> {
+        let data = classed.data;
         self.check_data(data)?;
         let mut out = vec![None; data.len()];
         match self {
             Detector::Network(n) => {
-                let mut t = FeatureTable::build(&n.spec, data)?;
+                let mut t = FeatureTable::build(&n.spec, classed)?;
                 n.standardiser.apply(&mut t.x);
                 let y = infer_plain(&n.plain, &t.x, &n.standardiser);
                 for ((&i, b), d) in t.frame.iter().zip(&t.base).zip(y) {
@@ -338,9 +358,9 @@ impl Detector {
             _ => {
                 let mut obs = Observation::default();
                 for (i, o) in out.iter_mut().enumerate() {
-                    if data.human_returns[i] > 0 {
+                    if classed.sees_person(i) {
                         data.observation_into(i, &mut obs);
-                        *o = self.try_predict(&obs)?;
+                        *o = self.try_predict(&obs, classed.frame(i))?;
                     }
                 }
             }

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::classed::Classed;
 use crate::detector::Detector;
 use crate::error::LearnError;
 use insideout_data::Dataset;
@@ -92,10 +93,11 @@ pub fn score(
     })
 }
 
-/// Runs `detector` over `data` and scores it.
-pub fn evaluate(detector: &Detector, data: &Dataset) -> Result<Evaluation, LearnError> {
-    let p = detector.predict_dataset(data)?;
-    score(&detector.kind().to_string(), data, &p)
+/// Runs `detector` over `classed` and scores it on the frames where the person truly gave a
+/// return (the truth's frame set, whatever the classes).
+pub fn evaluate(detector: &Detector, classed: Classed<'_>) -> Result<Evaluation, LearnError> {
+    let p = detector.predict_dataset(classed)?;
+    score(&detector.kind().to_string(), classed.data, &p)
 }
 
 /// The RMSE (m) of always answering the training targets' mean position: the floor any

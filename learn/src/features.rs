@@ -8,8 +8,10 @@
 //! | [`Layout::FloorHits`] | floor hit point x, y and a valid flag | — | 144 + 6 = 150 |
 //! | [`Layout::Residual`] | hit x, y relative to the circle fit, z, ray x, y, valid flag | fit x, y; fit − pushed-out mean; count | 288 + 5 + 6 = 299 |
 //!
-//! Non-human returns are masked out in every layout (the physics labels tell which returns are
-//! the person: the paper's data association). With `joints` the six joint angles (rad) follow.
+//! Returns not classed as the person are masked out in every layout. The classes come with
+//! the observation, one [`Label`] per reading: the robot's own association
+//! ([`insideout_env::Twin`]), or the simulator's truth for the `--oracle-labels` baselines.
+//! With `joints` the six joint angles (rad) follow.
 //!
 //! Per sensor means per reading: a multizone sensor's zones are readings. Past
 //! [`MAX_SLOTS`] readings (an 8×8 grid gives 64 per sensor) the point layouts keep
@@ -24,9 +26,10 @@
 use std::fmt;
 use std::str::FromStr;
 
-use insideout_env::{NUM_JOINTS, Observation};
+use insideout_env::{Label, NUM_JOINTS, Observation};
 use serde::{Deserialize, Serialize};
 
+use crate::classed::Classed;
 use crate::circle_fit::{CircleFitConfig, FloorHit, fit_circle, floor_hits, pushed_out};
 use crate::error::LearnError;
 
@@ -162,10 +165,17 @@ impl FeatureSpec {
     /// The readings of `obs` that fill the slots, in slot order (`None`: an empty slot). One
     /// per reading when `slots` is 0 (a non-human reading's slot is empty); else the human
     /// returns nearest `centre` on the floor, `slots` at most.
-    fn slot_readings(&self, obs: &Observation, centre: [f32; 2], out: &mut Vec<Option<usize>>) {
+    fn slot_readings(
+        &self,
+        obs: &Observation,
+        labels: &[Label],
+        centre: [f32; 2],
+        out: &mut Vec<Option<usize>>,
+    ) {
         out.clear();
+        let person = |i: usize| labels[i] == Label::Human;
         if self.slots == 0 || self.layout == Layout::Paper {
-            out.extend((0..obs.readings.len()).map(|i| obs.readings[i].is_human().then_some(i)));
+            out.extend((0..obs.readings.len()).map(|i| person(i).then_some(i)));
             return;
         }
         let d2 = |i: usize| {
@@ -174,7 +184,7 @@ impl FeatureSpec {
         };
         out.extend(
             (0..obs.readings.len())
-                .filter(|&i| obs.readings[i].is_human())
+                .filter(|&i| person(i))
                 .map(Some),
         );
         out.sort_by(|a, b| {
@@ -185,8 +195,18 @@ impl FeatureSpec {
         out.resize(self.slots, None);
     }
 
-    /// Checks that `obs` has the sensor count this spec was built for.
-    pub fn check(&self, obs: &Observation) -> Result<(), LearnError> {
+    /// Checks that `obs` has the sensor count this spec was built for, and `labels` one class
+    /// per reading.
+    pub fn check(&self, obs: &Observation, labels: &[Label]) -> Result<(), LearnError> {
+        if labels.len() != obs.readings.len() {
+            return Err(LearnError::Layout {
+                reason: format!(
+                    "{} classes for an observation of {} readings",
+                    labels.len(),
+                    obs.readings.len()
+                ),
+            });
+        }
         if obs.readings.len() != self.sensors {
             return Err(LearnError::Layout {
                 reason: format!(
@@ -200,17 +220,19 @@ impl FeatureSpec {
         Ok(())
     }
 
-    /// Appends the features of `obs` to `out` and returns the base the network's output is
-    /// added to ([0, 0] except for [`Layout::Residual`], where it is the circle fit). `None`
-    /// (and nothing appended) when `obs` has no human return. `hits` is scratch space.
+    /// Appends the features of `obs`, its readings classed by `labels`, to `out` and returns
+    /// the base the network's output is added to ([0, 0] except for [`Layout::Residual`],
+    /// where it is the circle fit). `None` (and nothing appended) when no reading is classed
+    /// as the person. `hits` is scratch space.
     pub fn extract(
         &self,
         obs: &Observation,
+        labels: &[Label],
         out: &mut Vec<f32>,
         hits: &mut Vec<FloorHit>,
     ) -> Result<Option<[f32; 2]>, LearnError> {
-        self.check(obs)?;
-        floor_hits(obs, &self.fit, hits);
+        self.check(obs, labels)?;
+        floor_hits(obs, labels, &self.fit, hits);
         let Some(start) = pushed_out(hits) else {
             return Ok(None);
         };
@@ -220,11 +242,11 @@ impl FeatureSpec {
             _ => start,
         };
         let mut slots = Vec::new();
-        self.slot_readings(obs, fit, &mut slots);
+        self.slot_readings(obs, labels, fit, &mut slots);
         let slot = |k: &Option<usize>| k.map(|i| &obs.readings[i]);
         match self.layout {
-            Layout::Paper => out.extend(obs.readings.iter().map(|r| {
-                if r.is_human() {
+            Layout::Paper => out.extend(obs.readings.iter().zip(labels).map(|(r, l)| {
+                if *l == Label::Human {
                     r.distance
                 } else {
                     self.max_range
@@ -360,7 +382,8 @@ impl Standardiser {
     }
 }
 
-/// A dataset turned into features: rows for the frames with at least one human return.
+/// A dataset turned into features: rows for the frames with at least one reading classed as
+/// the person.
 #[derive(Clone, Debug, Default)]
 pub struct FeatureTable {
     /// Feature rows, `dim` values each (not standardised).
@@ -376,8 +399,9 @@ pub struct FeatureTable {
 }
 
 impl FeatureTable {
-    /// Extracts the frames of `data` that have a human return.
-    pub fn build(spec: &FeatureSpec, data: &crate::Dataset) -> Result<FeatureTable, LearnError> {
+    /// Extracts the frames of `data` with a reading classed as the person.
+    pub fn build(spec: &FeatureSpec, classed: Classed<'_>) -> Result<FeatureTable, LearnError> {
+        let data = classed.data;
         let mut t = FeatureTable {
             dim: spec.dim(),
             ..FeatureTable::default()
@@ -395,11 +419,12 @@ impl FeatureTable {
         let mut obs = Observation::default();
         let mut hits = Vec::new();
         for i in 0..data.len() {
-            if data.human_returns[i] == 0 {
+            let frame = classed.frame(i);
+            if !frame.contains(&Label::Human) {
                 continue;
             }
             data.observation_into(i, &mut obs);
-            if let Some(base) = spec.extract(&obs, &mut t.x, &mut hits)? {
+            if let Some(base) = spec.extract(&obs, frame, &mut t.x, &mut hits)? {
                 let truth = data.truth(i);
                 t.y.extend_from_slice(&[truth[0] - base[0], truth[1] - base[1]]);
                 t.base.push(base);

@@ -1,10 +1,12 @@
 //! # insideout-learn
 //!
-//! From the env's labelled sensor readings to the person's floor position. The crate holds the
+//! From the env's sensor readings, classed by the robot's own association
+//! ([`insideout_env::Twin`]), to the person's floor position. The crate holds the
 //! feature layouts (the paper's 54 values, world or floor hit
 //! points, and hit points relative to a circle fit), geometric detectors (pushed-out mean,
 //! known-radius circle fit), the paper's burn network trained by hand with Nesterov SGD, the
-//! [`Detector`] that wraps them all behind `predict(&Observation)`, and the evaluation.
+//! [`Detector`] that wraps them all behind `predict(&Observation, &[Label])`, and the
+//! evaluation.
 //!
 //! The key choice: the default detector is not the paper's. The simulator knows every sensor's
 //! pose, so each human return is a world point on the person's surface; a circle of the known
@@ -18,19 +20,25 @@
 //!
 //! ```no_run
 //! use insideout_learn::prelude::*;
+//! use insideout_env::{Twin, TwinConfig};
 //! let env = insideout_env::EnvConfig::default();
 //! let data = Dataset::generate(&env, 20, 1, 0, |_, _| {})?;
 //! let s = data.split(&SplitConfig::default())?;
+//! // The robot's own association: its arm, its cell map, its sensors' noise model.
+//! let twin = Twin::new(&env.sensors.layout(), &env.robot, &TwinConfig::default())?;
+//! let (lt, lv, lx) = (s.train.associate(&twin)?, s.val.associate(&twin)?, s.test.associate(&twin)?);
 //! let fit = CircleFitConfig::default();
-//! let det = Detector::train(DetectorKind::BEST, &fit, &s.train, &s.val, &TrainConfig::default(), 7)?;
-//! let e = evaluate(&det, &s.test)?;
+//! let (train, val) = (Classed::new(&s.train, &lt)?, Classed::new(&s.val, &lv)?);
+//! let det = Detector::train(DetectorKind::BEST, &fit, train, val, &TrainConfig::default(), 7)?;
+//! let e = evaluate(&det, Classed::new(&s.test, &lx)?)?;
 //! println!("RMSE {:.3} m on {} frames", e.overall.rmse, e.overall.frames);
-//! # Ok::<(), insideout_learn::LearnError>(())
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 #![warn(missing_docs)]
 
 pub mod circle_fit;
+pub mod classed;
 pub mod detector;
 pub mod error;
 pub mod eval;
@@ -39,6 +47,7 @@ pub mod model;
 pub mod train;
 
 pub use circle_fit::CircleFitConfig;
+pub use classed::Classed;
 pub use detector::{Detector, DetectorKind, Network};
 pub use error::LearnError;
 pub use eval::{Evaluation, Rmse, evaluate, mean_baseline, score};
@@ -51,7 +60,7 @@ pub use train::{EpochStats, TrainConfig};
 /// The names a training script needs.
 pub mod prelude {
     pub use crate::{
-        CircleFitConfig, Dataset, Detector, DetectorKind, Evaluation, Layout, SplitConfig,
-        TrainConfig, evaluate,
+        CircleFitConfig, Classed, Dataset, Detector, DetectorKind, Evaluation, Layout,
+        SplitConfig, TrainConfig, evaluate,
     };
 }

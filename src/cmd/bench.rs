@@ -13,7 +13,9 @@ use anyhow::{Context, bail};
 use insideout::env::low_level::{self, bench_scene::mid_episode, bench_scene::per_physics_step};
 use insideout::env::prelude::*;
 use insideout::env::{ArmMode, CasterKind, Room};
-use insideout::learn::{CircleFitConfig, Dataset, Detector, DetectorKind, TrainConfig};
+use insideout::learn::{
+    CircleFitConfig, Classed, Dataset, Detector, DetectorKind, TrainConfig,
+};
 use insideout::track::{FrameInput, ParticleFilter, PfConfig, Tracker};
 use serde_json::{Map, Value, json};
 
@@ -254,11 +256,7 @@ fn filters(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
             [1.2 * a.cos(), 1.2 * a.sin()]
         };
         let per_s = rate(if n > 10_000 { secs * 2.0 } else { secs }, || {
-            pf.step(&FrameInput {
-                dt,
-                detection: Some(z()),
-                readings: &[],
-            })?;
+            pf.step(&FrameInput::detection(dt, Some(z())))?;
             Ok(())
         })?;
         if n == 1_000 {
@@ -285,35 +283,38 @@ fn detector(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
         ..TrainConfig::default()
     };
     let fit = CircleFitConfig::default();
-    let det = Detector::train(DetectorKind::BEST, &fit, &train, &val, &tc, 5)?;
+    let twin = Twin::new(&cfg.sensors.layout(), &cfg.robot, &TwinConfig::default())?;
+    let (lt, lv) = (train.associate(&twin)?, val.associate(&twin)?);
+    let (train, val) = (Classed::new(&train, &lt)?, Classed::new(&val, &lv)?);
+    let det = Detector::train(DetectorKind::BEST, &fit, train, val, &tc, 5)?;
     if let Detector::Network(n) = &det {
         f.insert("train_samples_per_s".into(), json!(n.samples_per_second));
     }
     // The same training with each batch split in two, a thread each (`train.shards = 2`).
     let sharded = TrainConfig { shards: 2, ..tc };
     if let Detector::Network(n) =
-        Detector::train(DetectorKind::BEST, &fit, &train, &val, &sharded, 5)?
+        Detector::train(DetectorKind::BEST, &fit, train, val, &sharded, 5)?
     {
         f.insert(
             "train_samples_per_s_2shards".into(),
             json!(n.samples_per_second),
         );
     }
-    let obs = (0..val.len())
-        .map(|i| val.observation(i))
-        .find(|o| o.human_returns() > 0)
+    let i = (0..val.data.len())
+        .find(|&i| val.sees_person(i))
         .context("no frame of the small dataset sees the person")?;
+    let obs = val.data.observation(i);
     let one = rate(secs, || {
-        std::hint::black_box(det.predict(&obs));
+        std::hint::black_box(det.predict(&obs, val.frame(i)));
         Ok(())
     })?;
     f.insert("detector_batch1_us".into(), json!(1e6 / one));
     let per_s = rate(secs, || {
-        std::hint::black_box(det.predict_dataset(&val)?);
+        std::hint::black_box(det.predict_dataset(val)?);
         Ok(())
     })?;
     f.insert(
-        format!("detector_batch{}_us", val.len()),
+        format!("detector_batch{}_us", val.data.len()),
         json!(1e6 / per_s),
     );
     Ok(())

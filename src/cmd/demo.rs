@@ -43,10 +43,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             episodes += 1;
         }
         env.step_into(&Action::Auto, &mut step)?;
+        // What each return truly hit (the simulator's labels, in `Info`).
         let mut human = false;
-        for r in &step.observation.readings {
-            counts[r.label as usize] += 1;
-            human |= r.is_human();
+        for l in &step.info.labels {
+            counts[*l as usize] += 1;
+            human |= *l == Label::Human;
         }
         seen += human as u64;
     }

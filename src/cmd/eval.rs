@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use insideout::learn::eval::POOLED_RETURNS;
 use insideout::learn::{
+    Classed,
     CircleFitConfig, Dataset, Detector, DetectorKind, Evaluation, SplitConfig, TrainConfig,
     evaluate, mean_baseline,
 };
@@ -32,12 +33,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let data = Dataset::load(&args.data)?;
     let s = data.split(&SplitConfig::default())?;
     drop(data);
-    let mut rows = vec![evaluate(&det, &s.test)?];
+    // The readings classed by the robot's own twin, as `insideout paper` does.
+    let twin = insideout::paper::association::dataset_twin(&s.test)?;
+    let lx = s.test.associate(&twin)?;
+    let test = Classed::new(&s.test, &lx)?;
+    let mut rows = vec![evaluate(&det, test)?];
     if args.baselines {
+        let (lt, lv) = (s.train.associate(&twin)?, s.val.associate(&twin)?);
+        let (train, val) = (Classed::new(&s.train, &lt)?, Classed::new(&s.val, &lv)?);
         for kind in [DetectorKind::CircleFit, DetectorKind::PushedOut] {
             let fit = CircleFitConfig::default();
-            let g = Detector::train(kind, &fit, &s.train, &s.val, &TrainConfig::default(), 0)?;
-            rows.push(evaluate(&g, &s.test)?);
+            let g = Detector::train(kind, &fit, train, val, &TrainConfig::default(), 0)?;
+            rows.push(evaluate(&g, test)?);
         }
         rows.push(mean_baseline(&s.train, &s.test)?);
     }

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use insideout::learn::{
+    Classed,
     CircleFitConfig, Dataset, Detector, DetectorKind, SplitConfig, TrainConfig, evaluate,
 };
 
@@ -77,10 +78,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     drop(data);
     let start = Instant::now();
     let fit = CircleFitConfig::default();
-    let det = Detector::train(kind, &fit, &s.train, &s.val, &cfg, args.seed)?;
+    // The readings classed by the robot's own twin, as `insideout paper` does.
+    let twin = insideout::paper::association::dataset_twin(&s.train)?;
+    let (lt, lv) = (s.train.associate(&twin)?, s.val.associate(&twin)?);
+    let (train, val) = (Classed::new(&s.train, &lt)?, Classed::new(&s.val, &lv)?);
+    let det = Detector::train(kind, &fit, train, val, &cfg, args.seed)?;
     let secs = start.elapsed().as_secs_f64();
     det.save(&args.out)?;
-    let val = evaluate(&det, &s.val)?;
+    let val = evaluate(&det, val)?;
     if let Detector::Network(n) = &det {
         for e in &n.history {
             println!(

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use insideout_data::{MAX_FRAMES, SplitConfig};
-use insideout_env::{ArmMode, EnvConfig, RobotConfig};
+use insideout_env::{ArmMode, EnvConfig, RobotConfig, TwinConfig};
 use insideout_learn::{CircleFitConfig, TrainConfig};
 use insideout_track::{KfConfig, PfConfig, RayPfConfig};
 use serde::{Deserialize, Serialize};
@@ -59,6 +59,13 @@ pub struct PaperConfig {
     /// multi-zone sensor would come close), to measure what the 25° cone's ambiguity costs.
     /// Default false.
     pub oracle_hits: bool,
+    /// The robot's background twin: how its readings are told apart (person, own arm, static
+    /// background) from its own geometry and the cell map, without the simulator's labels.
+    pub twin: TwinConfig,
+    /// Hand every detector and tracker the simulator's truth labels instead of the twin's
+    /// classes: a perfect person/background classifier no robot has, to measure what the
+    /// twin's errors cost. Default false.
+    pub oracle_labels: bool,
     /// Tell the detectors and trackers the simulated person's body and walk statistics
     /// exactly (the simulator's own values), instead of their own priors. Default false.
     pub matched_priors: bool,
@@ -127,6 +134,8 @@ impl Default for PaperConfig {
             ray_pf_exact: RayPfConfig::exact_cone(),
             threads: 0,
             oracle_hits: false,
+            twin: TwinConfig::default(),
+            oracle_labels: false,
             matched_priors: false,
             track_split: TrackSplit::Test,
             meas_sigma_per_detector_rmse: None,
@@ -159,6 +168,7 @@ impl PaperConfig {
         self.kf.validate().map_err(ctx("kf"))?;
         self.ray_pf.validate().map_err(ctx("ray_pf"))?;
         self.ray_pf_exact.validate().map_err(ctx("ray_pf_exact"))?;
+        self.twin.validate()?;
         let per_episode = self.env.episode.max_steps as usize + 1;
         if self.episodes < 3 || self.episodes.saturating_mul(per_episode) > MAX_FRAMES {
             return Err(Error::invalid(

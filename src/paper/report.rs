@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use insideout_learn::Evaluation;
 use serde::Serialize;
 
+use super::association::AssociationScore;
 use super::config::TrackSplit;
 use super::metrics::{FrameSet, Scores};
 
@@ -39,6 +40,8 @@ pub struct DetectorRow {
 pub struct PaperReport {
     /// Tracker scores (the best detector feeds the PF and KF).
     pub scores: Scores,
+    /// The twin's association of the held-out readings against the truth labels.
+    pub association: AssociationScore,
     /// Every detector on the held-out frames, best first.
     pub detectors: Vec<DetectorRow>,
     /// The chosen detector's evaluation (per number of human returns).
@@ -68,6 +71,17 @@ impl PaperReport {
         let mut m = serde_json::Map::new();
         let num = |x: f64| serde_json::json!(if x.is_finite() { Some(x) } else { None });
         m.insert("nn_rmse".into(), num(s.detector.value()));
+        let a = &self.association;
+        m.insert("assoc_person_precision".into(), num(a.person.precision));
+        m.insert("assoc_person_recall".into(), num(a.person.recall));
+        m.insert("assoc_arm_precision".into(), num(a.arm.precision));
+        m.insert("assoc_arm_recall".into(), num(a.arm.recall));
+        m.insert("assoc_background_precision".into(), num(a.background.precision));
+        m.insert("assoc_background_recall".into(), num(a.background.recall));
+        m.insert("assoc_person_as_background".into(), a.person_as_background.into());
+        m.insert("assoc_background_as_person".into(), a.background_as_person.into());
+        m.insert("assoc_person_as_arm".into(), a.person_as_arm.into());
+        m.insert("assoc_arm_as_person".into(), a.arm_as_person.into());
         for (k, name) in s.trackers.iter().enumerate() {
             m.insert(format!("{name}_rmse"), num(s.rmse(k, FrameSet::WithInput)));
             m.insert(

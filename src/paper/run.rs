@@ -7,11 +7,12 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use insideout_data::{Dataset, Splits};
-use insideout_env::{Label, Observation, SensorLayout, SensorMonitor};
-use insideout_learn::{Detector, DetectorKind, Evaluation, Layout, evaluate};
+use insideout_env::{Observation, SensorLayout, SensorMonitor};
+use insideout_learn::{Classed, Detector, DetectorKind, Evaluation, Layout, evaluate};
 use insideout_track::{Estimate, FrameInput};
 use rayon::prelude::*;
 
+use super::association::{self, AssociationScore};
 use super::config::{PaperConfig, TrackSplit};
 use super::figure;
 use super::metrics::{Frame, Scores, TrackPoint};
@@ -36,6 +37,8 @@ const PAPER_POINTS: DetectorKind = DetectorKind::Network {
 pub struct Trained {
     /// The simulated episodes, split by whole episodes (the oracle run's carry true hits).
     pub splits: Splits,
+    /// The twin's association of the held-out readings, scored against the truth labels.
+    pub association: AssociationScore,
     /// Every detector trained, scored on the held-out frames (`chosen` marks the best).
     pub detectors: Vec<DetectorRow>,
     /// The detector with the lowest validation RMSE (the oracle detector only in an oracle
@@ -73,6 +76,21 @@ pub fn simulate_and_train(cfg: &PaperConfig, seed: u64, progress: Progress<'_>) 
             "the split left no test episodes: raise episodes or lower split shares",
         ));
     }
+    // Association: the robot's twin classes every reading (the truth only for
+    // `oracle_labels`); the twin is scored on the held-out frames either way.
+    let twin = association::twin(cfg, &cfg.env.sensors.layout())?;
+    let twin_test = splits.test.associate(&twin)?;
+    let assoc_score = AssociationScore::new(&splits.test.truth_labels(), &twin_test);
+    let classes = |d: &Dataset| association::classes(cfg, d, &twin);
+    let (l_train, l_val) = (classes(&splits.train)?, classes(&splits.val)?);
+    let l_test = if cfg.oracle_labels {
+        association::oracle_labels(&splits.test)
+    } else {
+        twin_test
+    };
+    let train_set = Classed::new(&splits.train, &l_train)?;
+    let val_set = Classed::new(&splits.val, &l_val)?;
+    let test_set = Classed::new(&splits.test, &l_test)?;
     let simulated = start.elapsed().as_secs_f64();
 
     let mut kinds = vec![DetectorKind::BEST];
@@ -105,14 +123,18 @@ pub fn simulate_and_train(cfg: &PaperConfig, seed: u64, progress: Progress<'_>) 
             let det = Detector::train(
                 *kind,
                 &fit,
-                &splits.train,
-                &splits.val,
+                train_set,
+                val_set,
                 &cfg.train,
                 seed.wrapping_add(1),
             )?;
+            // The oracle detector's frames carry the true hits; their readings, and so their
+            // classes, are the same frames'.
             let (val, test) = match (kind, &oracle_val, &oracle_test) {
-                (DetectorKind::OracleCircleFit, Some(v), Some(t)) => (v, t),
-                _ => (&splits.val, &splits.test),
+                (DetectorKind::OracleCircleFit, Some(v), Some(t)) => {
+                    (Classed::new(v, &l_val)?, Classed::new(t, &l_test)?)
+                }
+                _ => (val_set, test_set),
             };
             let val = evaluate(&det, val)?.overall.rmse;
             let test = evaluate(&det, test)?;
@@ -146,6 +168,7 @@ pub fn simulate_and_train(cfg: &PaperConfig, seed: u64, progress: Progress<'_>) 
     let (_, best, best_val_rmse, best_eval) = detectors.swap_remove(chosen);
     Ok(Trained {
         splits,
+        association: assoc_score,
         detectors: rows,
         best,
         best_eval,
@@ -168,6 +191,7 @@ pub fn run(
     let start = Instant::now();
     let Trained {
         splits,
+        association,
         detectors: rows,
         best,
         best_eval,
@@ -258,6 +282,7 @@ pub fn run(
     let seconds = start.elapsed().as_secs_f64();
     Ok(PaperReport {
         scores,
+        association,
         detectors: rows,
         best: best_eval,
         test_episodes: estimates.len(),
@@ -289,9 +314,10 @@ pub struct EstimatedEpisode {
     pub frames: Vec<EstimatedFrame>,
 }
 
-/// Runs the robot's sensor monitor, `detector` and every tracker of [`build_trackers`] over
-/// each episode of `data`, frame by frame, from the observation columns alone: no truth column
-/// is read (a test scrambles them and checks the output is bit-identical). Trackers are reset
+/// Runs the robot's sensor monitor, its twin (the association), `detector` and every tracker
+/// of [`build_trackers`] over each episode of `data`, frame by frame, from the observation
+/// columns alone: no truth column is read (a test scrambles them, the labels included, and
+/// checks the output is bit-identical), except the truth labels with `cfg.oracle_labels`. Trackers are reset
 /// at each episode start with a seed derived from `seed` and the episode's position, so the
 /// episodes are tracked in parallel and the output is the same on any number of threads.
 /// `progress(done, total)` as episodes finish.
@@ -304,7 +330,9 @@ pub fn estimate(
     progress: &mut (dyn FnMut(usize, usize) + Send),
 ) -> Result<Vec<EstimatedEpisode>> {
     let data = &monitored(data, layout);
-    let detections = detector.predict_dataset(data)?;
+    let labels = association::classes(cfg, data, &association::twin(cfg, layout)?)?;
+    let classed = Classed::new(data, &labels)?;
+    let detections = detector.predict_dataset(classed)?;
     // Fail on a bad tracker config before any work is spread over threads.
     build_trackers(cfg, layout, seed)?;
     let episodes = data.episode_ranges();
@@ -320,7 +348,7 @@ pub fn estimate(
             for (k, (_, t)) in trackers.iter_mut().enumerate() {
                 t.reset(seed.wrapping_add(1000 * e as u64 + k as u64));
             }
-            let episode = track_episode(cfg, data, &detections, range.clone(), &mut trackers)?;
+            let episode = track_episode(cfg, classed, &detections, range.clone(), &mut trackers)?;
             if let Ok(mut r) = reporter.lock() {
                 let (report, done) = &mut *r;
                 *done += 1;
@@ -331,10 +359,10 @@ pub fn estimate(
         .collect()
 }
 
-/// Steps every tracker through the frames `range` of `data`, fed `detections`.
+/// Steps every tracker through the frames `range` of `classed`, fed `detections`.
 fn track_episode(
     cfg: &PaperConfig,
-    data: &Dataset,
+    classed: Classed<'_>,
     detections: &[Option<[f32; 2]>],
     range: std::ops::Range<usize>,
     trackers: &mut [(&'static str, Box<dyn insideout_track::Tracker>)],
@@ -343,11 +371,12 @@ fn track_episode(
     let mut obs = Observation::default();
     let mut frames = Vec::with_capacity(range.len());
     for i in range {
-        data.observation_into(i, &mut obs);
+        classed.data.observation_into(i, &mut obs);
         let input = FrameInput {
             dt,
             detection: detections[i],
             readings: &obs.readings,
+            labels: classed.frame(i),
         };
         let mut estimates = Vec::with_capacity(trackers.len());
         for (_, t) in trackers.iter_mut() {
@@ -363,7 +392,8 @@ fn track_episode(
 }
 
 /// `data` as the robot's [`SensorMonitor`] passes it on: each episode in time order, stuck
-/// sensors' readings turned into dropouts.
+/// sensors' readings turned into dropouts (status, distance and point; the truth columns are
+/// left as they were).
 pub fn monitored(data: &Dataset, layout: &SensorLayout) -> Dataset {
     let mut out = data.clone();
     let mut monitor = SensorMonitor::new(layout);
@@ -378,15 +408,10 @@ pub fn monitored(data: &Dataset, layout: &SensorLayout) -> Dataset {
             }
             for (k, r) in obs.readings.iter().enumerate() {
                 let j = i * s + k;
-                out.labels[j] = r.label.code();
+                out.statuses[j] = r.status.code();
                 out.distances[j] = r.distance;
                 out.points[3 * j..3 * j + 3].copy_from_slice(&r.point);
             }
-            out.human_returns[i] = obs
-                .readings
-                .iter()
-                .filter(|r| r.label == Label::Human)
-                .count() as u8;
         }
     }
     out

@@ -1,17 +1,23 @@
 //! The eyes the controller can be given. [`SensingEyes`] see only the robot's own
-//! [`Observation`] — through its [`SensorMonitor`], then the detector, then (for a tracker)
-//! the filter — and turn it into a [`Sight`]. The oracle is the one exception and is kept
-//! apart: [`oracle_sight`] is the only function here that reads [`Info`], and the closed loop
-//! calls it only for the oracle row (the upper bound).
+//! [`Observation`] — through its [`SensorMonitor`], then its [`Twin`] (which readings are the
+//! person), then the detector, then (for a tracker) the filter — and turn it into a [`Sight`].
+//! The oracle is the one exception and is kept apart: [`oracle_sight`] is the only function
+//! here that reads [`Info`], and the closed loop calls it only for the oracle row (the upper
+//! bound). With `oracle_labels` the eyes are handed the truth labels in the twin's place, for
+//! the row that measures what the twin's errors cost.
+//!
+//! No detection is not "nobody": a single-zone ranger that reports no return clears only its
+//! own cone, so the detector-alone eyes report [`Sight::Unknown`] (the blind cell's speed)
+//! whenever they have no detection.
 
-use insideout_env::{Info, Observation, SensorLayout, SensorMonitor};
+use insideout_env::{Association, Info, Label, Observation, SensorLayout, SensorMonitor, Twin};
 use insideout_learn::Detector;
 use insideout_track::{Estimate, FrameInput, Tracker};
 use serde::{Deserialize, Serialize};
 
 use super::controller::Sight;
 use crate::error::{Error, Result};
-use crate::paper::{PaperConfig, build_trackers};
+use crate::paper::{PaperConfig, association, build_trackers};
 
 /// Which eyes drive the controller, in table order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -26,7 +32,8 @@ pub enum EyesKind {
     /// The particle filter on the raw rays (continuous-cone model).
     RayPf,
     /// The detector alone, frame by frame, no memory: a detection is the person (with the
-    /// detector's validation RMSE as its spread), no detection means nobody is there.
+    /// detector's validation RMSE as its spread); without one the person could be anywhere
+    /// no cone covers, so the blind cell's speed.
     Detector,
     /// No sensing: the fixed speed at which `S_p` holds wherever the person may stand.
     Blind,
@@ -90,6 +97,9 @@ enum Sensing<'a> {
 /// Eyes that see only what the robot senses: the [`Observation`] of each frame.
 pub struct SensingEyes<'a> {
     monitor: SensorMonitor,
+    /// The robot's association; `None`: the truth labels are handed in (`oracle_labels`).
+    twin: Option<Twin>,
+    assoc: Association,
     sensing: Sensing<'a>,
     obs: Observation,
 }
@@ -130,8 +140,15 @@ impl<'a> SensingEyes<'a> {
                 Sensing::Tracker { detector, tracker }
             }
         };
+        let twin = if paper.oracle_labels {
+            None
+        } else {
+            Some(association::twin(paper, layout)?)
+        };
         Ok(SensingEyes {
             monitor: SensorMonitor::new(layout),
+            twin,
+            assoc: Association::default(),
             sensing,
             obs: Observation::default(),
         })
@@ -146,24 +163,41 @@ impl<'a> SensingEyes<'a> {
     }
 
     /// This frame's sight from the robot's observation alone, `dt` seconds after the last.
-    pub fn see(&mut self, obs: &Observation, dt: f32) -> Result<Sight> {
+    /// `truth_labels` is read only by eyes built with `oracle_labels` (the baseline row);
+    /// every other eyes classes the readings with its own twin.
+    pub fn see(&mut self, obs: &Observation, truth_labels: &[Label], dt: f32) -> Result<Sight> {
         if matches!(self.sensing, Sensing::Blind) {
             return Ok(Sight::Unknown);
         }
         // Stuck sensors become dropouts before anything estimates from them.
         self.obs.copy_from(obs);
         self.monitor.check(&mut self.obs);
+        match &self.twin {
+            Some(twin) => twin.associate(&self.obs, &mut self.assoc)?,
+            None => {
+                self.assoc.labels.clear();
+                self.assoc.labels.extend(truth_labels);
+                // A reading the monitor turned into a dropout stays one.
+                for (l, r) in self.assoc.labels.iter_mut().zip(&self.obs.readings) {
+                    if !matches!(r.status, insideout_env::Status::Valid | insideout_env::Status::NoTarget) {
+                        *l = Label::Dropout;
+                    }
+                }
+            }
+        }
+        let labels = &self.assoc.labels;
         match &mut self.sensing {
             Sensing::Tracker { detector, tracker } => {
                 let input = FrameInput {
                     dt,
-                    detection: detector.predict(&self.obs),
+                    detection: detector.predict(&self.obs, labels),
                     readings: &self.obs.readings,
+                    labels,
                 };
                 tracker.step(&input)?;
                 Ok(Sight::Person(tracker.estimate()))
             }
-            Sensing::Detector { detector, sigma } => Ok(match detector.predict(&self.obs) {
+            Sensing::Detector { detector, sigma } => Ok(match detector.predict(&self.obs, labels) {
                 Some([x, y]) => {
                     let mut cov = [[0.0; 4]; 4];
                     cov[0][0] = *sigma * *sigma;
@@ -173,7 +207,7 @@ impl<'a> SensingEyes<'a> {
                         cov,
                     })
                 }
-                None => Sight::Nobody,
+                None => Sight::Unknown,
             }),
             Sensing::Blind => Ok(Sight::Unknown),
         }

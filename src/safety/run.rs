@@ -365,7 +365,8 @@ pub fn run_episode(
             // The upper bound: the true person state. No other eyes reads `info`.
             None => oracle_sight(info),
             // What the robot senses, and nothing else.
-            Some(e) => e.see(obs, dt)?,
+            // (`info.labels` is read only by the `oracle_labels` baseline's eyes.)
+            Some(e) => e.see(obs, &info.labels, dt)?,
         };
         let decision = controller.decide(obs, &sight);
         // Scoring: the truth's S_p for the arm's actual joint speeds.

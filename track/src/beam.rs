@@ -99,18 +99,20 @@ pub(crate) struct Beam {
 }
 
 impl Beam {
-    /// The beam of reading `r` taken with cone `cone`; `grow` (m) widens its reach box (the
+    /// The beam of reading `r`, classed `label` (the twin's association, or the truth for the
+    /// oracle baselines), taken with cone `cone`; `grow` (m) widens its reach box (the
     /// largest body radius plus the lateral tolerance); `exact` (the body's heights) appends
     /// the cone's sampled rays that can meet a body to `rays`. `None` for readings that carry
     /// no evidence: dropouts, non-finite numbers and near-vertical rays.
     pub fn new(
         r: &Reading,
+        label: Label,
         cone: &Cone,
         grow: f32,
         exact: Option<Heights>,
         rays: &mut Vec<ConeRay>,
     ) -> Option<Beam> {
-        let human = match r.label {
+        let human = match label {
             Label::Human => true,
             Label::NoReturn | Label::Static | Label::Robot => false,
             Label::Dropout => return None,
@@ -132,7 +134,7 @@ impl Beam {
         // A return's range with the sensor's calibrated bias taken out (`true + bias_abs +
         // bias_rel · true`, inverted; no change for an unbiased sensor); "nothing within range"
         // stays at the range.
-        let d = if r.label.is_return() {
+        let d = if label.is_return() {
             ((d - cone.bias_abs) / (1.0 + cone.bias_rel)).max(0.0)
         } else {
             d

@@ -152,7 +152,8 @@ impl MeasurementModel for RayMeasurement {
         &self.cfg
     }
 
-    /// Uses `frame.readings` (any labels; empty: none arrived). With human returns the
+    /// Uses `frame.readings` with their classes `frame.labels` (empty: none arrived). With
+    /// returns classed as the person the
     /// evidence is anchored at their implied centre and gated; without, it only shapes the
     /// cloud (negative evidence) and never locks the filter.
     fn evidence(
@@ -162,7 +163,11 @@ impl MeasurementModel for RayMeasurement {
     ) -> Result<Evidence<RayLikelihood>, TrackError> {
         let l = self
             .model
-            .likelihood(frame.readings, Some((room, self.cfg.gate.reject_margin)))?;
+            .likelihood(
+                frame.readings,
+                frame.labels,
+                Some((room, self.cfg.gate.reject_margin)),
+            )?;
         if l.is_empty() {
             return Ok(Evidence::Nothing);
         }

@@ -20,7 +20,7 @@
 //!   returns whose floor point lies beyond the gate's margin outside the room (a person inside
 //!   the fence cannot have produced them).
 
-use insideout_env::{Body, Reading, Room, SensorLayout};
+use insideout_env::{Body, Label, Reading, Room, SensorLayout};
 use serde::{Deserialize, Serialize};
 
 use crate::beam::{Beam, ConeRay, Heights};
@@ -266,15 +266,17 @@ impl RayModel {
         &self.layout
     }
 
-    /// One frame's readings prepared as a likelihood. `room` and `reject_margin` (m) drop
-    /// human returns from outside the fence. An empty slice means no readings arrived (an
-    /// empty likelihood).
+    /// One frame's readings, each classed by `labels` (one per reading), prepared as a
+    /// likelihood. `room` and `reject_margin` (m) drop person returns from outside the fence.
+    /// An empty slice means no readings arrived (an empty likelihood).
     ///
     /// # Errors
-    /// [`TrackError::ReadingCount`] when the readings are neither empty nor one per sensor.
+    /// [`TrackError::ReadingCount`] when the readings are neither empty nor one per sensor, or
+    /// the classes are not one per reading.
     pub fn likelihood(
         &self,
         readings: &[Reading],
+        labels: &[Label],
         room: Option<(&Room, f32)>,
     ) -> Result<RayLikelihood, TrackError> {
         if !readings.is_empty() && readings.len() != self.layout.len() {
@@ -283,14 +285,20 @@ impl RayModel {
                 got: readings.len(),
             });
         }
+        if labels.len() != readings.len() {
+            return Err(TrackError::ReadingCount {
+                expected: readings.len(),
+                got: labels.len(),
+            });
+        }
         let exact = self.heights();
         // Beyond this a beam's lateral terms (Gaussian, logistic edge) are below 1%.
         let grow = self.cfg.body.radius_max + 3.0 * self.cfg.lateral_sigma.max(self.cfg.miss_sigma);
         let mut rays = Vec::new();
         let mut beams = Vec::with_capacity(readings.len());
         let (mut humans, mut zone_humans) = (0, 0);
-        for (r, spec) in readings.iter().zip(&self.layout.sensors) {
-            if r.is_human()
+        for ((r, &label), spec) in readings.iter().zip(labels).zip(&self.layout.sensors) {
+            if label == Label::Human
                 && let Some((room, margin)) = room
             {
                 // Written so that a NaN point counts as outside.
@@ -299,7 +307,7 @@ impl RayModel {
                     continue;
                 }
             }
-            let Some(b) = Beam::new(r, &spec.cone, grow, exact, &mut rays) else {
+            let Some(b) = Beam::new(r, label, &spec.cone, grow, exact, &mut rays) else {
                 continue;
             };
             // The sensor's reported sigma for this reading (a zone's own); a reading without
@@ -348,6 +356,7 @@ impl RayModel {
     pub fn log_likelihood(
         &self,
         readings: &[Reading],
+        labels: &[Label],
         x: f32,
         y: f32,
         radius: f32,
@@ -360,7 +369,7 @@ impl RayModel {
             vy: &[0.0],
             radius: &[radius],
         };
-        self.likelihood(readings, None)?.add(view, &mut l);
+        self.likelihood(readings, labels, None)?.add(view, &mut l);
         Ok(l[0])
     }
 
@@ -379,7 +388,8 @@ impl RayModel {
     ) -> Option<(f32, f32)> {
         let spec = self.layout.sensors.get(sensor)?;
         let mut rays = Vec::new();
-        let b = Beam::new(reading, &spec.cone, 0.0, self.heights(), &mut rays)?;
+        // The geometry of a return from the person, whatever the reading was classed.
+        let b = Beam::new(reading, Label::Human, &spec.cone, 0.0, self.heights(), &mut rays)?;
         if !b.exact {
             return Some(b.wedge(x, y, radius, self.cfg.body.height));
         }

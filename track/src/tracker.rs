@@ -3,7 +3,7 @@
 //! Each frame the caller hands every tracker the same [`FrameInput`]; each takes what it can
 //! use (a position tracker the detection, the ray filter the readings).
 
-use insideout_env::Reading;
+use insideout_env::{Label, Reading};
 
 use crate::error::TrackError;
 use crate::estimate::Estimate;
@@ -18,6 +18,9 @@ pub struct FrameInput<'a> {
     pub detection: Option<[f32; 2]>,
     /// This frame's raw readings in sensor-layout order (empty: none arrived).
     pub readings: &'a [Reading],
+    /// One class per reading: the robot's own association ([`insideout_env::Twin`]), or the
+    /// simulator's truth for the `--oracle-labels` baselines.
+    pub labels: &'a [Label],
 }
 
 impl<'a> FrameInput<'a> {
@@ -27,15 +30,17 @@ impl<'a> FrameInput<'a> {
             dt,
             detection,
             readings: &[],
+            labels: &[],
         }
     }
 
-    /// A frame that offers only readings.
-    pub fn readings(dt: f32, readings: &'a [Reading]) -> Self {
+    /// A frame that offers only readings, classed by `labels` (one per reading).
+    pub fn readings(dt: f32, readings: &'a [Reading], labels: &'a [Label]) -> Self {
         FrameInput {
             dt,
             detection: None,
             readings,
+            labels,
         }
     }
 }

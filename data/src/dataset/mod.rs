@@ -17,7 +17,6 @@
 //! | file | dtype | shape | meaning |
 //! |---|---|---|---|
 //! | `distances.npy` | f32 | [N, S] | measured range (m), `max_range` when no return |
-//! | `labels.npy` | u8 | [N, S] | [`Label::code`]: 0 no return, 1 human, 2 robot, 3 static, 4 dropout |
 //! | `points.npy` | f32 | [N, S, 3] | `origin + distance · direction`, world (m) |
 //! | `origins.npy` | f32 | [N, S, 3] | sensor origin, world (m) |
 //! | `directions.npy` | f32 | [N, S, 3] | unit centre-ray direction (sensor +z), world |
@@ -26,11 +25,16 @@
 //! | `sigmas.npy` | f32 | [N, S] | the range sigma the sensor reported (m) |
 //! | `joint_angles.npy` | f32 | [N, 6] | rad |
 //! | `joint_velocities.npy` | f32 | [N, 6] | rad/s |
-//! | `human_returns.npy` | u8 | [N] | readings labelled human (saturating at 255) |
 //! | `episodes.npy` | u32 | [N] | episode index from 0 |
 //! | `times.npy` | f32 | [N] | episode time (s) |
 //! | `poses.npy` | f32 | [N, 5] | truth: person x, y (m), heading (rad), vx, vy (m/s), world |
 //! | `true_hits.npy` | f32 | [N, S, 3] | truth: where each return really came from ([`Info::true_hits`]), world (m) |
+//! | `labels.npy` | u8 | [N, S] | truth: what each return hit ([`Info::labels`], [`Label::code`]: 0 no return, 1 human, 2 robot, 3 static, 4 dropout) |
+//! | `human_returns.npy` | u8 | [N] | truth: readings whose return came from the person (saturating at 255) |
+//!
+//! No real ranger reports a label: estimators class the readings with the robot's own
+//! [`insideout_env::Twin`] ([`Dataset::associate`]); the truth labels are for scoring, for the
+//! frame sets of the tables, and for the `--oracle-labels` baselines ([`Dataset::truth_labels`]).
 //!
 //! Files: this one (the columns and frame access), `generate.rs` (simulation), `split.rs`
 //! (whole-episode splits), `store.rs` (`.npy` + `meta.json` with checksums, and the checks on
@@ -42,7 +46,10 @@ mod store;
 
 use std::ops::Range;
 
-use insideout_env::{EnvConfig, HumanPose, Info, Label, NUM_JOINTS, Observation, Reading, Status};
+use insideout_env::{
+    Association, EnvConfig, EnvError, HumanPose, Info, Label, NUM_JOINTS, Observation, Reading,
+    Status, Twin,
+};
 use serde::{Deserialize, Serialize};
 
 pub use generate::MAX_FRAMES;
@@ -187,8 +194,6 @@ macro_rules! columns {
 columns! {
     /// \[N·S\] measured ranges (m).
     distances: f32, F32, "distances.npy", Width::Sensor(&[]), false;
-    /// \[N·S\] label codes ([`Label::code`]).
-    labels: u8, U8, "labels.npy", Width::Sensor(&[]), false;
     /// \[N·S·3\] centre-ray points, world (m).
     points: f32, F32, "points.npy", Width::Sensor(&[3]), false;
     /// \[N·S·3\] sensor origins, world (m).
@@ -205,8 +210,6 @@ columns! {
     joint_angles: f32, F32, "joint_angles.npy", Width::Frame(&[NUM_JOINTS]), false;
     /// \[N·6\] joint velocities (rad/s).
     joint_velocities: f32, F32, "joint_velocities.npy", Width::Frame(&[NUM_JOINTS]), false;
-    /// \[N\] readings labelled human.
-    human_returns: u8, U8, "human_returns.npy", Width::Frame(&[]), false;
     /// \[N\] episode index.
     episodes: u32, U32, "episodes.npy", Width::Frame(&[]), false;
     /// \[N\] episode time (s).
@@ -215,6 +218,10 @@ columns! {
     poses: f32, F32, "poses.npy", Width::Frame(&[5]), true;
     /// \[N·S·3\] truth: the true hit of each reading's return, world (m).
     true_hits: f32, F32, "true_hits.npy", Width::Sensor(&[3]), true;
+    /// \[N·S\] truth: what each return hit ([`Label::code`]).
+    labels: u8, U8, "labels.npy", Width::Sensor(&[]), true;
+    /// \[N\] truth: readings whose return came from the person.
+    human_returns: u8, U8, "human_returns.npy", Width::Frame(&[]), true;
 }
 
 impl Dataset {
@@ -260,7 +267,7 @@ impl Dataset {
     }
 
     /// Overwrites every ground-truth column with pseudo-random values (in ±10 m, from
-    /// `seed`): for tests that prove an estimator's output does not depend on the truth (it
+    /// `seed`; labels with random codes, person counts with random counts): for tests that prove an estimator's output does not depend on the truth (it
     /// must be bit-identical before and after). Scores against the scrambled truth are
     /// meaningless.
     pub fn scramble_truth(&mut self, seed: u64) {
@@ -273,10 +280,17 @@ impl Dataset {
             x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
             ((x ^ (x >> 31)) >> 40) as f32 / (1u64 << 24) as f32 * 20.0 - 10.0
         };
+        let codes = Label::ALL.len() as f32;
         for (c, v) in self.columns_mut() {
             match v {
                 ValuesMut::F32(v) if c.truth => v.iter_mut().for_each(|x| *x = next()),
-                _ if c.truth => unreachable!("truth columns are f32"),
+                ValuesMut::U8(v) if c.truth && c.file == "labels.npy" => v
+                    .iter_mut()
+                    .for_each(|x| *x = ((next() + 10.0) / 20.0 * codes).min(codes - 1.0) as u8),
+                ValuesMut::U8(v) if c.truth => v
+                    .iter_mut()
+                    .for_each(|x| *x = ((next() + 10.0) / 20.0 * 48.0) as u8),
+                _ if c.truth => unreachable!("truth columns are f32 or u8"),
                 _ => {}
             }
         }
@@ -293,9 +307,10 @@ impl Dataset {
     pub fn push(&mut self, obs: &Observation, info: &Info, episode: u32) {
         debug_assert_eq!(obs.readings.len(), self.meta.sensors);
         debug_assert_eq!(info.true_hits.len(), self.meta.sensors);
+        debug_assert_eq!(info.labels.len(), self.meta.sensors);
+        self.labels.extend(info.labels.iter().map(|l| l.code()));
         for r in &obs.readings {
             self.distances.push(r.distance);
-            self.labels.push(r.label.code());
             self.points.extend_from_slice(&r.point);
             self.origins.extend_from_slice(&r.origin);
             self.directions.extend_from_slice(&r.direction);
@@ -307,7 +322,7 @@ impl Dataset {
         self.joint_velocities
             .extend_from_slice(&obs.joint_velocities);
         self.human_returns
-            .push(obs.human_returns().min(u8::MAX as usize) as u8);
+            .push(info.human_returns().min(u8::MAX as usize) as u8);
         self.episodes.push(episode);
         self.times.push(obs.time);
         let h = &info.human;
@@ -340,8 +355,6 @@ impl Dataset {
             let v3 = |a: &[f32]| [a[3 * j], a[3 * j + 1], a[3 * j + 2]];
             *r = Reading {
                 distance: self.distances[j],
-                // Codes were validated on load and are written by `push` only.
-                label: Label::from_code(self.labels[j]).unwrap_or(Label::Dropout),
                 origin: v3(&self.origins),
                 direction: v3(&self.directions),
                 up: v3(&self.ups),
@@ -362,6 +375,32 @@ impl Dataset {
         let mut o = Observation::default();
         self.observation_into(i, &mut o);
         o
+    }
+
+    /// Every reading's truth label, frame-major (N·S): what the scorers and the
+    /// `--oracle-labels` baselines read. No estimator of the robot may.
+    pub fn truth_labels(&self) -> Vec<Label> {
+        // Codes were validated on load and are written by `push` only.
+        self.labels
+            .iter()
+            .map(|&c| Label::from_code(c).unwrap_or(Label::Dropout))
+            .collect()
+    }
+
+    /// Every reading classed by the robot's own `twin`, frame-major (N·S), from the
+    /// observation columns alone.
+    ///
+    /// # Errors
+    /// [`EnvError::ReadingCount`] when the twin was built for another layout.
+    pub fn associate(&self, twin: &Twin) -> Result<Vec<Label>, EnvError> {
+        let mut out = Vec::with_capacity(self.len() * self.sensors());
+        let (mut obs, mut a) = (Observation::default(), Association::default());
+        for i in 0..self.len() {
+            self.observation_into(i, &mut obs);
+            twin.associate(&obs, &mut a)?;
+            out.extend_from_slice(&a.labels);
+        }
+        Ok(out)
     }
 
     /// Frame `i`'s ground-truth pose of the person.

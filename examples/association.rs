@@ -1,0 +1,50 @@
+//! The twin's association against the truth labels on freshly generated episodes, for a sweep
+//! of foreground margins: how the default `twin.k_sigma` was chosen (on episodes of their own
+//! seed, never the paper's held-out ones).
+//!
+//! ```sh
+//! cargo run --release --example association -- [episodes] [seed]
+//! ```
+
+use insideout::data::Dataset;
+use insideout::env::{ArmMode, EnvConfig, Twin, TwinConfig};
+use insideout::paper::association::AssociationScore;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let episodes: usize = args.next().map_or(Ok(10), |a| a.parse())?;
+    let seed: u64 = args.next().map_or(Ok(4242), |a| a.parse())?;
+    let mut env = EnvConfig::default();
+    env.robot.mode = ArmMode::Kinematic;
+    let data = Dataset::generate(&env, episodes, seed, 0, |_, _| {})?;
+    let truth = data.truth_labels();
+    println!(
+        "{episodes} episodes (seed {seed}), {} frames, {} readings",
+        data.len(),
+        truth.len()
+    );
+    println!(
+        "{:>7} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8}",
+        "k_sigma", "person P", "person R", "arm P", "arm R", "p->bg", "bg->p", "p->arm", "arm->p"
+    );
+    for k in [1.0f32, 1.5, 2.0, 2.5, 3.0] {
+        let cfg = TwinConfig {
+            k_sigma: k,
+            ..TwinConfig::default()
+        };
+        let twin = Twin::new(&env.sensors.layout(), &env.robot, &cfg)?;
+        let s = AssociationScore::new(&truth, &data.associate(&twin)?);
+        println!(
+            "{k:>7.1} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>8} {:>8} {:>8} {:>8}",
+            s.person.precision,
+            s.person.recall,
+            s.arm.precision,
+            s.arm.recall,
+            s.person_as_background,
+            s.background_as_person,
+            s.person_as_arm,
+            s.arm_as_person
+        );
+    }
+    Ok(())
+}

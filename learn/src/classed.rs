@@ -1,0 +1,50 @@
+//! [`Classed`]: a dataset with one class per reading — what a detector trains on, predicts and
+//! is scored on. The classes are the robot's own association of the readings (the
+//! [`insideout_env::Twin`]'s, from [`Dataset::associate`]) or, for the `--oracle-labels`
+//! baselines, the simulator's truth ([`Dataset::truth_labels`]); the detector never reads the
+//! dataset's label column itself.
+
+use insideout_data::Dataset;
+use insideout_env::Label;
+
+use crate::error::LearnError;
+
+/// A dataset and the classes of its readings (N·S, frame-major).
+#[derive(Clone, Copy, Debug)]
+pub struct Classed<'a> {
+    /// The frames.
+    pub data: &'a Dataset,
+    /// One class per reading of every frame, frame-major.
+    pub labels: &'a [Label],
+}
+
+impl<'a> Classed<'a> {
+    /// `data` with `labels`, checked to hold one class per reading.
+    ///
+    /// # Errors
+    /// [`LearnError::Layout`] when `labels` is not `data.len() × data.sensors()` long.
+    pub fn new(data: &'a Dataset, labels: &'a [Label]) -> Result<Classed<'a>, LearnError> {
+        if labels.len() != data.len() * data.sensors() {
+            return Err(LearnError::Layout {
+                reason: format!(
+                    "{} classes for {} frames of {} readings",
+                    labels.len(),
+                    data.len(),
+                    data.sensors()
+                ),
+            });
+        }
+        Ok(Classed { data, labels })
+    }
+
+    /// Frame `i`'s classes.
+    pub fn frame(&self, i: usize) -> &'a [Label] {
+        let s = self.data.sensors();
+        &self.labels[i * s..(i + 1) * s]
+    }
+
+    /// Whether frame `i` has a reading classed as the person.
+    pub fn sees_person(&self, i: usize) -> bool {
+        self.frame(i).contains(&Label::Human)
+    }
+}
