@@ -1,4 +1,6 @@
-//! A plain `env.step()` loop: steps per second and how often the person is seen.
+//! A plain `env.step()` loop: steps per second, and how often the person is seen — by the
+//! robot's own association (its [`Twin`]: arm model, cell map, the sensors' noise) against the
+//! simulator's truth labels (`info.labels`, which no real sensor reports).
 //!
 //! `cargo run --release --example step_loop [-- STEPS]`
 
@@ -13,10 +15,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .map_err(|_| format!("STEPS must be a whole number, got {s:?}"))?,
         None => 20_000,
     };
-    let mut env = Env::new(EnvConfig::default())?;
+    let cfg = EnvConfig::default();
+    let twin = Twin::new(&cfg.sensors.layout(), &cfg.robot, &TwinConfig::default())?;
+    let mut assoc = Association::default();
+    let mut env = Env::new(cfg)?;
     let mut step = Step::default();
     env.reset(Some(0));
     let (mut seen, mut human_returns, mut episodes) = (0u64, 0u64, 1u64);
+    let (mut twin_returns, mut both) = (0u64, 0u64);
     let start = Instant::now();
     for _ in 0..steps {
         if env.is_done() {
@@ -24,9 +30,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             episodes += 1;
         }
         env.step_into(&Action::Auto, &mut step)?;
-        let n = step.observation.human_returns() as u64;
+        twin.associate(&step.observation, &mut assoc)?;
+        let n = step.info.human_returns() as u64;
         human_returns += n;
         seen += (n > 0) as u64;
+        twin_returns += assoc.person_returns() as u64;
+        both += assoc
+            .labels
+            .iter()
+            .zip(&step.info.labels)
+            .filter(|(a, t)| **a == Label::Human && **t == Label::Human)
+            .count() as u64;
     }
     let secs = start.elapsed().as_secs_f64();
     let cfg = env.config();
@@ -44,6 +58,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         human_returns as f64 / steps as f64,
         cfg.sensors.num_sensors(),
         cfg.sensors.rays_per_sensor
+    );
+    println!(
+        "  the twin's person class: precision {:.4}, recall {:.4} against the truth labels",
+        both as f64 / twin_returns.max(1) as f64,
+        both as f64 / human_returns.max(1) as f64
     );
     Ok(())
 }

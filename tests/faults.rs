@@ -1,5 +1,5 @@
-//! Faults in the sensing chain, end to end, with the robot's sensor monitor and the default
-//! detector (the residual network, trained once on a small clean dataset) feeding the paper's
+//! Faults in the sensing chain, end to end, with the robot's sensor monitor, its twin (the
+//! association) and the default detector (the residual network, trained once on a small clean dataset) feeding the paper's
 //! trackers, as in the pipeline: every sensor dropping
 //! out for 4 s, all 48 seeing nothing, a stuck sensor, and ten times the range noise. Every
 //! tracker keeps a finite estimate inside the room; where a fault removes information its
@@ -11,8 +11,10 @@ use std::sync::OnceLock;
 
 use insideout::data::Dataset;
 use insideout::env::prelude::*;
-use insideout::env::{Label, Room, SensorMonitor};
-use insideout::learn::{CircleFitConfig, Detector, DetectorKind, SplitConfig, TrainConfig};
+use insideout::env::{Association, Room, SensorMonitor, Status};
+use insideout::learn::{
+    CircleFitConfig, Classed, Detector, DetectorKind, SplitConfig, TrainConfig,
+};
 use insideout::track::{
     FrameInput, KalmanFilter, KfConfig, ParticleFilter, PfConfig, RayParticleFilter, RayPfConfig,
     Tracker,
@@ -34,8 +36,20 @@ fn detector() -> &'static Detector {
             ..TrainConfig::default()
         };
         let fit = CircleFitConfig::default();
-        Detector::train(DetectorKind::BEST, &fit, &s.train, &s.val, &tc, 1).unwrap()
+        let twin = twin(&cfg);
+        let (lt, lv) = (
+            s.train.associate(&twin).unwrap(),
+            s.val.associate(&twin).unwrap(),
+        );
+        let train = Classed::new(&s.train, &lt).unwrap();
+        let val = Classed::new(&s.val, &lv).unwrap();
+        Detector::train(DetectorKind::BEST, &fit, train, val, &tc, 1).unwrap()
     })
+}
+
+/// The robot's own association for `cfg`'s arm and sensors.
+fn twin(cfg: &EnvConfig) -> Twin {
+    Twin::new(&cfg.sensors.layout(), &cfg.robot, &TwinConfig::default()).unwrap()
 }
 
 /// What one tracker reports on one frame.
@@ -66,6 +80,8 @@ fn run(
         ),
     ];
     let mut monitor = SensorMonitor::new(&layout);
+    let twin = twin(cfg);
+    let mut assoc = Association::default();
     let dt = cfg.physics.sensor_period;
     let (mut outs, mut truths) = (Vec::new(), Vec::new());
     let mut step = Step::default();
@@ -76,10 +92,12 @@ fn run(
             fault(&mut obs);
         }
         monitor.check(&mut obs);
+        twin.associate(&obs, &mut assoc).unwrap();
         let input = FrameInput {
             dt,
-            detection: detector().predict(&obs),
+            detection: detector().predict(&obs, &assoc.labels),
             readings: &obs.readings,
+            labels: &assoc.labels,
         };
         let o: [Out; 3] = std::array::from_fn(|k| {
             trackers[k].step(&input).unwrap();
@@ -131,7 +149,7 @@ fn dropout_for_seconds_grows_uncertainty() {
     // 4 s of every sensor reporting a dropout (no evidence at all), starting at 6 s.
     let (outs, _) = run(&cfg, 400, 200..333, &|o| {
         for r in &mut o.readings {
-            r.label = Label::Dropout;
+            r.status = Status::Dropout;
             r.distance = 2.0;
         }
     });
@@ -150,7 +168,7 @@ fn all_sensors_seeing_nothing_keeps_trackers_in_the_room() {
     let cfg = EnvConfig::default();
     let (outs, _) = run(&cfg, 400, 200..333, &|o| {
         for r in &mut o.readings {
-            r.label = Label::NoReturn;
+            r.status = Status::NoTarget;
             r.distance = 2.0;
         }
     });
@@ -170,11 +188,12 @@ fn all_sensors_seeing_nothing_keeps_trackers_in_the_room() {
 fn a_stuck_sensor_costs_at_most_a_quarter_more_than_the_clean_error() {
     let cfg = EnvConfig::default();
     let clean = run(&cfg, 600, 0..0, &|_| {});
-    // Sensor 5 reports a constant 0.8 m "human" return for the whole episode.
+    // Sensor 5 reports a constant, valid 0.8 m return for the whole episode (in front of any
+    // background: the twin alone would class it as the person).
     let stuck = run(&cfg, 600, 0..600, &|o| {
         let r = &mut o.readings[5];
         r.distance = 0.8;
-        r.label = Label::Human;
+        r.status = Status::Valid;
         for k in 0..3 {
             r.point[k] = r.origin[k] + 0.8 * r.direction[k];
         }

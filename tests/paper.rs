@@ -6,8 +6,29 @@
 
 use insideout::data::Dataset;
 use insideout::env::EnvConfig;
-use insideout::learn::{CircleFitConfig, Detector, DetectorKind, SplitConfig, TrainConfig};
+use insideout::env::{Twin, TwinConfig};
+use insideout::learn::{
+    CircleFitConfig, Classed, Detector, DetectorKind, SplitConfig, TrainConfig,
+};
 use insideout::paper::{self, PaperConfig};
+
+/// The detector `kind` trained on `s`'s training and validation splits, its readings classed
+/// by the robot's twin for `env`.
+fn trained(
+    kind: DetectorKind,
+    env: &EnvConfig,
+    s: &insideout::data::Splits,
+    tc: &TrainConfig,
+) -> Detector {
+    let twin = Twin::new(&env.sensors.layout(), &env.robot, &TwinConfig::default()).unwrap();
+    let (lt, lv) = (
+        s.train.associate(&twin).unwrap(),
+        s.val.associate(&twin).unwrap(),
+    );
+    let train = Classed::new(&s.train, &lt).unwrap();
+    let val = Classed::new(&s.val, &lv).unwrap();
+    Detector::train(kind, &CircleFitConfig::default(), train, val, tc, 1).unwrap()
+}
 
 /// 40 episodes of 30 s (6 held out), the default detector and trackers; the paper's own
 /// networks are left out to keep the run short. (At 20 episodes the residual network is no
@@ -145,24 +166,40 @@ fn estimates_do_not_depend_on_any_truth_column() {
         epochs: 3,
         ..TrainConfig::default()
     };
-    let det = Detector::train(
-        DetectorKind::BEST,
-        &CircleFitConfig::default(),
-        &s.train,
-        &s.val,
-        &tc,
-        1,
-    )
-    .unwrap();
+    let det = trained(DetectorKind::BEST, &env, &s, &tc);
     let layout = env.sensors.layout();
     let cfg = PaperConfig { env, ..cfg };
     let clean = paper::estimate(&cfg, &s.test, &det, &layout, 5, &mut |_, _| {}).unwrap();
     let mut scrambled = s.test.clone();
     scrambled.scramble_truth(11);
     assert_ne!(scrambled.poses, s.test.poses);
+    // The truth labels too: a different label on most readings, and a different person count.
+    let changed = (scrambled.labels.iter())
+        .zip(&s.test.labels)
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        changed > s.test.labels.len() / 2,
+        "{changed} labels changed"
+    );
+    assert_ne!(scrambled.human_returns, s.test.human_returns);
     let again = paper::estimate(&cfg, &scrambled, &det, &layout, 5, &mut |_, _| {}).unwrap();
     assert_eq!(clean, again, "an estimator read a truth column");
     assert!(clean[0].frames.iter().any(|f| f.detection.is_some()));
+    // The same detector trained on the scrambled training split: bit for bit the same model,
+    // its readings classed by the twin alone.
+    let mut s2 = s.clone();
+    s2.train.scramble_truth(12);
+    s2.val.scramble_truth(13);
+    // (The targets are truth: training on scrambled poses must give another model, so only the
+    // labels are scrambled here.)
+    s2.train.poses.clone_from(&s.train.poses);
+    s2.val.poses.clone_from(&s.val.poses);
+    s2.train.true_hits.clone_from(&s.train.true_hits);
+    s2.val.true_hits.clone_from(&s.val.true_hits);
+    let det2 = trained(DetectorKind::BEST, &cfg.env, &s2, &tc);
+    let again = paper::estimate(&cfg, &s.test, &det2, &layout, 5, &mut |_, _| {}).unwrap();
+    assert_eq!(clean, again, "training read the truth labels");
 }
 
 /// The held-out episodes are tracked in parallel; each tracker is reset per episode with its
@@ -173,15 +210,7 @@ fn estimates_are_the_same_on_one_thread_or_two() {
     env.episode.max_steps = 200;
     let data = Dataset::generate(&env, 5, 21, 2, |_, _| {}).unwrap();
     let s = data.split(&SplitConfig::default()).unwrap();
-    let det = Detector::train(
-        DetectorKind::CircleFit,
-        &CircleFitConfig::default(),
-        &s.train,
-        &s.val,
-        &TrainConfig::default(),
-        1,
-    )
-    .unwrap();
+    let det = trained(DetectorKind::CircleFit, &env, &s, &TrainConfig::default());
     let layout = env.sensors.layout();
     let cfg = PaperConfig {
         env,

@@ -61,7 +61,7 @@ fn a_million_physics_steps_stay_physical() {
                 Vector::new(p.x, p.y, h.radius),
                 Vector::new(p.x, p.y, h.height - h.radius),
             );
-            for rd in &o.readings {
+            for (rd, label) in o.readings.iter().zip(&s.info.labels) {
                 assert!(
                     rd.distance.is_finite()
                         && rd.distance >= 0.0
@@ -77,7 +77,7 @@ fn a_million_physics_steps_stay_physical() {
                 let origin = Vector::from(rd.origin);
                 if segment_distance(origin, origin, axis.0, axis.1) < h.radius - 1e-3 {
                     // Documented: a sensor inside the person reads 0 m (plus the noise floor), Human.
-                    assert_eq!(rd.label, Label::Human, "sensor inside the person: {rd:?}");
+                    assert_eq!(*label, Label::Human, "sensor inside the person: {rd:?}");
                     assert!(rd.distance <= 5.0 * cfg.sensors.noise_abs + 1e-6, "{rd:?}");
                     inside_readings += 1;
                 }

@@ -342,9 +342,9 @@ impl Field {
     fn shape_range(&self, s: &CellShape) -> f32 {
         match *s {
             CellShape::Plane { normal, offset } => self.plane_range(normal, offset),
-            CellShape::Capsule { a, b, radius } => {
-                self.capsule_span(a, b, radius).map_or(f32::INFINITY, |s| s.0)
-            }
+            CellShape::Capsule { a, b, radius } => self
+                .capsule_span(a, b, radius)
+                .map_or(f32::INFINITY, |s| s.0),
         }
     }
 
@@ -530,13 +530,18 @@ mod tests {
         obs.readings.pop();
         assert!(matches!(
             twin.associate(&obs, &mut out),
-            Err(EnvError::ReadingCount { expected: 48, got: 47 })
+            Err(EnvError::ReadingCount {
+                expected: 48,
+                got: 47
+            })
         ));
         let bad = TwinConfig {
             k_sigma: f32::NAN,
             ..TwinConfig::default()
         };
-        let e = Twin::new(&layout, &cfg.robot, &bad).unwrap_err().to_string();
+        let e = Twin::new(&layout, &cfg.robot, &bad)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("twin.k_sigma"), "{e}");
     }
 }

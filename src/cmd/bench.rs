@@ -13,9 +13,7 @@ use anyhow::{Context, bail};
 use insideout::env::low_level::{self, bench_scene::mid_episode, bench_scene::per_physics_step};
 use insideout::env::prelude::*;
 use insideout::env::{ArmMode, CasterKind, Room};
-use insideout::learn::{
-    CircleFitConfig, Classed, Dataset, Detector, DetectorKind, TrainConfig,
-};
+use insideout::learn::{CircleFitConfig, Classed, Dataset, Detector, DetectorKind, TrainConfig};
 use insideout::track::{FrameInput, ParticleFilter, PfConfig, Tracker};
 use serde_json::{Map, Value, json};
 

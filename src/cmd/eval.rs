@@ -5,9 +5,8 @@ use std::path::PathBuf;
 
 use insideout::learn::eval::POOLED_RETURNS;
 use insideout::learn::{
-    Classed,
-    CircleFitConfig, Dataset, Detector, DetectorKind, Evaluation, SplitConfig, TrainConfig,
-    evaluate, mean_baseline,
+    CircleFitConfig, Classed, Dataset, Detector, DetectorKind, Evaluation, SplitConfig,
+    TrainConfig, evaluate, mean_baseline,
 };
 
 /// Arguments of `insideout eval`.

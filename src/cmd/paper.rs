@@ -31,6 +31,11 @@ pub struct Args {
     /// not the centre ray (not available to a real single-zone ToF sensor).
     #[arg(long)]
     pub oracle_hits: bool,
+    /// The estimators are handed the simulator's truth labels instead of the robot's twin's
+    /// classes (a perfect person/background classifier no robot has): the baseline row that
+    /// shows what the twin's errors cost.
+    #[arg(long)]
+    pub oracle_labels: bool,
     /// Tell the detectors and trackers the simulated person's body and walk exactly, instead
     /// of their own priors for any adult.
     #[arg(long)]
@@ -51,6 +56,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         cfg.episodes = e;
     }
     cfg.oracle_hits |= args.oracle_hits;
+    cfg.oracle_labels |= args.oracle_labels;
     cfg.matched_priors |= args.matched_priors;
     if args.validation {
         cfg.track_split = TrackSplit::Validation;

@@ -25,6 +25,11 @@ pub struct Args {
     /// Experiment config (.toml or .json) as for `insideout paper`; its person is replaced.
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// The estimators are handed the simulator's truth labels instead of the robot's twin's
+    /// classes (a perfect person/background classifier no robot has): the baseline row that
+    /// shows what the twin's errors cost.
+    #[arg(long)]
+    pub oracle_labels: bool,
     /// Tell the detectors and trackers each person exactly (the comparison row).
     #[arg(long)]
     pub matched_priors: bool,
@@ -48,6 +53,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         cfg.episodes = args.episodes;
         cfg.paper_network = false;
         cfg.matched_priors |= args.matched_priors;
+        cfg.oracle_labels |= args.oracle_labels;
         let mut bar = StageProgress::new();
         let r = paper::run(&cfg, args.seed, None, &mut |s, d, t| bar.update(s, d, t))?;
         bar.finish();

@@ -27,6 +27,11 @@ pub struct Args {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// The estimators are handed the simulator's truth labels instead of the robot's twin's
+    /// classes (a perfect person/background classifier no robot has): the baseline row that
+    /// shows what the twin's errors cost.
+    #[arg(long)]
+    pub oracle_labels: bool,
 }
 
 /// Runs the command.
@@ -38,6 +43,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(e) = args.episodes {
         cfg.paper.episodes = e;
     }
+    cfg.paper.oracle_labels |= args.oracle_labels;
     let mut bar = StageProgress::new();
     let report = safety::run(&cfg, args.seed, Some(&args.out), &mut |s, d, t| {
         bar.update(s, d, t)

@@ -5,8 +5,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use insideout::learn::{
-    Classed,
-    CircleFitConfig, Dataset, Detector, DetectorKind, SplitConfig, TrainConfig, evaluate,
+    CircleFitConfig, Classed, Dataset, Detector, DetectorKind, SplitConfig, TrainConfig, evaluate,
 };
 
 /// Arguments of `insideout train`.

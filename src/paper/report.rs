@@ -76,10 +76,19 @@ impl PaperReport {
         m.insert("assoc_person_recall".into(), num(a.person.recall));
         m.insert("assoc_arm_precision".into(), num(a.arm.precision));
         m.insert("assoc_arm_recall".into(), num(a.arm.recall));
-        m.insert("assoc_background_precision".into(), num(a.background.precision));
+        m.insert(
+            "assoc_background_precision".into(),
+            num(a.background.precision),
+        );
         m.insert("assoc_background_recall".into(), num(a.background.recall));
-        m.insert("assoc_person_as_background".into(), a.person_as_background.into());
-        m.insert("assoc_background_as_person".into(), a.background_as_person.into());
+        m.insert(
+            "assoc_person_as_background".into(),
+            a.person_as_background.into(),
+        );
+        m.insert(
+            "assoc_background_as_person".into(),
+            a.background_as_person.into(),
+        );
         m.insert("assoc_person_as_arm".into(), a.person_as_arm.into());
         m.insert("assoc_arm_as_person".into(), a.arm_as_person.into());
         for (k, name) in s.trackers.iter().enumerate() {

@@ -179,7 +179,10 @@ impl<'a> SensingEyes<'a> {
                 self.assoc.labels.extend(truth_labels);
                 // A reading the monitor turned into a dropout stays one.
                 for (l, r) in self.assoc.labels.iter_mut().zip(&self.obs.readings) {
-                    if !matches!(r.status, insideout_env::Status::Valid | insideout_env::Status::NoTarget) {
+                    if !matches!(
+                        r.status,
+                        insideout_env::Status::Valid | insideout_env::Status::NoTarget
+                    ) {
                         *l = Label::Dropout;
                     }
                 }
@@ -197,18 +200,20 @@ impl<'a> SensingEyes<'a> {
                 tracker.step(&input)?;
                 Ok(Sight::Person(tracker.estimate()))
             }
-            Sensing::Detector { detector, sigma } => Ok(match detector.predict(&self.obs, labels) {
-                Some([x, y]) => {
-                    let mut cov = [[0.0; 4]; 4];
-                    cov[0][0] = *sigma * *sigma;
-                    cov[1][1] = *sigma * *sigma;
-                    Sight::Person(Estimate {
-                        mean: [x, y, 0.0, 0.0],
-                        cov,
-                    })
-                }
-                None => Sight::Unknown,
-            }),
+            Sensing::Detector { detector, sigma } => {
+                Ok(match detector.predict(&self.obs, labels) {
+                    Some([x, y]) => {
+                        let mut cov = [[0.0; 4]; 4];
+                        cov[0][0] = *sigma * *sigma;
+                        cov[1][1] = *sigma * *sigma;
+                        Sight::Person(Estimate {
+                            mean: [x, y, 0.0, 0.0],
+                            cov,
+                        })
+                    }
+                    None => Sight::Unknown,
+                })
+            }
             Sensing::Blind => Ok(Sight::Unknown),
         }
     }

@@ -22,6 +22,11 @@ pub struct LayoutRow {
     pub rays_per_frame: usize,
     /// Fraction of the held-out frames with at least one human return.
     pub coverage: f64,
+    /// The robot twin's person class on the held-out readings against the truth labels:
+    /// precision (NaN when it classed none as the person).
+    pub assoc_person_precision: f64,
+    /// The same: recall (NaN when the person gave no return).
+    pub assoc_person_recall: f64,
     /// The chosen detector's RMSE on held-out frames with a human return (m).
     pub detector_rmse: f64,
     /// The tracker with the lowest RMSE on all frames after the first detection, among those

@@ -110,6 +110,8 @@ fn row(report: &PaperReport, exclude: &[String], facts: RowFacts) -> LayoutRow {
         sensors: facts.sensors,
         rays_per_frame: facts.rays_per_frame,
         coverage: s.coverage(),
+        assoc_person_precision: report.association.person.precision,
+        assoc_person_recall: report.association.person.recall,
         detector_rmse: s.detector.value(),
         best_tracker: s.trackers.get(best).cloned().unwrap_or_default(),
         tracker_rmse: tracker(FrameSet::WithInput),
