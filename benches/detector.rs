@@ -1,10 +1,12 @@
-//! Detector benchmarks: inference at batch 1 (`Detector::predict`) and batch 1024
-//! (`Detector::predict_dataset` over 1024 frames with returns), and training throughput
-//! (samples/s of forward + backward + Nesterov SGD) of the default residual network.
+//! Detector benchmarks: inference at batch 1 (`Detector::predict`) and over three episodes
+//! (`Detector::predict_dataset`, throughput per frame with a return), and training throughput
+//! (samples/s of forward + backward + Nesterov SGD) of the default residual network. The
+//! readings are classed by the robot's own twin, as in the pipeline: "with a return" means a
+//! reading classed as the person.
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use insideout::env::EnvConfig;
+use insideout::env::{EnvConfig, Twin, TwinConfig};
 use insideout::learn::{
-    CircleFitConfig, Dataset, Detector, DetectorKind, SplitConfig, TrainConfig,
+    CircleFitConfig, Classed, Dataset, Detector, DetectorKind, SplitConfig, TrainConfig,
 };
 
 fn bench(c: &mut Criterion) {
@@ -16,52 +18,65 @@ fn bench(c: &mut Criterion) {
         epochs: 1,
         ..TrainConfig::default()
     };
+    let twin = Twin::new(&cfg.sensors.layout(), &cfg.robot, &TwinConfig::default()).expect("twin");
+    let (lt, lv) = (
+        s.train.associate(&twin).expect("associate"),
+        s.val.associate(&twin).expect("associate"),
+    );
+    let train = Classed::new(&s.train, &lt).expect("classes");
+    let val = Classed::new(&s.val, &lv).expect("classes");
     let det = Detector::train(
         DetectorKind::BEST,
         &CircleFitConfig::default(),
-        &s.train,
-        &s.val,
+        train,
+        val,
         &one_epoch,
         0,
     )
     .expect("train");
-    let frames: Vec<usize> = (0..s.train.len())
-        .filter(|&i| s.train.human_returns[i] > 0)
-        .take(1024)
-        .collect();
-    let obs = s.train.observation(frames[0]);
+    let i = (0..s.train.len())
+        .find(|&i| train.sees_person(i))
+        .expect("a frame with a return classed as the person");
+    let (obs, labels) = (s.train.observation(i), train.frame(i));
     let mut g = c.benchmark_group("detector");
     g.throughput(Throughput::Elements(1));
-    g.bench_function("predict_batch1_residual", |b| b.iter(|| det.predict(&obs)));
+    g.bench_function("predict_batch1_residual", |b| {
+        b.iter(|| det.predict(&obs, labels))
+    });
     let circle = Detector::train(
         DetectorKind::CircleFit,
         &CircleFitConfig::default(),
-        &s.train,
-        &s.val,
+        train,
+        val,
         &one_epoch,
         0,
     )
     .expect("circle fit");
     g.bench_function("predict_batch1_circle_fit", |b| {
-        b.iter(|| circle.predict(&obs))
+        b.iter(|| circle.predict(&obs, labels))
     });
     let ids: Vec<u32> = s.train.episode_ids();
     let batch = s.train.select(&ids[..3]);
-    let with_returns = batch.human_returns.iter().filter(|&&k| k > 0).count();
+    let lb = batch.associate(&twin).expect("associate");
+    let batch = Classed::new(&batch, &lb).expect("classes");
+    let with_returns = (0..batch.data.len())
+        .filter(|&i| batch.sees_person(i))
+        .count();
     g.throughput(Throughput::Elements(with_returns as u64));
     g.bench_function("predict_dataset_3_episodes_residual", |b| {
-        b.iter(|| det.predict_dataset(&batch).expect("predict"))
+        b.iter(|| det.predict_dataset(batch).expect("predict"))
     });
     g.sample_size(10);
-    let rows = s.train.human_returns.iter().filter(|&&k| k > 0).count();
+    // One training row per frame with a reading classed as the person.
+    let rows = (0..s.train.len()).filter(|&i| train.sees_person(i)).count();
     g.throughput(Throughput::Elements(rows as u64));
     g.bench_function("train_epoch_residual", |b| {
         b.iter(|| {
             Detector::train(
                 DetectorKind::BEST,
                 &CircleFitConfig::default(),
-                &s.train,
-                &s.val,
+                train,
+                val,
                 &one_epoch,
                 0,
             )

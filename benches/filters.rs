@@ -1,19 +1,16 @@
 //! Filter update costs: the particle filter at 10^3..10^6 particles (throughput in
 //! particle-updates per second; targets < 20 us at 10^3, >= 100 M/s at 10^6 on 2 threads),
 //! the same with the random-turn motion model, the Kalman filter, and the ray particle filter
-//! at 1,000 particles with 48 readings, exact cone rays and the continuous-cone wedge.
+//! at 1,000 particles with 48 readings (an env frame with a human return, classed by the
+//! robot's own twin as in the pipeline), exact cone rays and the continuous-cone wedge.
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use insideout::env::{Action, Env, EnvConfig, Room};
+use insideout::env::{Action, Association, Env, EnvConfig, Room, Twin, TwinConfig};
 use insideout::track::RandomTurn;
 use insideout::track::prelude::*;
 
 /// A detection-only frame at `z`.
 fn at(z: [f32; 2]) -> FrameInput<'static> {
-    FrameInput {
-        dt: 0.03,
-        detection: Some(z),
-        readings: &[],
-    }
+    FrameInput::detection(0.03, Some(z))
 }
 
 fn pf_group(c: &mut Criterion, group: &str, motion: MotionModel, sizes: &[usize]) {
@@ -60,19 +57,27 @@ fn bench(c: &mut Criterion) {
         b.iter(|| kf.step(&at([1.0, 1.0])).unwrap())
     });
 
-    let mut env = Env::new(EnvConfig::default()).unwrap();
+    let env_cfg = EnvConfig::default();
+    let twin = Twin::new(
+        &env_cfg.sensors.layout(),
+        &env_cfg.robot,
+        &TwinConfig::default(),
+    )
+    .unwrap();
+    let mut env = Env::new(env_cfg).unwrap();
     env.reset(Some(3));
+    let mut a = Association::default();
     let readings = (0..2000)
-        .map(|_| env.step(&Action::Auto).unwrap().observation)
-        .find(|o| o.human_returns() > 0)
+        .map(|_| env.step(&Action::Auto).unwrap())
+        .find(|s| {
+            twin.associate(&s.observation, &mut a).unwrap();
+            s.info.human_returns() > 0 && a.person_returns() > 0
+        })
         .expect("a frame with a human return")
+        .observation
         .readings;
     let layout = env.sensor_layout().clone();
-    let frame = FrameInput {
-        dt: 0.03,
-        detection: None,
-        readings: &readings,
-    };
+    let frame = FrameInput::readings(0.03, &readings, &a.labels);
     let mut g = c.benchmark_group("ray_pf_update");
     g.throughput(Throughput::Elements(1000));
     for (name, cfg) in [

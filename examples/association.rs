@@ -27,7 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "{:>7} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8}",
         "k_sigma", "person P", "person R", "arm P", "arm R", "p->bg", "bg->p", "p->arm", "arm->p"
     );
-    for k in [1.0f32, 1.5, 2.0, 2.5, 3.0] {
+    for k in [2.0f32, 2.5, 3.0, 3.5, 4.0] {
         let cfg = TwinConfig {
             k_sigma: k,
             ..TwinConfig::default()

@@ -2,7 +2,9 @@
 //! 10 % … 100 % of the training episodes, and one larger run, for both readings of the paper's
 //! input (48 distances + 6 joint angles; 48 3-D points + 6 joint angles). Says whether more data
 //! would bring the paper's layout to the paper's 0.1196 m. Validation drives early stopping;
-//! the test split is only scored.
+//! the test split is only scored. The readings are classed by the robot's own twin, as
+//! `insideout paper` does; `ORACLE_LABELS=1` hands the networks the simulator's truth labels
+//! instead (as `paper --oracle-labels`: the paper's own data association).
 //!
 //! `cargo run --release --example learning_curve -- [EPISODES] [LARGER_EPISODES] [SEED]`
 //! (defaults 100, 300, 1: the paper run's data, then three times as much).
@@ -10,8 +12,24 @@
 use std::time::Instant;
 
 use insideout::data::{Dataset, SplitConfig};
-use insideout::env::EnvConfig;
-use insideout::learn::{CircleFitConfig, Detector, DetectorKind, Layout, TrainConfig, evaluate};
+use insideout::env::{EnvConfig, Label, Twin};
+use insideout::learn::{
+    CircleFitConfig, Classed, Detector, DetectorKind, Layout, TrainConfig, evaluate,
+};
+use insideout::paper::association::{dataset_twin, oracle_labels};
+
+/// The classes the networks get for every reading of `data`: the twin's, or the truth's.
+fn classes(
+    data: &Dataset,
+    twin: &Twin,
+    oracle: bool,
+) -> Result<Vec<Label>, Box<dyn std::error::Error>> {
+    Ok(if oracle {
+        oracle_labels(data)
+    } else {
+        data.associate(twin)?
+    })
+}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let arg = |i: usize, d: u64| -> Result<u64, Box<dyn std::error::Error>> {
@@ -36,6 +54,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let data = Dataset::generate(&env, larger.max(episodes), seed, 0, |_, _| {})?;
     let first = data.select(&data.episode_ids()[..episodes]);
     let s = first.split(&SplitConfig::default())?;
+    let oracle = std::env::var("ORACLE_LABELS").is_ok();
+    let twin = dataset_twin(&data)?;
+    let (lv, lx) = (
+        classes(&s.val, &twin, oracle)?,
+        classes(&s.test, &twin, oracle)?,
+    );
+    let (val, test) = (Classed::new(&s.val, &lv)?, Classed::new(&s.test, &lx)?);
     let pool: Vec<u32> = s
         .train
         .episode_ids()
@@ -52,10 +77,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .chain((pool.len() > n_paper).then_some(pool.len()));
     for n in sizes {
         let train = data.select(&pool[..n]);
+        let lt = classes(&train, &twin, oracle)?;
         for (name, kind) in kinds {
             let t = Instant::now();
-            let det = Detector::train(kind, &fit, &train, &s.val, &train_cfg, seed + 1)?;
-            let e = evaluate(&det, &s.test)?;
+            let classed = Classed::new(&train, &lt)?;
+            let det = Detector::train(kind, &fit, classed, val, &train_cfg, seed + 1)?;
+            let e = evaluate(&det, test)?;
             println!(
                 "{name:<36} {n:>14} {:>13} {:>10.4} {:>8.0}",
                 train.len(),

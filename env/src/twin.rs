@@ -15,13 +15,14 @@
 //! ([`crate::Info::labels`]):
 //! - the sensor's status is not valid → [`Label::NoReturn`] (no target: the cone is free out to
 //!   its range) or [`Label::Dropout`] (invalid or lost: no evidence);
-//! - the range, bias taken out, is shorter than the nearest background range by more than
-//!   `k_sigma` reported sigmas plus `margin` → [`Label::Human`];
-//! - it falls within the range span of one of the arm's parts in the cone (the same tolerance) →
+//! - the range, bias taken out, falls within the range span of one of the arm's parts in the
+//!   cone, widened by `k_sigma` reported sigmas plus `margin` plus `arm_margin` (the arm's
+//!   pose is known less well than the cell's: joint-state timing, link tolerances) →
 //!   [`Label::Robot`];
-//! - it is at or beyond the static background, less the tolerance → [`Label::Static`];
-//! - otherwise (behind part of the arm, in front of the static background, explained by
-//!   neither) → [`Label::Human`].
+//! - it is at or beyond the static background, less `k_sigma` sigmas plus `margin` →
+//!   [`Label::Static`];
+//! - otherwise, in front of every surface that could explain it → [`Label::Human`]
+//!   (foreground: with one person in the cell, the person).
 //!
 //! Geometry (exact for a sphere and a plane): the nearest point of a sphere of centre `c` and
 //! radius `r` inside a cone of apex `o`, axis `u`, half-angle `a` lies on the cone ray nearest in
@@ -47,11 +48,14 @@ use crate::validate::{check_finite, check_range};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TwinConfig {
-    /// Foreground margin in the reading's reported range sigmas. Default 2.5 (chosen on
+    /// Foreground margin in the reading's reported range sigmas. Default 3.0 (chosen on
     /// episodes of their own seed: `examples/association.rs`).
     pub k_sigma: f32,
     /// Foreground margin added to `k_sigma` sigmas (m). Default 0.
     pub margin: f32,
+    /// Extra tolerance (m) of the arm's own surfaces, on top of `k_sigma` sigmas and `margin`:
+    /// a return this much short of a link's predicted range is still the link. Default 0.03.
+    pub arm_margin: f32,
     /// The cell's static surfaces. Default: the floor.
     pub cell: CellMap,
 }
@@ -59,8 +63,9 @@ pub struct TwinConfig {
 impl Default for TwinConfig {
     fn default() -> Self {
         TwinConfig {
-            k_sigma: 2.5,
+            k_sigma: 3.0,
             margin: 0.0,
+            arm_margin: 0.03,
             cell: CellMap::default(),
         }
     }
@@ -72,6 +77,7 @@ impl TwinConfig {
         check_range("twin.k_sigma", self.k_sigma, 0.0, 20.0)?;
         check_finite("twin.margin", self.margin)?;
         check_range("twin.margin", self.margin, -0.5, 0.5)?;
+        check_range("twin.arm_margin", self.arm_margin, 0.0, 0.5)?;
         self.cell.validate()
     }
 }
@@ -126,6 +132,7 @@ pub struct Twin {
     cell: CellMap,
     k_sigma: f32,
     margin: f32,
+    arm_margin: f32,
 }
 
 impl Twin {
@@ -171,6 +178,7 @@ impl Twin {
             cell: cfg.cell.clone(),
             k_sigma: cfg.k_sigma,
             margin: cfg.margin,
+            arm_margin: cfg.arm_margin,
         })
     }
 
@@ -273,11 +281,10 @@ impl Twin {
                     cone.noise_sigma(d)
                 };
                 let tol = self.k_sigma * sigma + self.margin;
-                if d < bg - tol {
-                    Label::Human
-                } else if spans[..k]
+                let arm_tol = tol + self.arm_margin;
+                if spans[..k]
                     .iter()
-                    .any(|&(near, far)| d >= near - tol && d <= far + tol)
+                    .any(|&(near, far)| d >= near - arm_tol && d <= far + arm_tol)
                 {
                     Label::Robot
                 } else if d >= stat - tol {

@@ -1,13 +1,15 @@
 //! Detector inference speed, the same jobs as the criterion bench `benches/detector.rs` at the
 //! workspace root but runnable from this crate alone: `Detector::predict` at batch 1 (default
 //! residual network and the circle fit it corrects; features, circle fit and network all
-//! included) and `Detector::predict_dataset` on 1024 frames with returns.
+//! included) and `Detector::predict_dataset` on 1024 frames with returns. The readings are
+//! classed by the robot's own [`Twin`] (default cell map), as in the pipeline; "with returns"
+//! means frames where it classes at least one reading as the person.
 //!
 //! `cargo run --release -p insideout-learn --example detector_bench`
 
 use std::time::Instant;
 
-use insideout_env::EnvConfig;
+use insideout_env::{EnvConfig, Twin, TwinConfig};
 use insideout_learn::prelude::*;
 
 fn median_us(runs: usize, mut f: impl FnMut()) -> f64 {
@@ -36,52 +38,53 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..TrainConfig::default()
     };
     let fit = CircleFitConfig::default();
-    let det = Detector::train(DetectorKind::BEST, &fit, &s.train, &s.val, &one_epoch, 0)?;
-    let circle = Detector::train(
-        DetectorKind::CircleFit,
-        &fit,
-        &s.train,
-        &s.val,
-        &one_epoch,
-        0,
-    )?;
+    let twin = Twin::new(&cfg.sensors.layout(), &cfg.robot, &TwinConfig::default())?;
+    let (lt, lv) = (s.train.associate(&twin)?, s.val.associate(&twin)?);
+    let (train, val) = (Classed::new(&s.train, &lt)?, Classed::new(&s.val, &lv)?);
+    let det = Detector::train(DetectorKind::BEST, &fit, train, val, &one_epoch, 0)?;
+    let circle = Detector::train(DetectorKind::CircleFit, &fit, train, val, &one_epoch, 0)?;
     let frames: Vec<usize> = (0..s.train.len())
-        .filter(|&i| s.train.human_returns[i] > 0)
+        .filter(|&i| train.sees_person(i))
         .collect();
     let obs: Vec<_> = frames
         .iter()
         .take(64)
-        .map(|&i| s.train.observation(i))
+        .map(|&i| (s.train.observation(i), train.frame(i)))
         .collect();
     let mut k = 0;
     let residual = median_us(20_000, || {
-        std::hint::black_box(det.predict(&obs[k % obs.len()]));
+        let (o, l) = &obs[k % obs.len()];
+        std::hint::black_box(det.predict(o, l));
         k += 1;
     });
     let circle_us = median_us(20_000, || {
-        std::hint::black_box(circle.predict(&obs[k % obs.len()]));
+        let (o, l) = &obs[k % obs.len()];
+        std::hint::black_box(circle.predict(o, l));
         k += 1;
     });
-    // 1024 frames with a human return.
-    let ids: Vec<u32> = s.train.episode_ids();
+    // Whole episodes until 1024 frames with a return classed as the person.
     let mut n = 0;
     let mut take = Vec::new();
-    for &e in &ids {
+    for e in s.train.episode_ids() {
         take.push(e);
-        n = s
-            .train
-            .select(&take)
-            .human_returns
-            .iter()
-            .filter(|&&h| h > 0)
+        n += (0..s.train.len())
+            .filter(|&i| s.train.episodes[i] == e && train.sees_person(i))
             .count();
         if n >= 1024 {
             break;
         }
     }
     let batch = s.train.select(&take);
+    let lb = batch.associate(&twin)?;
+    let batch = Classed::new(&batch, &lb)?;
+    debug_assert_eq!(
+        (0..batch.data.len())
+            .filter(|&i| batch.sees_person(i))
+            .count(),
+        n
+    );
     let batch_us = median_us(200, || {
-        std::hint::black_box(det.predict_dataset(&batch).expect("predict"));
+        std::hint::black_box(det.predict_dataset(batch).expect("predict"));
     });
     println!(
         "{{\"kind\":\"detector_infer\",\"predict_batch1_residual_us\":{residual:.2},\

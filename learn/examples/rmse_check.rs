@@ -8,10 +8,13 @@
 //! The first run generates the dataset (`Dataset::generate(&EnvConfig::default(), 20, 1, 0, ..)`)
 //! and saves it to DATASET_DIR, so that later runs train on the same frames even if the
 //! simulator changes in between.
+//!
+//! The readings are classed by the robot's own [`Twin`] (default cell map), as in the
+//! pipeline.
 
 use std::time::Instant;
 
-use insideout_env::EnvConfig;
+use insideout_env::{EnvConfig, Twin, TwinConfig};
 use insideout_learn::prelude::*;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -32,6 +35,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(|a| a.split(',').filter_map(|v| v.parse().ok()).collect())
         .unwrap_or_else(|| vec![7]);
     let s = data.split(&SplitConfig::default())?;
+    let env = &data.meta.env;
+    let twin = Twin::new(&env.sensors.layout(), &env.robot, &TwinConfig::default())?;
+    let (lt, lv, lx) = (
+        s.train.associate(&twin)?,
+        s.val.associate(&twin)?,
+        s.test.associate(&twin)?,
+    );
+    let (train, val, test_set) = (
+        Classed::new(&s.train, &lt)?,
+        Classed::new(&s.val, &lv)?,
+        Classed::new(&s.test, &lx)?,
+    );
     let fit = CircleFitConfig::default();
     let (mut vals, mut tests) = (Vec::new(), Vec::new());
     for &seed in &seeds {
@@ -39,8 +54,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let det = Detector::train(
             DetectorKind::BEST,
             &fit,
-            &s.train,
-            &s.val,
+            train,
+            val,
             &TrainConfig::default(),
             seed,
         )?;
@@ -53,9 +68,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .iter()
             .map(|h| h.val_rmse)
             .fold(f32::INFINITY, f32::min);
-        let test = evaluate(&det, &s.test)?.overall;
+        let test = evaluate(&det, test_set)?.overall;
         let mut sum = 0.0f64;
-        for p in det.predict_dataset(&s.test)?.into_iter().flatten() {
+        for p in det.predict_dataset(test_set)?.into_iter().flatten() {
             sum += (p[0] as f64) * 1.0 + (p[1] as f64) * 2.0;
         }
         println!(

@@ -650,9 +650,8 @@ mod tests {
     #[test]
     fn floor_hits_keep_only_human_returns_with_their_height_radius() {
         use insideout_env::{Label, Reading, Status};
-        let reading = |label, point: [f32; 3], direction: [f32; 3]| Reading {
+        let reading = |point: [f32; 3], direction: [f32; 3]| Reading {
             distance: 1.0,
-            label,
             origin: [0.0, 0.0, 1.0],
             direction,
             up: [0.0, 0.0, 1.0],
@@ -662,21 +661,23 @@ mod tests {
         };
         let obs = Observation {
             readings: vec![
-                reading(Label::Robot, [0.5, 0.0, 1.0], [1.0, 0.0, 0.0]),
-                reading(Label::Human, [1.0, 0.5, 1.0], [0.8, 0.6, 0.0]),
+                reading([0.5, 0.0, 1.0], [1.0, 0.0, 0.0]),
+                reading([1.0, 0.5, 1.0], [0.8, 0.6, 0.0]),
                 // On the head's hemisphere (top 1.75 m, radius 0.2: centre at 1.55 m), 0.1 m
                 // above its equator: radius sqrt(0.2² - 0.1²).
-                reading(Label::Human, [1.1, 0.4, 1.65], [0.6, 0.0, 0.8]),
-                reading(Label::NoReturn, [2.0, 0.0, 1.0], [1.0, 0.0, 0.0]),
+                reading([1.1, 0.4, 1.65], [0.6, 0.0, 0.8]),
+                reading([2.0, 0.0, 1.0], [1.0, 0.0, 0.0]),
             ],
             ..Observation::default()
         };
+        // The hand-made returns' classes, one per reading.
+        let labels = [Label::Robot, Label::Human, Label::Human, Label::NoReturn];
         let mut hits = vec![FloorHit {
             point: [9.0, 9.0],
             radius: 9.0,
             direction: [9.0, 9.0],
         }];
-        floor_hits(&obs, &CircleFitConfig::default(), &mut hits);
+        floor_hits(&obs, &labels, &CircleFitConfig::default(), &mut hits);
         assert_eq!(hits.len(), 2, "{hits:?}");
         assert_eq!(hits[0].point, [1.0, 0.5]);
         assert_eq!(hits[0].direction, [0.8, 0.6]);
@@ -713,13 +714,12 @@ mod tests {
         use insideout_env::{Label, Reading, Status};
         let (c, r) = ([1.2f32, 0.8f32], 0.2f32);
         let bearing = c[1].atan2(c[0]) + std::f32::consts::PI;
-        let reading = |a: f32, label| {
+        let reading = |a: f32| {
             let t = bearing + a;
             let p = [c[0] + r * t.cos(), c[1] + r * t.sin(), 1.0];
             let n = (p[0] * p[0] + p[1] * p[1] + (p[2] - 1.0).powi(2)).sqrt();
             Reading {
                 distance: n,
-                label,
                 origin: [0.0, 0.0, 1.0],
                 direction: [p[0] / n, p[1] / n, 0.0],
                 up: [0.0, 0.0, 1.0],
@@ -731,23 +731,28 @@ mod tests {
         let seen = Observation {
             readings: [-0.5f32, -0.2, 0.1, 0.4]
                 .iter()
-                .map(|a| reading(*a, Label::Human))
+                .map(|a| reading(*a))
                 .collect(),
             ..Observation::default()
         };
+        let person = [Label::Human; 4];
         let err = |p: [f32; 2]| (p[0] - c[0]).hypot(p[1] - c[1]);
         let exact = CircleFitConfig::default().for_true_hits();
-        let fit = circle_fit(&seen, &exact).unwrap();
-        let push = pushed_out_mean(&seen, &exact).unwrap();
+        let fit = circle_fit(&seen, &person, &exact).unwrap();
+        let push = pushed_out_mean(&seen, &person, &exact).unwrap();
         assert!(err(fit) < 0.002, "circle fit {fit:?}");
         // The pushed-out mean sits near the body but not on its centre (the arc's mean point
         // lies inside the circle).
         assert!(err(push) > 0.005 && err(push) < 0.05, "pushed out {push:?}");
         let unseen = Observation {
-            readings: vec![reading(0.0, Label::Static)],
+            readings: vec![reading(0.0)],
             ..Observation::default()
         };
-        assert_eq!(circle_fit(&unseen, &exact), None);
-        assert_eq!(pushed_out_mean(&unseen, &exact), None);
+        assert_eq!(circle_fit(&unseen, &[Label::Static], &exact), None);
+        assert_eq!(pushed_out_mean(&unseen, &[Label::Static], &exact), None);
+        // The same returns classed as anything but the person give no detection either.
+        for l in [Label::Robot, Label::Static, Label::NoReturn, Label::Dropout] {
+            assert_eq!(circle_fit(&seen, &[l; 4], &exact), None, "{l:?}");
+        }
     }
 }

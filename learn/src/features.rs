@@ -29,8 +29,8 @@ use std::str::FromStr;
 use insideout_env::{Label, NUM_JOINTS, Observation};
 use serde::{Deserialize, Serialize};
 
-use crate::classed::Classed;
 use crate::circle_fit::{CircleFitConfig, FloorHit, fit_circle, floor_hits, pushed_out};
+use crate::classed::Classed;
 use crate::error::LearnError;
 
 /// Which input vector the network sees; see the module docs.
@@ -182,11 +182,7 @@ impl FeatureSpec {
             let p = obs.readings[i].point;
             (p[0] - centre[0]).powi(2) + (p[1] - centre[1]).powi(2)
         };
-        out.extend(
-            (0..obs.readings.len())
-                .filter(|&i| person(i))
-                .map(Some),
-        );
+        out.extend((0..obs.readings.len()).filter(|&i| person(i)).map(Some));
         out.sort_by(|a, b| {
             let (a, b) = (a.unwrap_or(0), b.unwrap_or(0));
             d2(a).total_cmp(&d2(b)).then(a.cmp(&b))
@@ -450,7 +446,10 @@ mod tests {
     use super::*;
     use insideout_env::{EnvConfig, Label, Reading};
 
-    fn obs(human: &[usize]) -> Observation {
+    /// 48 readings, those at `human` returns from the person, with their classes (one per
+    /// reading: the hand-made truth, `NoReturn` elsewhere).
+    fn obs(human: &[usize]) -> (Observation, Vec<Label>) {
+        let mut labels = vec![Label::NoReturn; 48];
         let mut o = Observation {
             readings: vec![
                 Reading {
@@ -463,9 +462,9 @@ mod tests {
             ..Observation::default()
         };
         for (k, &i) in human.iter().enumerate() {
+            labels[i] = Label::Human;
             o.readings[i] = Reading {
                 distance: 0.5 + k as f32 * 0.1,
-                label: Label::Human,
                 origin: [0.0, 0.0, 1.0],
                 direction: [1.0, 0.0, 0.0],
                 up: [0.0, 0.0, 1.0],
@@ -473,7 +472,7 @@ mod tests {
                 ..Reading::default()
             };
         }
-        o
+        (o, labels)
     }
 
     #[test]
@@ -486,7 +485,8 @@ mod tests {
             let spec = FeatureSpec::new(*layout, true, &env.sensors, fit);
             assert_eq!(spec.dim(), d, "{layout}");
             let mut out = Vec::new();
-            let base = spec.extract(&obs(&[3, 4]), &mut out, &mut hits).unwrap();
+            let (o, l) = obs(&[3, 4]);
+            let base = spec.extract(&o, &l, &mut out, &mut hits).unwrap();
             assert_eq!(out.len(), d);
             assert_eq!(&out[d - 6..], &[0.1, 0.2, 0.3, 0.4, 0.5, 0.6]);
             assert_eq!(
@@ -497,13 +497,23 @@ mod tests {
             assert_eq!(no.dim(), d - 6);
             // No human return: no features.
             out.clear();
-            assert_eq!(no.extract(&obs(&[]), &mut out, &mut hits).unwrap(), None);
+            let (o, l) = obs(&[]);
+            assert_eq!(no.extract(&o, &l, &mut out, &mut hits).unwrap(), None);
+            assert!(out.is_empty());
+            // The person's returns classed as the background: no features either.
+            let (o, _) = obs(&[3, 4]);
+            let background = vec![Label::Static; 48];
+            assert_eq!(
+                no.extract(&o, &background, &mut out, &mut hits).unwrap(),
+                None
+            );
             assert!(out.is_empty());
         }
         // The paper layout masks the non-human readings to max_range.
         let spec = FeatureSpec::new(Layout::Paper, true, &env.sensors, fit);
         let mut out = Vec::new();
-        spec.extract(&obs(&[3]), &mut out, &mut hits).unwrap();
+        let (o, l) = obs(&[3]);
+        spec.extract(&o, &l, &mut out, &mut hits).unwrap();
         assert_eq!(out[3], 0.5);
         assert_eq!(out[0], 2.0);
         assert_eq!("floor-hits".parse::<Layout>().unwrap(), Layout::FloorHits);
@@ -520,17 +530,20 @@ mod tests {
         assert_eq!(spec.sensors, 3 * 2 * 64);
         assert_eq!(spec.slots, MAX_SLOTS);
         assert_eq!(spec.dim(), MAX_SLOTS * 6 + 5);
-        let mut o = obs(&[3, 4]);
+        let (mut o, mut labels) = obs(&[3, 4]);
         o.readings.resize(spec.sensors, o.readings[0]);
+        labels.resize(spec.sensors, labels[0]);
         // A far human return beyond the nearer ones is kept too: two returns fill two slots.
+        labels[300] = Label::Human;
         o.readings[300] = Reading {
-            label: Label::Human,
             point: [3.0, 0.0, 1.0],
             direction: [1.0, 0.0, 0.0],
             ..Reading::default()
         };
         let (mut out, mut hits) = (Vec::new(), Vec::new());
-        spec.extract(&o, &mut out, &mut hits).unwrap().unwrap();
+        spec.extract(&o, &labels, &mut out, &mut hits)
+            .unwrap()
+            .unwrap();
         assert_eq!(out.len(), spec.dim());
         let valid: Vec<f32> = out.chunks(6).take(MAX_SLOTS).map(|c| c[5]).collect();
         assert_eq!(valid.iter().filter(|&&v| v == 1.0).count(), 3);
@@ -554,13 +567,25 @@ mod tests {
             &EnvConfig::default().sensors,
             CircleFitConfig::default(),
         );
-        let mut o = obs(&[1]);
+        let (mut o, mut labels) = obs(&[1]);
         o.readings.truncate(16);
+        labels.truncate(16);
         let err = spec
-            .extract(&o, &mut Vec::new(), &mut Vec::new())
+            .extract(&o, &labels, &mut Vec::new(), &mut Vec::new())
             .unwrap_err();
         assert!(matches!(err, LearnError::Layout { .. }), "{err}");
-        assert!(err.to_string().contains("16 readings"));
+        assert!(err.to_string().contains("has 16 readings"), "{err}");
+        // Classes that are not one per reading are a layout error too.
+        let (o, labels) = obs(&[1]);
+        let err = spec
+            .extract(&o, &labels[..47], &mut Vec::new(), &mut Vec::new())
+            .unwrap_err();
+        assert!(matches!(err, LearnError::Layout { .. }), "{err}");
+        assert!(
+            err.to_string()
+                .contains("47 classes for an observation of 48 readings"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -1,9 +1,10 @@
 //! End-to-end tests of the learn crate on small generated datasets: training, save/load,
-//! corrupt model files and layout checks.
+//! corrupt model files and layout checks. The detectors see the readings as in the pipeline,
+//! classed by the robot's own [`Twin`]; they are scored on the truth.
 
 use std::path::{Path, PathBuf};
 
-use insideout_env::EnvConfig;
+use insideout_env::{EnvConfig, Label, Twin, TwinConfig};
 use insideout_learn::prelude::*;
 use insideout_learn::{LearnError, mean_baseline};
 
@@ -24,6 +25,13 @@ fn small(episodes: usize, seed: u64) -> Dataset {
     Dataset::generate(&small_config(), episodes, seed, 2, |_, _| {}).unwrap()
 }
 
+/// Every reading of `data` classed by the default twin of the robot it was recorded on.
+fn twin_classes(data: &Dataset) -> Vec<Label> {
+    let env = &data.meta.env;
+    let twin = Twin::new(&env.sensors.layout(), &env.robot, &TwinConfig::default()).unwrap();
+    data.associate(&twin).unwrap()
+}
+
 fn flip_byte(path: &Path, at: usize) {
     let mut b = std::fs::read(path).unwrap();
     let i = at.min(b.len() - 1);
@@ -39,7 +47,8 @@ fn truncate(path: &Path) {
 /// The network's own contribution: on ~5k training frames, 30 epochs of the world-hit-point
 /// network (the paper's network read as "48 3-D observations + 6 joint angles") must beat the
 /// same network left untrained (learning rate 1e-9) and predicting the mean position, each by
-/// more than 2× (measured: 0.42 m trained, 1.59 untrained, 1.57 the mean). The residual
+/// more than 2× (measured on the twin's classes: 0.49 m trained, 1.56 untrained, 1.57 the mean
+/// on 777 test frames; on the truth labels 0.40 m trained, on 788). The residual
 /// network's gain over the circle fit it corrects is ~10 % and needs the full dataset to show;
 /// `tests/paper.rs` checks it on the small paper run.
 #[test]
@@ -54,9 +63,19 @@ fn a_short_training_learns_and_save_load_is_exact() {
         ..TrainConfig::default()
     };
     let fit = CircleFitConfig::default();
+    let (lt, lv, lx) = (
+        twin_classes(&s.train),
+        twin_classes(&s.val),
+        twin_classes(&s.test),
+    );
+    let (tr, va, test) = (
+        Classed::new(&s.train, &lt).unwrap(),
+        Classed::new(&s.val, &lv).unwrap(),
+        Classed::new(&s.test, &lx).unwrap(),
+    );
     let train = |kind: DetectorKind, cfg: &TrainConfig| {
-        let det = Detector::train(kind, &fit, &s.train, &s.val, cfg, 3).unwrap();
-        let e = evaluate(&det, &s.test).unwrap().overall;
+        let det = Detector::train(kind, &fit, tr, va, cfg, 3).unwrap();
+        let e = evaluate(&det, test).unwrap().overall;
         (det, e.rmse, e.frames)
     };
     let kind = DetectorKind::Network {
@@ -82,20 +101,24 @@ fn a_short_training_learns_and_save_load_is_exact() {
     let back = Detector::load(&dir).unwrap();
     assert_eq!(back.kind(), kind);
     let (p, q) = (
-        det.predict_dataset(&s.test).unwrap(),
-        back.predict_dataset(&s.test).unwrap(),
+        det.predict_dataset(test).unwrap(),
+        back.predict_dataset(test).unwrap(),
     );
     assert_eq!(p, q);
-    // Single-observation prediction agrees with the batch path, and is None without returns.
-    let i = (0..s.test.len())
-        .find(|&i| s.test.human_returns[i] > 0)
-        .unwrap();
-    let one = back.predict(&s.test.observation(i)).unwrap();
+    // Single-observation prediction agrees with the batch path, and is None without a reading
+    // classed as the person.
+    let i = (0..s.test.len()).find(|&i| test.sees_person(i)).unwrap();
+    let one = back.predict(&s.test.observation(i), test.frame(i)).unwrap();
     let batch = p[i].unwrap();
     assert!((one[0] - batch[0]).abs() < 1e-5 && (one[1] - batch[1]).abs() < 1e-5);
-    if let Some(j) = (0..s.test.len()).find(|&j| s.test.human_returns[j] == 0) {
-        assert_eq!(back.predict(&s.test.observation(j)), None);
-    }
+    let j = (0..s.test.len()).find(|&j| !test.sees_person(j)).unwrap();
+    assert_eq!(p[j], None);
+    assert_eq!(back.predict(&s.test.observation(j), test.frame(j)), None);
+    // Classes that are not one per reading are a layout error.
+    assert!(matches!(
+        back.try_predict(&s.test.observation(i), &test.frame(i)[1..]),
+        Err(LearnError::Layout { .. })
+    ));
 
     // Corrupt weight files are errors, not panics.
     let weights = dir.join("model.bpk");
@@ -125,12 +148,15 @@ fn a_short_training_learns_and_save_load_is_exact() {
     let mut other = small_config();
     other.sensors.rings.truncate(2);
     let two_rings = Dataset::generate(&other, 1, 1, 1, |_, _| {}).unwrap();
-    let e = det.predict_dataset(&two_rings).unwrap_err();
+    let l2 = twin_classes(&two_rings);
+    let e = det
+        .predict_dataset(Classed::new(&two_rings, &l2).unwrap())
+        .unwrap_err();
     assert!(matches!(e, LearnError::Layout { .. }), "{e}");
     assert!(e.to_string().contains("32 sensors"), "{e}");
     let obs = two_rings.observation(0);
     assert!(matches!(
-        det.try_predict(&obs),
+        det.try_predict(&obs, &l2[..32]),
         Err(LearnError::Layout { .. })
     ));
 }
@@ -139,30 +165,56 @@ fn a_short_training_learns_and_save_load_is_exact() {
 fn geometric_detectors_need_no_training_and_round_trip() {
     let data = small(3, 8);
     let s = data.split(&SplitConfig::default()).unwrap();
+    let (lt, lv, lx) = (
+        twin_classes(&s.train),
+        twin_classes(&s.val),
+        twin_classes(&s.test),
+    );
+    let test = Classed::new(&s.test, &lx).unwrap();
     let det = Detector::train(
         DetectorKind::PushedOut,
         &CircleFitConfig::default(),
-        &s.train,
-        &s.val,
+        Classed::new(&s.train, &lt).unwrap(),
+        Classed::new(&s.val, &lv).unwrap(),
         &TrainConfig::default(),
         0,
     )
     .unwrap();
-    let e = evaluate(&det, &s.test).unwrap();
-    // Measured 0.128 m on these frames (0.114 on the paper's full data).
+    // The detector's own arithmetic, on the truth labels: an answer on every frame with a
+    // person return. Measured 0.128 m on these frames (0.114 on the paper's full data).
+    let truth = s.test.truth_labels();
+    let e = evaluate(&det, Classed::new(&s.test, &truth).unwrap()).unwrap();
     assert!(
         e.overall.rmse > 0.09 && e.overall.rmse < 0.15,
         "{}",
         e.overall.rmse
     );
     assert_eq!(e.missed, 0);
+    // As the pipeline runs it, on the twin's classes: measured 0.132 m; the frames missed are
+    // exactly those with a person return where the twin classes no reading as the person
+    // (measured: 1 of 130).
+    let e = evaluate(&det, test).unwrap();
+    assert!(
+        e.overall.rmse > 0.09 && e.overall.rmse < 0.15,
+        "{}",
+        e.overall.rmse
+    );
+    let unseen = (0..s.test.len())
+        .filter(|&i| s.test.human_returns[i] > 0 && !test.sees_person(i))
+        .count();
+    assert_eq!(e.missed, unseen);
+    assert!(
+        unseen * 20 < e.overall.frames,
+        "{unseen} of {} frames",
+        e.overall.frames
+    );
     let dir = tmp("geom");
     det.save(&dir).unwrap();
     let back = Detector::load(&dir).unwrap();
     assert_eq!(back.kind(), DetectorKind::PushedOut);
     assert_eq!(
-        back.predict_dataset(&s.test).unwrap(),
-        det.predict_dataset(&s.test).unwrap()
+        back.predict_dataset(test).unwrap(),
+        det.predict_dataset(test).unwrap()
     );
     std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(

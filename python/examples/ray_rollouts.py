@@ -52,10 +52,12 @@ def rollout_shard(
 
         def record(i: int) -> None:
             r = rows[i]
-            for key in ("distances", "labels", "points", "origins", "directions", "ups",
+            for key in ("distances", "points", "origins", "directions", "ups",
                         "statuses", "sigmas", "joint_angles", "joint_velocities"):
                 r[key].append(obs[key][i])
-            r["human_returns"].append(np.uint8((obs["labels"][i] == insideout.LABELS["Human"]).sum()))
+            # The truth columns come from info (a real robot has no labels).
+            r["labels"].append(info["labels"][i])
+            r["human_returns"].append(np.uint8((info["labels"][i] == insideout.LABELS["Human"]).sum()))
             r["episodes"].append(np.uint32(start + i))
             r["times"].append(info["time"][i])
             r["poses"].append(info["human_pose"][i])

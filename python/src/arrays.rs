@@ -7,7 +7,6 @@
 //! | key | dtype | shape | meaning |
 //! |---|---|---|---|
 //! | `distances` | float32 | (S,) | measured range (m), `max_range` when no return |
-//! | `labels` | uint8 | (S,) | `Label::code`: 0 no return, 1 human, 2 robot, 3 static, 4 dropout |
 //! | `joint_angles` | float32 | (6,) | rad, base to wrist 3 |
 //! | `joint_velocities` | float32 | (6,) | rad/s |
 //! | `origins` | float32 | (S, 3) | sensor origin, world (m) |
@@ -17,12 +16,17 @@
 //! | `statuses` | uint8 | (S,) | `Status::code`: 0 valid, 1 no target, 2 invalid, 3 dropout |
 //! | `sigmas` | float32 | (S,) | the range sigma the sensor reported (m) |
 //!
+//! Nothing in it is ground truth: what each return really hit is `info["labels"]`; the robot's
+//! own estimate of it is the twin's (`twin.rs`, from these arrays alone).
+//!
 //! Info (ground truth): `human_pose` float32 (5,) = x, y (m), heading (rad), vx, vy (m/s);
-//! `true_hits` float32 (S, 3) (m); `joint_commanded`, `joint_goal` float32 (6,) (rad);
-//! `min_separation` (m), `time` (s), `step`, `episode_seed` — numpy scalars (float32,
-//! float32, uint32, uint64) for one env, arrays of those dtypes for a batch, which also
-//! carries Gymnasium's `_key` masks (all true: every sub-env reports every key on every step).
-//! So a Gymnasium `SyncVectorEnv` of single envs batches info exactly as the Rust batch does.
+//! `true_hits` float32 (S, 3) (m); `labels` uint8 (S,) = `Label::code` of what each return
+//! really hit (0 no return, 1 human, 2 robot, 3 static, 4 dropout); `joint_commanded`,
+//! `joint_goal` float32 (6,) (rad); `min_separation` (m), `time` (s), `step`, `episode_seed` —
+//! numpy scalars (float32, float32, uint32, uint64) for one env, arrays of those dtypes for a
+//! batch, which also carries Gymnasium's `_key` masks (all true: every sub-env reports every
+//! key on every step). So a Gymnasium `SyncVectorEnv` of single envs batches info exactly as
+//! the Rust batch does.
 
 use insideout_env::{Info, NUM_JOINTS, Observation, Reading};
 use numpy::{Element, IxDyn, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods};
@@ -32,9 +36,8 @@ use pyo3::types::PyDict;
 use crate::errors::InsideoutError;
 
 /// The observation keys, in the order of the table above.
-pub const OBS_KEYS: [&str; 10] = [
+pub const OBS_KEYS: [&str; 9] = [
     "distances",
-    "labels",
     "joint_angles",
     "joint_velocities",
     "origins",
@@ -46,9 +49,10 @@ pub const OBS_KEYS: [&str; 10] = [
 ];
 
 /// The info keys.
-pub const INFO_KEYS: [&str; 8] = [
+pub const INFO_KEYS: [&str; 9] = [
     "human_pose",
     "true_hits",
+    "labels",
     "joint_commanded",
     "joint_goal",
     "min_separation",
@@ -118,30 +122,22 @@ pub fn observation<'py>(
     )?;
     d.set_item(
         OBS_KEYS[1],
-        array(py, lead, &[s], it(), |o, c: &mut [u8]| {
-            for (r, x) in o.readings.iter().zip(c) {
-                *x = r.label.code();
-            }
-        })?,
-    )?;
-    d.set_item(
-        OBS_KEYS[2],
         array(py, lead, &[NUM_JOINTS], it(), |o, c: &mut [f32]| {
             c.copy_from_slice(&o.joint_angles)
         })?,
     )?;
     d.set_item(
-        OBS_KEYS[3],
+        OBS_KEYS[2],
         array(py, lead, &[NUM_JOINTS], it(), |o, c: &mut [f32]| {
             c.copy_from_slice(&o.joint_velocities)
         })?,
     )?;
-    d.set_item(OBS_KEYS[4], readings(py, lead, s, obs, |r| r.origin)?)?;
-    d.set_item(OBS_KEYS[5], readings(py, lead, s, obs, |r| r.direction)?)?;
-    d.set_item(OBS_KEYS[6], readings(py, lead, s, obs, |r| r.up)?)?;
-    d.set_item(OBS_KEYS[7], readings(py, lead, s, obs, |r| r.point)?)?;
+    d.set_item(OBS_KEYS[3], readings(py, lead, s, obs, |r| r.origin)?)?;
+    d.set_item(OBS_KEYS[4], readings(py, lead, s, obs, |r| r.direction)?)?;
+    d.set_item(OBS_KEYS[5], readings(py, lead, s, obs, |r| r.up)?)?;
+    d.set_item(OBS_KEYS[6], readings(py, lead, s, obs, |r| r.point)?)?;
     d.set_item(
-        OBS_KEYS[8],
+        OBS_KEYS[7],
         array(py, lead, &[s], it(), |o, c: &mut [u8]| {
             for (r, x) in o.readings.iter().zip(c) {
                 *x = r.status.code();
@@ -149,7 +145,7 @@ pub fn observation<'py>(
         })?,
     )?;
     d.set_item(
-        OBS_KEYS[9],
+        OBS_KEYS[8],
         array(py, lead, &[s], it(), |o, c: &mut [f32]| {
             for (r, x) in o.readings.iter().zip(c) {
                 *x = r.sigma;
@@ -186,38 +182,46 @@ pub fn info<'py>(
     )?;
     d.set_item(
         INFO_KEYS[2],
+        array(py, lead, &[s], it(), |i, c: &mut [u8]| {
+            for (l, x) in i.labels.iter().zip(c) {
+                *x = l.code();
+            }
+        })?,
+    )?;
+    d.set_item(
+        INFO_KEYS[3],
         array(py, lead, &[NUM_JOINTS], it(), |i, c: &mut [f32]| {
             c.copy_from_slice(&i.robot.commanded)
         })?,
     )?;
     d.set_item(
-        INFO_KEYS[3],
+        INFO_KEYS[4],
         array(py, lead, &[NUM_JOINTS], it(), |i, c: &mut [f32]| {
             c.copy_from_slice(&i.robot.goal)
         })?,
     )?;
     if lead.is_empty() {
         let i = infos[0];
-        d.set_item(INFO_KEYS[4], scalar(py, i.min_separation)?)?;
-        d.set_item(INFO_KEYS[5], scalar(py, i.time)?)?;
-        d.set_item(INFO_KEYS[6], scalar(py, i.step)?)?;
-        d.set_item(INFO_KEYS[7], scalar(py, i.episode_seed)?)?;
+        d.set_item(INFO_KEYS[5], scalar(py, i.min_separation)?)?;
+        d.set_item(INFO_KEYS[6], scalar(py, i.time)?)?;
+        d.set_item(INFO_KEYS[7], scalar(py, i.step)?)?;
+        d.set_item(INFO_KEYS[8], scalar(py, i.episode_seed)?)?;
     } else {
         let one = |c: &mut [f32], v: f32| c[0] = v;
         d.set_item(
-            INFO_KEYS[4],
+            INFO_KEYS[5],
             array(py, lead, &[], it(), |i, c| one(c, i.min_separation))?,
         )?;
         d.set_item(
-            INFO_KEYS[5],
+            INFO_KEYS[6],
             array(py, lead, &[], it(), |i, c| one(c, i.time))?,
         )?;
         d.set_item(
-            INFO_KEYS[6],
+            INFO_KEYS[7],
             array(py, lead, &[], it(), |i, c: &mut [u32]| c[0] = i.step)?,
         )?;
         d.set_item(
-            INFO_KEYS[7],
+            INFO_KEYS[8],
             array(py, lead, &[], it(), |i, c: &mut [u64]| {
                 c[0] = i.episode_seed
             })?,

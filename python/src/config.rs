@@ -61,7 +61,7 @@ fn merge(base: &mut toml::Value, over: toml::Value) {
 }
 
 /// A Python value as TOML; `path` is the dotted field name for error messages.
-fn to_toml(v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
+pub fn to_toml(v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
     let field = |k: &str| {
         if path.is_empty() {
             k.to_string()

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use insideout_env::{Action, Env, Step};
+use insideout_env::{Action, Env, EnvConfig, Step, Twin, TwinConfig};
 use numpy::{AllowTypeChange, PyArrayLike1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -15,6 +15,7 @@ use crate::config;
 use crate::errors::{ActionError, ResetNeeded, config_err, env_err, guarded};
 use crate::render::rgb_frame;
 use crate::spaces::observation_bounds;
+use crate::twin;
 
 /// `(observation, info)`.
 pub type ResetOut<'py> = (Bound<'py, PyDict>, Bound<'py, PyDict>);
@@ -25,10 +26,14 @@ pub type StepOut<'py> = (Bound<'py, PyDict>, f64, bool, bool, Bound<'py, PyDict>
 #[pyclass(module = "insideout._core")]
 pub struct CoreEnv {
     env: Env,
+    /// The robot's own association ([`TwinConfig::default`]) for `associate`.
+    twin: Twin,
     step: Step,
     mode: ActionMode,
     /// A panic inside the simulator left the env in an unknown state: only `reset` is allowed.
     poisoned: bool,
+    /// `reset` has run: the env has an observation (before, its buffers are placeholders).
+    started: bool,
     /// Seconds spent in the Rust step itself (GIL released), for `bench.py`'s overhead split.
     rust_seconds: f64,
 }
@@ -63,6 +68,11 @@ pub fn read_action(mode: ActionMode, env: &Env, action: &Bound<'_, PyAny>) -> Py
 }
 
 impl CoreEnv {
+    /// The resolved config.
+    pub fn config(&self) -> &EnvConfig {
+        self.env.config()
+    }
+
     fn obs_info<'py>(&self, py: Python<'py>, from_step: bool) -> PyResult<ResetOut<'py>> {
         let s = self.env.sensor_layout().len();
         let (o, i) = if from_step {
@@ -87,12 +97,15 @@ impl CoreEnv {
     ) -> PyResult<Self> {
         let mode = ActionMode::parse(action_mode)?;
         let cfg = config::build(path, overrides)?;
+        let twin = twin::build(&cfg, &TwinConfig::default())?;
         let env = Env::new(cfg).map_err(|e| config_err(&e))?;
         Ok(CoreEnv {
             env,
+            twin,
             step: Step::default(),
             mode,
             poisoned: false,
+            started: false,
             rust_seconds: 0.0,
         })
     }
@@ -105,6 +118,7 @@ impl CoreEnv {
         py.detach(|| guarded(|| env.reset_in_place(seed)))
             .map_err(|p| p.into_py("reset"))?;
         self.poisoned = false;
+        self.started = true;
         self.obs_info(py, false)
     }
 
@@ -135,6 +149,30 @@ impl CoreEnv {
         let (o, i) = self.obs_info(py, true)?;
         let st = &self.step;
         Ok((o, st.reward as f64, st.terminated, st.truncated, i))
+    }
+
+    /// The twin's classes of the observation dict `obs` (or a batch, or recorded columns):
+    /// `{"labels": uint8, "background": float32}`, see `twin.rs`.
+    fn associate<'py>(
+        &self,
+        py: Python<'py>,
+        obs: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        twin::associate(py, &self.twin, obs)
+    }
+
+    /// The twin's classes of the env's current observation, straight from the Rust
+    /// `Observation` (no arrays read): what `associate(obs)` must reproduce.
+    fn associate_current<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let obs = self.env.observation();
+        if self.poisoned || !self.started {
+            return Err(ResetNeeded::new_err(
+                "no current observation: call reset() first",
+            ));
+        }
+        let (mut labels, mut background) = (Vec::new(), Vec::new());
+        twin::classify(py, &self.twin, &[obs], &mut labels, &mut background)?;
+        twin::result(py, &[], self.twin.len(), labels, background)
     }
 
     /// The current frame from above as an (H, W, 3) uint8 array (plot area `px` square).

@@ -16,6 +16,7 @@ pyo3::import_exception!(insideout.errors, ConfigError);
 pyo3::import_exception!(insideout.errors, ActionError);
 pyo3::import_exception!(insideout.errors, ResetNeeded);
 pyo3::import_exception!(insideout.errors, SimulationError);
+pyo3::import_exception!(insideout.errors, ObservationError);
 
 /// A rejected configuration: `ConfigError` (a `ValueError`) with the message naming the field.
 pub fn config_err(e: &EnvConfigError) -> PyErr {

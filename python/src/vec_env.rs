@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use insideout_env::{Action, NUM_JOINTS, VecEnv};
+use insideout_env::{Action, EnvConfig, NUM_JOINTS, Twin, TwinConfig, VecEnv};
 use numpy::{AllowTypeChange, PyArrayLike1, PyArrayLike2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -20,6 +20,7 @@ use crate::arrays::{column, info, observation};
 use crate::config;
 use crate::errors::{ActionError, ResetNeeded, config_err, env_err, guarded};
 use crate::render::rgb_frame;
+use crate::twin;
 
 /// `(observations, rewards, terminated, truncated, infos)`, batched.
 pub type VecStepOut<'py> = (
@@ -34,6 +35,8 @@ pub type VecStepOut<'py> = (
 #[pyclass(module = "insideout._core")]
 pub struct CoreVecEnv {
     vec: VecEnv,
+    /// The robot's own association ([`TwinConfig::default`]) for `associate`.
+    twin: Twin,
     mode: ActionMode,
     actions: Vec<Action>,
     /// No `reset` yet, or a panic left the batch in an unknown state.
@@ -43,6 +46,11 @@ pub struct CoreVecEnv {
 }
 
 impl CoreVecEnv {
+    /// The resolved config (shared by every sub-env).
+    pub fn config(&self) -> &EnvConfig {
+        self.vec.envs()[0].config()
+    }
+
     fn batch<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
         let steps = self.vec.last();
         let n = steps.len();
@@ -121,9 +129,11 @@ impl CoreVecEnv {
     ) -> PyResult<Self> {
         let mode = ActionMode::parse(action_mode)?;
         let cfg = config::build(path, overrides)?;
+        let twin = twin::build(&cfg, &TwinConfig::default())?;
         let vec = VecEnv::new(cfg, num_envs, threads).map_err(|e| config_err(&e))?;
         Ok(CoreVecEnv {
             vec,
+            twin,
             mode,
             actions: Vec::with_capacity(num_envs),
             needs_reset: true,
@@ -188,6 +198,30 @@ impl CoreVecEnv {
         let trunc = column(py, n, steps.iter().map(|s| s.truncated))?;
         let (o, i) = self.batch(py)?;
         Ok((o, rew, term, trunc, i))
+    }
+
+    /// The twin's classes of the batched observation dict `obs` (or one observation, or
+    /// recorded columns): `{"labels": uint8, "background": float32}`, see `twin.rs`.
+    fn associate<'py>(
+        &self,
+        py: Python<'py>,
+        obs: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        twin::associate(py, &self.twin, obs)
+    }
+
+    /// The twin's classes of every sub-env's latest observation, straight from the Rust
+    /// `Observation`s (no arrays read), (num_envs, S).
+    fn associate_current<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        if self.needs_reset {
+            return Err(ResetNeeded::new_err(
+                "no current observation: call reset() first",
+            ));
+        }
+        let obs: Vec<_> = self.vec.last().iter().map(|st| &st.observation).collect();
+        let (mut labels, mut background) = (Vec::new(), Vec::new());
+        twin::classify(py, &self.twin, &obs, &mut labels, &mut background)?;
+        twin::result(py, &[obs.len()], self.twin.len(), labels, background)
     }
 
     /// Every sub-env's frame, each (H, W, 3) uint8.

@@ -14,10 +14,11 @@ def rollout(episodes: int, seed: int, **cfg) -> dict[str, np.ndarray]:
     rows = {c: [] for c in insideout.COLUMNS}
 
     def record(obs, info, e):
-        for k in ("distances", "labels", "points", "origins", "directions", "ups",
+        for k in ("distances", "points", "origins", "directions", "ups",
                   "statuses", "sigmas", "joint_angles", "joint_velocities"):
             rows[k].append(obs[k])
-        rows["human_returns"].append(np.uint8((obs["labels"] == insideout.LABELS["Human"]).sum()))
+        rows["labels"].append(info["labels"])  # truth: from info, never from the observation
+        rows["human_returns"].append(np.uint8((info["labels"] == insideout.LABELS["Human"]).sum()))
         rows["episodes"].append(np.uint32(e))
         rows["times"].append(np.float32(info["time"]))
         rows["poses"].append(info["human_pose"])

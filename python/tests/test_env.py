@@ -55,7 +55,7 @@ def test_observations_lie_in_the_space_with_the_documented_dtypes():
     s = env.observation_space
     assert list(s.spaces) == sorted(_core.OBS_KEYS)
     assert s["distances"].dtype == np.float32 and s["distances"].shape == (48,)
-    assert s["labels"].dtype == np.uint8 and list(s["labels"].nvec) == [5] * 48
+    assert "labels" not in s.spaces  # ground truth: in info, never in the observation
     assert s["origins"].shape == (48, 3) and np.all(np.isfinite(s["points"].high))
     assert np.all(s["distances"].high == 2.0)
     assert s["statuses"].dtype == np.uint8 and list(s["statuses"].nvec) == [4] * 48
@@ -67,21 +67,23 @@ def test_observations_lie_in_the_space_with_the_documented_dtypes():
     for _ in range(300):
         obs, r, term, trunc, info = env.step(env.action_space.sample())
         _check_obs(s, obs)
-        labels |= set(np.unique(obs["labels"]).tolist())
+        labels |= set(np.unique(info["labels"]).tolist())
         assert type(r) is float and type(term) is bool and type(trunc) is bool
         assert r == info["min_separation"]
     assert {0, 2, 3} <= labels  # no return, the arm itself, the floor
     # a valid status exactly where something was ranged
-    returned = np.isin(obs["labels"], [insideout.LABELS[k] for k in ("Human", "Robot", "Static")])
+    returned = np.isin(info["labels"], [insideout.LABELS[k] for k in ("Human", "Robot", "Static")])
     assert np.array_equal(obs["statuses"] == insideout.STATUSES["Valid"], returned)
     assert info["human_pose"].dtype == np.float32 and info["human_pose"].shape == (5,)
     assert info["true_hits"].dtype == np.float32 and info["true_hits"].shape == (48, 3)
+    assert info["labels"].dtype == np.uint8 and info["labels"].shape == (48,)
     assert info["joint_goal"].shape == (6,) and info["joint_commanded"].dtype == np.float32
     assert info["step"] == 300 and info["time"] == pytest.approx(9.0)
     assert info["episode_seed"].dtype == np.uint64 and info["step"].dtype == np.uint32
     assert info["min_separation"].dtype == np.float32 and np.ndim(info["time"]) == 0
-    # the human is seen in the observation only through labels, never by pose
-    assert "human_pose" not in obs and "true_hits" not in obs
+    # nothing of the truth is in the observation: no pose, no true hits, no labels
+    assert "human_pose" not in obs and "true_hits" not in obs and "labels" not in obs
+    assert list(obs) == list(_core.OBS_KEYS) and list(info) == list(_core.INFO_KEYS)
 
 
 def test_same_seed_gives_identical_trajectories_and_another_seed_does_not():

@@ -77,13 +77,15 @@ def test_batched_spaces_dtypes_and_masks():
     assert isinstance(venv.single_action_space, gym.spaces.Discrete)
     obs, info = venv.reset(seed=0)
     assert venv.observation_space.contains(obs)
-    assert obs["distances"].shape == (2, 48) and obs["labels"].dtype == np.uint8
+    assert obs["distances"].shape == (2, 48) and "labels" not in obs
+    assert info["labels"].shape == (2, 48) and info["labels"].dtype == np.uint8
     obs, rew, term, trunc, info = venv.step(venv.action_space.sample())
     assert venv.observation_space.contains(obs)
     for k, sub in venv.single_observation_space.spaces.items():
         assert obs[k].dtype == sub.dtype and obs[k].shape == (2, *sub.shape), k
     assert rew.dtype == np.float64 and term.dtype == np.bool_ and trunc.dtype == np.bool_
     assert info["human_pose"].shape == (2, 5) and info["true_hits"].shape == (2, 48, 3)
+    assert info["labels"].shape == (2, 48) and info["_labels"].all()
     assert info["episode_seed"].dtype == np.uint64 and info["step"].dtype == np.uint32
     assert all(info["_" + k].all() for k in insideout._core.INFO_KEYS)
     np.testing.assert_array_equal(rew, info["min_separation"].astype(np.float64))

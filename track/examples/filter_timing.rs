@@ -1,13 +1,14 @@
 //! Quick timings of one filter update (the numbers `benches/filters.rs` measures with
 //! criterion, without building the facade): PF at 10^3..10^6 particles, KF, and the ray PF at
-//! 1,000 particles on one env frame of 48 readings with a human return, exact and continuous
+//! 1,000 particles on one env frame of 48 readings with a human return (classed by the robot's
+//! own [`Twin`], as in the pipeline, which sees the person there too), exact and continuous
 //! cone.
 //!
 //! `cargo run --release -p insideout-track --example filter_timing`
 
 use std::time::Instant;
 
-use insideout_env::{Action, Env, EnvConfig};
+use insideout_env::{Action, Association, Env, EnvConfig, Twin, TwinConfig};
 use insideout_track::prelude::*;
 
 fn time<F: FnMut()>(mut f: F, min_s: f64) -> f64 {
@@ -55,23 +56,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         0.5,
     );
     println!("kf: {:.3} us/update", t * 1e6);
+    let twin = Twin::new(
+        &env_cfg.sensors.layout(),
+        &env_cfg.robot,
+        &TwinConfig::default(),
+    )?;
     let mut env = Env::new(env_cfg)?;
     env.reset(Some(3));
-    let mut frame = None;
+    let (mut frame, mut a) = (None, Association::default());
     for _ in 0..2000 {
         let s = env.step(&Action::Auto)?;
-        if s.observation.human_returns() > 0 {
-            frame = Some(s.observation.readings.clone());
+        twin.associate(&s.observation, &mut a)?;
+        if s.info.human_returns() > 0 && a.person_returns() > 0 {
+            frame = Some((s.observation.readings.clone(), a.labels.clone()));
             break;
         }
     }
-    let readings = frame.ok_or("no frame with a human return")?;
+    let (readings, labels) = frame.ok_or("no frame with a human return")?;
     for (name, cfg) in [
         ("exact", RayPfConfig::exact_cone()),
         ("wedge", RayPfConfig::continuous_cone()),
     ] {
         let mut ray = RayParticleFilter::new(cfg, room, env.sensor_layout(), 1)?;
-        let frame = FrameInput::readings(0.03, &readings);
+        let frame = FrameInput::readings(0.03, &readings, &labels);
         ray.step(&frame)?;
         let t = time(
             || {

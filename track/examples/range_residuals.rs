@@ -2,10 +2,12 @@
 //! human returns' measured range minus the model's expected range at the true position and
 //! radius, and (2) the body radius that maximises the frames' summed likelihood at the true
 //! position (all readings, and human returns only), for the exact and the continuous cone.
+//! A diagnostic of the beam model alone: the readings are classed by the truth labels
+//! ([`insideout_env::Info::labels`]), not by an association.
 //!
 //! `HUMAN_BODY_RADIUS=0.25 cargo run --release -p insideout-track --example range_residuals -- [frames]`
 
-use insideout_env::{Action, Env, EnvConfig, Label, Reading};
+use insideout_env::{Action, Env, EnvConfig, Label};
 use insideout_track::{RayModel, RayPfConfig};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -35,24 +37,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             let h = step.info.human;
             let readings = &step.observation.readings;
-            if step.observation.human_returns() > 0 {
+            let labels = &step.info.labels;
+            if step.info.human_returns() > 0 {
                 // The same frame with every non-human reading made a dropout (no evidence).
-                let only: Vec<Reading> = readings
+                let only: Vec<Label> = labels
                     .iter()
-                    .map(|r| match r.label {
-                        Label::Human => *r,
-                        _ => Reading {
-                            label: Label::Dropout,
-                            ..*r
-                        },
+                    .map(|&l| match l {
+                        Label::Human => l,
+                        _ => Label::Dropout,
                     })
                     .collect();
                 for (k, &rad) in grid.iter().enumerate() {
-                    all[k] += model.log_likelihood(readings, h.x, h.y, rad)? as f64;
-                    humans[k] += model.log_likelihood(&only, h.x, h.y, rad)? as f64;
+                    all[k] += model.log_likelihood(readings, labels, h.x, h.y, rad)? as f64;
+                    humans[k] += model.log_likelihood(readings, &only, h.x, h.y, rad)? as f64;
                 }
             }
-            for (i, r) in readings.iter().enumerate().filter(|(_, r)| r.is_human()) {
+            let person = readings.iter().zip(labels).enumerate();
+            for (i, (r, _)) in person.filter(|(_, (_, l))| **l == Label::Human) {
                 let Some((t, miss)) = model.expected_range(i, r, h.x, h.y, radius) else {
                     continue;
                 };

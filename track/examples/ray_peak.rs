@@ -1,6 +1,8 @@
 //! Diagnostic: on env frames with human returns, where does the ray model's likelihood peak
 //! relative to the truth (grid search ±0.5 m, 1 cm, at the prior's middle radius)? Prints the
-//! mean offset (bias) and RMSE, for the exact and the continuous cone.
+//! mean offset (bias) and RMSE, for the exact and the continuous cone. A diagnostic of the
+//! beam model alone: the readings are classed by the truth labels
+//! ([`insideout_env::Info::labels`]), not by an association.
 //!
 //! `cargo run --release -p insideout-track --example ray_peak -- [frames]`
 
@@ -20,7 +22,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let (mut n, mut bx, mut by, mut s2, mut radial) = (0, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
         while n < frames {
             let step = env.step(&Action::Auto)?;
-            if step.observation.human_returns() == 0 {
+            if step.info.human_returns() == 0 {
                 continue;
             }
             let h = step.info.human;
@@ -28,7 +30,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             for i in -50..=50 {
                 for j in -50..=50 {
                     let (x, y) = (h.x + 0.01 * i as f32, h.y + 0.01 * j as f32);
-                    let l = model.log_likelihood(&step.observation.readings, x, y, radius)?;
+                    let l = model.log_likelihood(
+                        &step.observation.readings,
+                        &step.info.labels,
+                        x,
+                        y,
+                        radius,
+                    )?;
                     if l > best.0 {
                         best = (l, x, y);
                     }

@@ -1,6 +1,8 @@
 //! Runs the four trackers on the env and prints their errors and 95% coverage: the particle
 //! and Kalman filters fed a simulated detector (only on frames with at least one human
-//! return), the ray filters (exact cone, continuous cone) fed the raw readings. The trackers
+//! return, by the truth labels), the ray filters (exact cone, continuous cone) fed the raw
+//! readings classed by the robot's own [`Twin`] (default cell map; `ORACLE_LABELS=1` hands
+//! them the simulator's truth labels instead). The trackers
 //! run on their own defaults — a person in a fenced cell — whatever person the env simulates,
 //! unless `MATCHED=1` grants them the simulator's person.
 //!
@@ -32,7 +34,7 @@
 
 use std::time::Instant;
 
-use insideout_env::{Action, Env, EnvConfig};
+use insideout_env::{Action, Association, Env, EnvConfig, Twin, TwinConfig};
 use insideout_track::prelude::*;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -143,11 +145,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         h.walk.turn_sigma = v;
     }
     let matched = std::env::var("MATCHED").is_ok();
+    let oracle_labels = std::env::var("ORACLE_LABELS").is_ok();
+    let twin = Twin::new(&cfg.sensors.layout(), &cfg.robot, &TwinConfig::default())?;
+    let mut assoc = Association::default();
     let dt = cfg.physics.sensor_period;
     let mut env = Env::new(cfg.clone())?;
     println!(
         "person: radius {} m, speed {} ± {} in [{}, {}] m/s, turn {} rad/√s; detector {detector}; \
-         seeds {seed0}..{}; {}",
+         seeds {seed0}..{}; {}; {}",
         cfg.human.body.radius,
         cfg.human.walk.speed_mean,
         cfg.human.walk.speed_std,
@@ -159,6 +164,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "matched priors"
         } else {
             "default priors"
+        },
+        if oracle_labels {
+            "truth labels"
+        } else {
+            "twin classes"
         }
     );
 
@@ -278,7 +288,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let step = env.step(&Action::Auto)?;
             let hp = step.info.human;
             let truth = [hp.x, hp.y];
-            let returns = step.observation.human_returns();
+            let returns = step.info.human_returns();
             let has = returns > 0;
             let z = has.then(|| match white {
                 Some(s) => {
@@ -290,10 +300,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 }
                 None => det.sample(truth, returns, &mut rng),
             });
+            let labels = if oracle_labels {
+                &step.info.labels
+            } else {
+                twin.associate(&step.observation, &mut assoc)?;
+                &assoc.labels
+            };
             let frame = FrameInput {
                 dt,
                 detection: z,
                 readings: &step.observation.readings,
+                labels,
             };
             // One loop over the trait: every tracker gets the same frame.
             let trackers: [&mut dyn Tracker; 4] = [&mut pf, &mut kf, &mut exact, &mut wedge];

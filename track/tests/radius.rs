@@ -6,11 +6,11 @@ mod synthetic;
 
 use insideout_env::Room;
 use insideout_track::prelude::*;
-use synthetic::{DT, layout, ring_at, walk};
+use synthetic::{DT, Frame, layout, ring_at, walk};
 
 /// Readings from two rings at different heights and places, so the person is seen from two
-/// sides as an arm's rings see it from several links.
-fn frame(p: [f32; 4], radius: f32) -> Vec<insideout_env::Reading> {
+/// sides as an arm's rings see it from several links; classed by the synthetic truth.
+fn frame(p: [f32; 4], radius: f32) -> Frame {
     let mut r = ring_at([0.0, 0.0], 1.0, 0.0, p[0], p[1], radius);
     r.extend(ring_at([0.3, -0.3], 1.3, 0.2, p[0], p[1], radius));
     r
@@ -22,7 +22,7 @@ fn estimate_radius(truth: f32, cfg: RayPfConfig, seed: u64) -> (f32, f32) {
     let (mut sum, mut n) = (0.0, 0);
     for (k, p) in path.iter().enumerate() {
         let readings = frame(*p, truth);
-        f.step(&FrameInput::readings(DT, &readings)).unwrap();
+        f.step(&readings.input(DT)).unwrap();
         if k >= 1000 {
             sum += f.body_radius();
             n += 1;

@@ -1,11 +1,17 @@
-//! The ray particle filter tracking a synthetic person from hand-built ring readings, and on
-//! the real env.
+//! The ray particle filter tracking a synthetic person from hand-built ring readings (classed
+//! by the synthetic truth), and on the real env (classed by the robot's own [`Twin`], as the
+//! pipeline runs it).
 
 mod synthetic;
 
-use insideout_env::{Action, Env, EnvConfig, Room};
+use insideout_env::{Action, Association, Env, EnvConfig, Room, Twin, TwinConfig};
 use insideout_track::prelude::*;
 use synthetic::{DT, layout, ring_at, ring_readings, rmse, walk};
+
+/// The default twin of `cfg`'s robot.
+fn twin(cfg: &EnvConfig) -> Twin {
+    Twin::new(&cfg.sensors.layout(), &cfg.robot, &TwinConfig::default()).unwrap()
+}
 
 #[test]
 fn ray_pf_tracks_a_synthetic_person() {
@@ -16,8 +22,8 @@ fn ray_pf_tracks_a_synthetic_person() {
     let (mut errs, mut covered, mut n) = (vec![], 0, 0);
     for (k, p) in path.iter().enumerate() {
         let readings = ring_readings([0.0, 0.0], 1.0, p[0], p[1]);
-        f.step(&FrameInput::readings(DT, &readings)).unwrap();
-        let seen = readings.iter().any(|r| r.is_human());
+        f.step(&readings.input(DT)).unwrap();
+        let seen = readings.sees();
         if k > 33 && seen {
             errs.push((f.estimate().position(), [p[0], p[1]]));
             covered += f.contains95([p[0], p[1]]) as usize;
@@ -36,14 +42,17 @@ fn ray_pf_tracks_a_synthetic_person() {
 fn ray_pf_on_the_env_is_finite_and_locks() {
     let cfg = EnvConfig::default();
     // Four stretches of 600 frames (reset seeds 21-24), pooled: one stretch alone ranges
-    // 0.029-0.066 m (exact cone) over seeds 21-28, too wide to guard anything. Measured pooled:
-    // exact cone 0.046 m with the truth in the 95% region 97.6% of the time, continuous cone
-    // 0.080 m and 99.8% (each over 2,096 frames locked with a return).
+    // 0.029-0.066 m (exact cone) over seeds 21-28, too wide to guard anything. The readings
+    // classed by the twin, as the pipeline runs it; scored on the frames where the person truly
+    // gave a return. Measured pooled: exact cone 0.045 m with the truth in the 95% region
+    // 99.1% of the time, continuous cone 0.083 m and 99.6% (each over 2,097 frames locked
+    // with a return); fed the truth labels instead, 0.039 m and 99.0%, 0.080 m and 99.7%.
     for (name, rcfg, bound, cover_bound) in [
         ("exact", RayPfConfig::exact_cone(), 0.06, 0.95),
         ("continuous", RayPfConfig::continuous_cone(), 0.105, 0.97),
     ] {
         let (mut errs, mut covered) = (vec![], 0);
+        let (twin, mut a) = (twin(&cfg), Association::default());
         for seed in 21..25 {
             let mut env = Env::new(cfg.clone()).unwrap();
             env.reset(Some(seed));
@@ -51,9 +60,11 @@ fn ray_pf_on_the_env_is_finite_and_locks() {
                 RayParticleFilter::new(rcfg.clone(), cfg.room, env.sensor_layout(), seed).unwrap();
             for _ in 0..600 {
                 let s = env.step(&Action::Auto).unwrap();
+                twin.associate(&s.observation, &mut a).unwrap();
                 f.step(&FrameInput::readings(
                     cfg.physics.sensor_period,
                     &s.observation.readings,
+                    &a.labels,
                 ))
                 .unwrap();
                 let e = f.estimate();
@@ -61,7 +72,7 @@ fn ray_pf_on_the_env_is_finite_and_locks() {
                     e.is_finite() && e.mean[0].abs() <= 2.0 && e.mean[1].abs() <= 2.0,
                     "{name}, seed {seed}: {e:?}"
                 );
-                if f.is_locked() && s.observation.human_returns() > 0 {
+                if f.is_locked() && s.info.human_returns() > 0 {
                     let t = [s.info.human.x, s.info.human.y];
                     errs.push((e.position(), t));
                     covered += f.contains95(t) as usize;
@@ -69,8 +80,9 @@ fn ray_pf_on_the_env_is_finite_and_locks() {
             }
             assert!(f.is_locked(), "{name}, seed {seed}");
             // The env's person is 0.2 m in radius: the exact cone finds it (measured
-            // 0.195-0.206 m on seeds 21-24), the continuous cone, which spreads each return
-            // over its cone, a smaller one (0.160-0.166).
+            // 0.193-0.200 m on seeds 21-24 on the twin's classes, 0.191-0.204 on the truth's),
+            // the continuous cone, which spreads each return over its cone, a smaller one
+            // (0.158-0.169; 0.160-0.169).
             let (lo, hi) = if name == "exact" {
                 (0.18, 0.22)
             } else {
@@ -99,7 +111,7 @@ fn same_seed_same_ray_run() {
                 .unwrap();
         for p in &path {
             let r = ring_readings([0.0, 0.0], 1.0, p[0], p[1]);
-            f.step(&FrameInput::readings(DT, &r)).unwrap();
+            f.step(&r.input(DT)).unwrap();
         }
         (f.estimate(), f.body_radius())
     };
@@ -113,15 +125,12 @@ fn a_refined_restart_resamples_below_the_ess_threshold_only() {
     // weighs the new cloud by the same frame. An ESS threshold of 1 resamples whenever the
     // weights are uneven (equal weights after), 0 never (the frame's uneven weights stay).
     let readings = ring_readings([0.0, 0.0], 1.0, 1.0, 0.5);
-    assert!(readings.iter().any(|r| r.is_human()));
+    assert!(readings.sees());
     for (threshold, equal) in [(1.0, true), (0.0, false)] {
         let mut cfg = RayPfConfig::exact_cone();
         cfg.cloud.ess_threshold = threshold;
         let mut f = RayParticleFilter::new(cfg, Room::default(), &layout(1), 8).unwrap();
-        assert_eq!(
-            f.step(&FrameInput::readings(DT, &readings)).unwrap(),
-            Update::Reinitialised
-        );
+        assert_eq!(f.step(&readings.input(DT)).unwrap(), Update::Reinitialised);
         let w = f.weights();
         let lo = w.iter().fold(f32::INFINITY, |a, &b| a.min(b));
         let hi = w.iter().fold(0.0f32, |a, &b| a.max(b));
@@ -138,7 +147,7 @@ fn locked_at_rest(cfg: RayPfConfig) -> RayParticleFilter {
     let mut f = RayParticleFilter::new(cfg, Room::default(), &layout(1), 4).unwrap();
     let readings = ring_readings([0.0, 0.0], 1.0, 1.0, 0.3);
     for _ in 0..60 {
-        f.step(&FrameInput::readings(DT, &readings)).unwrap();
+        f.step(&readings.input(DT)).unwrap();
     }
     assert!(f.is_locked());
     f
@@ -153,7 +162,7 @@ fn the_ray_filters_motion_and_init_configs_reach_it() {
     let spread = |cfg: RayPfConfig| {
         let mut f = locked_at_rest(cfg);
         for _ in 0..20 {
-            f.step(&FrameInput::readings(DT, &[])).unwrap();
+            f.step(&FrameInput::readings(DT, &[], &[])).unwrap();
         }
         let c = f.estimate().position_cov();
         c[0][0] + c[1][1]
@@ -180,11 +189,8 @@ fn the_ray_filters_motion_and_init_configs_reach_it() {
         cfg.init.pos_sigma = pos_sigma;
         cfg.cloud.ess_threshold = 0.0;
         let mut f = RayParticleFilter::new(cfg, Room::default(), &layout(1), 4).unwrap();
-        f.step(&FrameInput::readings(
-            DT,
-            &ring_readings([0.0, 0.0], 1.0, 1.0, 0.3),
-        ))
-        .unwrap();
+        f.step(&ring_readings([0.0, 0.0], 1.0, 1.0, 0.3).input(DT))
+            .unwrap();
         let c = f.estimate().position_cov();
         c[0][0] + c[1][1]
     };
@@ -206,7 +212,7 @@ fn a_jump_the_cloud_cannot_explain_re_initialises_the_ray_filter() {
         }
         let mut f = locked_at_rest(cfg);
         let readings = ring_readings([0.0, 0.0], 1.0, -1.2, -0.8);
-        let update = f.step(&FrameInput::readings(DT, &readings)).unwrap();
+        let update = f.step(&readings.input(DT)).unwrap();
         let p = f.estimate().position();
         (update, (p[0] + 1.2).hypot(p[1] + 0.8))
     };
@@ -220,21 +226,24 @@ fn a_jump_the_cloud_cannot_explain_re_initialises_the_ray_filter() {
 #[test]
 fn the_gate_lets_a_walking_person_through() {
     // The gate restarts the cloud only on returns that no particle explains: over 600 env
-    // frames of a person walking past the arm (reset seed 22) it never fires once locked
-    // (measured: 0 restarts).
+    // frames of a person walking past the arm (reset seed 22), the readings classed by the
+    // twin, it never fires once locked (measured: 0 restarts, as on the truth labels).
     let cfg = EnvConfig::default();
     let mut env = Env::new(cfg.clone()).unwrap();
     env.reset(Some(22));
     let mut f =
         RayParticleFilter::new(RayPfConfig::default(), cfg.room, env.sensor_layout(), 22).unwrap();
     let mut restarts = 0;
+    let (twin, mut a) = (twin(&cfg), Association::default());
     for _ in 0..600 {
         let s = env.step(&Action::Auto).unwrap();
         let locked = f.is_locked();
+        twin.associate(&s.observation, &mut a).unwrap();
         let u = f
             .step(&FrameInput::readings(
                 cfg.physics.sensor_period,
                 &s.observation.readings,
+                &a.labels,
             ))
             .unwrap();
         restarts += (locked && u == Update::Reinitialised) as usize;
@@ -255,7 +264,7 @@ fn the_gate_fires_where_the_returns_sit_past_reinit_sigmas_on_average() {
     let frame = |short: f32| {
         let mut r = ring_at([0.0, 0.3], 1.0, 0.0, person[0], person[1], radius);
         r.extend(ring_at([2.0, 0.3], 1.0, 0.0, person[0], person[1], radius));
-        for x in r.iter_mut().filter(|x| x.is_human()) {
+        for x in r.humans_mut() {
             x.distance -= short;
             for a in 0..3 {
                 x.point[a] = x.origin[a] + x.distance * x.direction[a];
@@ -268,12 +277,12 @@ fn the_gate_fires_where_the_returns_sit_past_reinit_sigmas_on_average() {
         let sigma = cfg.model.range_sigma;
         let mut f = RayParticleFilter::new(cfg, Room::default(), &layout(2), 5).unwrap();
         for _ in 0..30 {
-            f.step(&FrameInput::readings(DT, &frame(0.0))).unwrap();
+            f.step(&frame(0.0).input(DT)).unwrap();
         }
         let off = frame(k * sigma);
-        let humans = off.iter().filter(|x| x.is_human()).count();
+        let humans = off.humans();
         let n = (0..20)
-            .filter(|_| f.step(&FrameInput::readings(DT, &off)).unwrap() == Update::Reinitialised)
+            .filter(|_| f.step(&off.input(DT)).unwrap() == Update::Reinitialised)
             .count();
         (humans, n)
     };

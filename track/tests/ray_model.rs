@@ -10,7 +10,7 @@ use insideout_track::{
     BodyPrior, ConeModel, Likelihood, ParticleView, RayModel, RayModelConfig, RayPfConfig,
     TrackError,
 };
-use synthetic::{aimed, layout, ring_readings};
+use synthetic::{Frame, aimed, layout, ring_readings};
 
 fn model(cone: ConeModel) -> RayModel {
     let cfg = RayModelConfig {
@@ -21,13 +21,15 @@ fn model(cone: ConeModel) -> RayModel {
 }
 
 /// Grid search of the log-likelihood (radius 0.2) in a ±0.4 m square around `truth`, 1 cm
-/// cells.
-fn argmax(model: &RayModel, readings: &[Reading], truth: [f32; 2]) -> [f32; 2] {
+/// cells, of `frame`'s readings with their hand-made classes.
+fn argmax(model: &RayModel, frame: &Frame, truth: [f32; 2]) -> [f32; 2] {
     let mut best = (f32::NEG_INFINITY, truth);
     for i in -40..=40 {
         for j in -40..=40 {
             let p = [truth[0] + 0.01 * i as f32, truth[1] + 0.01 * j as f32];
-            let l = model.log_likelihood(readings, p[0], p[1], 0.2).unwrap();
+            let l = model
+                .log_likelihood(&frame.readings, &frame.labels, p[0], p[1], 0.2)
+                .unwrap();
             if l > best.0 {
                 best = (l, p);
             }
@@ -54,17 +56,23 @@ fn likelihood_peaks_within_6cm_of_the_person() {
         ([-0.7, 1.1], 0.8),
         ([0.3, -1.4], 1.3),
     ] {
-        let readings = ring_readings([0.0, 0.0], z, truth[0], truth[1]);
-        let humans = readings.iter().filter(|r| r.is_human()).count();
+        let frame = ring_readings([0.0, 0.0], z, truth[0], truth[1]);
+        let humans = frame.humans();
         assert!(humans >= 1, "the ring sees the person at {truth:?}");
-        let best = argmax(&model, &readings, truth);
+        let best = argmax(&model, &frame, truth);
         let err = (best[0] - truth[0]).hypot(best[1] - truth[1]);
         assert!(
             err < 0.06,
             "peak {best:?} vs truth {truth:?}: {err} m ({humans} human returns)"
         );
         // The naive estimate, the mean return point, sits on the body surface ~0.2 m short.
-        let hits: Vec<_> = readings.iter().filter(|r| r.is_human()).collect();
+        let hits: Vec<_> = frame
+            .readings
+            .iter()
+            .zip(&frame.labels)
+            .filter(|(_, l)| **l == Label::Human)
+            .map(|(r, _)| r)
+            .collect();
         let mx = hits.iter().map(|r| r.point[0]).sum::<f32>() / hits.len() as f32;
         let my = hits.iter().map(|r| r.point[1]).sum::<f32>() / hits.len() as f32;
         let naive = (mx - truth[0]).hypot(my - truth[1]);
@@ -74,7 +82,7 @@ fn likelihood_peaks_within_6cm_of_the_person() {
 
 #[test]
 fn expected_range_matches_the_capsule_cast_on_the_centre_ray() {
-    let readings = ring_readings([0.0, 0.0], 1.0, 1.5, 0.0);
+    let readings = ring_readings([0.0, 0.0], 1.0, 1.5, 0.0).readings;
     for cone in [ConeModel::Exact, ConeModel::Wedge] {
         let m = model(cone);
         // Sensor 0 looks along +x from (0.08, 0, 1): the capsule surface is at 1.5 - 0.2 - 0.08.
@@ -131,7 +139,6 @@ fn each_reading_uses_its_own_sensors_cone() {
     };
     let r = Reading {
         distance: 2.0,
-        label: Label::NoReturn,
         origin: [0.0, 0.0, 1.0],
         direction: [1.0, 0.0, 0.0],
         up: [0.0, 0.0, 1.0],
@@ -148,32 +155,46 @@ fn each_reading_uses_its_own_sensors_cone() {
     // so the cone reaches 0.113 m into the body.
     assert!((wide + 0.1131).abs() < 0.002, "{wide}");
     // A frame must match the layout.
+    let none = Label::NoReturn;
     assert_eq!(
-        m.log_likelihood(&[r; 3], 1.0, 0.0, 0.2),
+        m.log_likelihood(&[r; 3], &[none; 3], 1.0, 0.0, 0.2),
         Err(TrackError::ReadingCount {
             expected: 2,
             got: 3
         })
     );
     let e = m
-        .log_likelihood(&[r], 1.0, 0.0, 0.2)
+        .log_likelihood(&[r], &[none], 1.0, 0.0, 0.2)
         .unwrap_err()
         .to_string();
     assert!(e.contains('2') && e.contains('1'), "{e}");
+    // And its classes the readings, one each.
+    assert_eq!(
+        m.log_likelihood(&[r; 2], &[none], 1.0, 0.0, 0.2),
+        Err(TrackError::ReadingCount {
+            expected: 2,
+            got: 1
+        })
+    );
+    assert!(m.log_likelihood(&[r; 2], &[none; 2], 1.0, 0.0, 0.2).is_ok());
     // No readings at all: no evidence.
-    assert_eq!(m.log_likelihood(&[], 1.0, 0.0, 0.2), Ok(0.0));
+    assert_eq!(m.log_likelihood(&[], &[], 1.0, 0.0, 0.2), Ok(0.0));
 }
 
 #[test]
 fn no_return_is_evidence_of_absence() {
     let m = model(ConeModel::Exact);
     // Person far behind the ring's reach: every reading is NoReturn.
-    let readings = ring_readings([0.0, 0.0], 1.0, 5.0, 5.0);
-    assert!(readings.iter().all(|r| !r.is_human()));
+    let f = ring_readings([0.0, 0.0], 1.0, 5.0, 5.0);
+    assert!(f.labels.iter().all(|l| *l == Label::NoReturn));
     // A spot right in front of a sensor is much less likely than one out of every cone's
     // reach: ln(1 - 0.6) = -0.92 per cone that would have seen it.
-    let seen = m.log_likelihood(&readings, 1.0, 0.0, 0.2).unwrap();
-    let unseen = m.log_likelihood(&readings, 1.9, 1.9, 0.2).unwrap();
+    let seen = m
+        .log_likelihood(&f.readings, &f.labels, 1.0, 0.0, 0.2)
+        .unwrap();
+    let unseen = m
+        .log_likelihood(&f.readings, &f.labels, 1.9, 1.9, 0.2)
+        .unwrap();
     assert_eq!(unseen, 0.0);
     assert!(
         (0.9..3.0).contains(&(unseen - seen)),
@@ -249,12 +270,12 @@ fn exact_cone_rays_locate_the_person_better_than_the_wedge() {
         let a = 0.5 * k as f32;
         let r = 0.9 + 0.08 * k as f32;
         let truth = [r * a.cos(), r * a.sin()];
-        let readings = ring_readings([0.0, 0.0], 1.0, truth[0], truth[1]);
-        if !readings.iter().any(|r| r.is_human()) {
+        let frame = ring_readings([0.0, 0.0], 1.0, truth[0], truth[1]);
+        if !frame.sees() {
             continue;
         }
         for (m, e) in [(&exact, &mut e_exact), (&wedge, &mut e_wedge)] {
-            let p = argmax(m, &readings, truth);
+            let p = argmax(m, &frame, truth);
             *e += (p[0] - truth[0]).powi(2) + (p[1] - truth[1]).powi(2);
         }
         n += 1;
@@ -308,21 +329,21 @@ fn bad_layouts_and_configs_name_the_field() {
 }
 
 /// A frame of `cfg`'s env with at least three human returns, and the person's floor point.
-fn frame_seeing_the_person(
-    cfg: insideout_env::EnvConfig,
-) -> (Vec<Reading>, SensorLayout, [f32; 2]) {
+/// The frame's classes are the truth labels: the tests that take it check the model's
+/// arithmetic on given classes, not an association.
+fn frame_seeing_the_person(cfg: insideout_env::EnvConfig) -> (Frame, SensorLayout, [f32; 2]) {
     use insideout_env::{Action, Env};
     let mut env = Env::new(cfg).unwrap();
     env.reset(Some(2));
     for _ in 0..2000 {
         let s = env.step(&Action::Auto).unwrap();
-        if s.observation.human_returns() >= 3 {
+        if s.info.human_returns() >= 3 {
             let h = s.info.human;
-            return (
-                s.observation.readings,
-                env.sensor_layout().clone(),
-                [h.x, h.y],
-            );
+            let frame = Frame {
+                readings: s.observation.readings,
+                labels: s.info.labels,
+            };
+            return (frame, env.sensor_layout().clone(), [h.x, h.y]);
         }
     }
     panic!("the person was never seen");
@@ -331,13 +352,14 @@ fn frame_seeing_the_person(
 #[test]
 fn zone_budget_caps_the_evidence_of_zones_and_leaves_single_zone_readings_alone() {
     use insideout_env::{EnvConfig, SensorKind};
-    let ll = |readings: &[Reading], layout: &SensorLayout, budget: f32, p: [f32; 2]| {
+    let ll = |frame: &Frame, layout: &SensorLayout, budget: f32, p: [f32; 2]| {
         let cfg = RayModelConfig {
             zone_budget: budget,
             ..RayModelConfig::default()
         };
         let m = RayModel::new(cfg, layout).unwrap();
-        m.log_likelihood(readings, p[0], p[1], 0.2).unwrap()
+        m.log_likelihood(&frame.readings, &frame.labels, p[0], p[1], 0.2)
+            .unwrap()
     };
     // 8×8 zones: with n zones seeing the person and a budget b < n, the log-likelihood ratio
     // of the person's point against one 36 cm away is b / n times the unweighted one (every
@@ -347,7 +369,7 @@ fn zone_budget_caps_the_evidence_of_zones_and_leaves_single_zone_readings_alone(
     cfg.sensors.sensors_per_ring = 4;
     cfg.physics.sensor_period = 0.068;
     let (readings, layout, at) = frame_seeing_the_person(cfg);
-    let n = readings.iter().filter(|r| r.is_human()).count() as f32;
+    let n = readings.humans() as f32;
     let away = [at[0] + 0.3, at[1] - 0.2];
     let ratio = |b| ll(&readings, &layout, b, at) - ll(&readings, &layout, b, away);
     let full = ratio(n);
@@ -409,12 +431,14 @@ fn a_particles_likelihood_does_not_depend_on_the_rest_of_the_cloud() {
             radius: &rad,
         };
         let mut together = vec![0.0; x.len()];
-        m.likelihood(&readings, None)
+        m.likelihood(&readings.readings, &readings.labels, None)
             .unwrap()
             .add(view, &mut together);
         let worst = (0..x.len())
             .map(|k| {
-                let alone = m.log_likelihood(&readings, x[k], y[k], rad[k]).unwrap();
+                let alone = m
+                    .log_likelihood(&readings.readings, &readings.labels, x[k], y[k], rad[k])
+                    .unwrap();
                 (alone - together[k]).abs()
             })
             .fold(0.0f32, f32::max);
@@ -447,7 +471,8 @@ fn a_readings_own_sigma_is_used_and_a_missing_or_unusable_one_falls_back_to_the_
     .unwrap();
     let bare = ring_readings([0.0, 0.0], 1.0, 1.0, 0.3);
     let with = |sigma: &dyn Fn(&Reading) -> f32| -> Vec<Reading> {
-        bare.iter()
+        bare.readings
+            .iter()
             .map(|r| Reading {
                 sigma: sigma(r),
                 ..*r
@@ -459,10 +484,13 @@ fn a_readings_own_sigma_is_used_and_a_missing_or_unusable_one_falls_back_to_the_
     let scores = |readings: &[Reading]| -> Vec<f32> {
         points
             .iter()
-            .map(|p| m.log_likelihood(readings, p[0], p[1], 0.2).unwrap())
+            .map(|p| {
+                m.log_likelihood(readings, &bare.labels, p[0], p[1], 0.2)
+                    .unwrap()
+            })
             .collect()
     };
-    let layout_noise = scores(&bare);
+    let layout_noise = scores(&bare.readings);
     let close = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(a, b)| (a - b).abs() < 1e-4);
     assert!(close(
         &layout_noise,
@@ -500,10 +528,13 @@ fn the_human_centre_pushes_each_return_one_mid_prior_radius_along_its_floor_ray(
     };
     let m = RayModel::new(cfg, &layout(1)).unwrap();
     assert_eq!(m.config(), &cfg);
-    let mut readings = ring_readings([-5.0, -5.0], 1.0, 9.0, 9.0);
+    let Frame {
+        mut readings,
+        mut labels,
+    } = ring_readings([-5.0, -5.0], 1.0, 9.0, 9.0);
+    assert!(labels.iter().all(|l| *l == Label::NoReturn));
     let ret = |origin: [f32; 3], direction: [f32; 3], distance: f32| Reading {
         distance,
-        label: Label::Human,
         origin,
         direction,
         up: [0.0, 0.0, 1.0],
@@ -515,14 +546,16 @@ fn the_human_centre_pushes_each_return_one_mid_prior_radius_along_its_floor_ray(
         ..Reading::default()
     };
     readings[0] = ret([0.0, 0.0, 1.0], [1.0, 0.0, 0.0], 1.0);
-    let l = m.likelihood(&readings[..], None).unwrap();
+    labels[0] = Label::Human;
+    let l = m.likelihood(&readings[..], &labels, None).unwrap();
     assert_eq!((l.humans(), l.human_centre()), (1, Some([1.2, 0.0])));
-    readings[0].label = Label::NoReturn;
-    let l = m.likelihood(&readings, None).unwrap();
+    // The same reading classed otherwise is no person return.
+    labels[0] = Label::NoReturn;
+    let l = m.likelihood(&readings, &labels, None).unwrap();
     assert_eq!((l.humans(), l.human_centre()), (0, None));
-    readings[0] = ret([0.0, 0.0, 1.0], [1.0, 0.0, 0.0], 1.0);
     readings[1] = ret([1.0, -1.0, 1.5], [0.0, 0.8, -0.6], 1.0);
-    let l = m.likelihood(&readings, None).unwrap();
+    (labels[0], labels[1]) = (Label::Human, Label::Human);
+    let l = m.likelihood(&readings, &labels, None).unwrap();
     assert_eq!(l.humans(), 2);
     let c = l.human_centre().unwrap();
     assert!(
@@ -551,7 +584,7 @@ fn one_beams_log_likelihood_is_the_documented_mixture() {
             cone,
         }],
     };
-    let reading = |distance: f32, label: Label| aimed([0.0, 0.0, 1.0], 0.0, distance, label);
+    let reading = |distance: f32, label: Label| (aimed([0.0, 0.0, 1.0], 0.0, distance), label);
     let mut particles = vec![];
     for i in 0..=24 {
         for j in -12..=12 {
@@ -566,12 +599,13 @@ fn one_beams_log_likelihood_is_the_documented_mixture() {
             ..RayModelConfig::default()
         };
         let m = RayModel::new(cfg, &l).unwrap();
-        for r in [reading(1.2, Label::Human), reading(2.0, Label::NoReturn)] {
+        for (r, label) in [reading(1.2, Label::Human), reading(2.0, Label::NoReturn)] {
+            let human = label == Label::Human;
             let sigma = cfg.range_sigma.hypot(cone.noise_sigma(r.distance));
             let formula = |x: f32, y: f32, rad: f32| -> f64 {
                 let (t, miss) = m.expected_range(0, &r, x, y, rad).unwrap();
                 let (t, miss, d, s) = (t as f64, miss as f64, r.distance as f64, sigma as f64);
-                if r.is_human() {
+                if human {
                     let eps = cfg.outlier_prob as f64;
                     let zr = (d - t) / s;
                     let zl = miss.max(0.0) / cfg.lateral_sigma as f64;
@@ -585,27 +619,23 @@ fn one_beams_log_likelihood_is_the_documented_mixture() {
                 }
             };
             let (x0, y0, r0) = (1.5, 0.0, 0.2);
-            let base = m.log_likelihood(&[r], x0, y0, r0).unwrap() as f64;
+            let base = m.log_likelihood(&[r], &[label], x0, y0, r0).unwrap() as f64;
             let base_formula = formula(x0, y0, r0);
             let (mut worst, mut lo, mut hi) = (0.0f64, 0.0f64, 0.0f64);
             for &(x, y, rad) in &particles {
-                let got = m.log_likelihood(&[r], x, y, rad).unwrap() as f64 - base;
+                let got = m.log_likelihood(&[r], &[label], x, y, rad).unwrap() as f64 - base;
                 let want = formula(x, y, rad) - base_formula;
                 worst = worst.max((got - want).abs());
                 (lo, hi) = (lo.min(want), hi.max(want));
             }
             // Measured: within 1.6e-6 over a spread of several nats (f32 and fast_math).
-            assert!(hi - lo > 0.5, "{cone_model:?}, {:?}: flat", r.label);
-            assert!(
-                worst < 1e-4,
-                "{cone_model:?}, {:?}: off by {worst}",
-                r.label
-            );
+            assert!(hi - lo > 0.5, "{cone_model:?}, {label:?}: flat");
+            assert!(worst < 1e-4, "{cone_model:?}, {label:?}: off by {worst}");
             // The gate statistic of a particle: its `Human` beams' Gaussian exponent
             // -(zr² + zl²)/2, 0 without a human return.
             let (x, y, rad) = (1.6, 0.1, 0.2);
             let (t, miss) = m.expected_range(0, &r, x, y, rad).unwrap();
-            let want = if r.is_human() {
+            let want = if human {
                 let zr = (r.distance - t) / sigma;
                 let zl = miss.max(0.0) / cfg.lateral_sigma;
                 -0.5 * (zr * zr + zl * zl)
@@ -619,11 +649,13 @@ fn one_beams_log_likelihood_is_the_documented_mixture() {
                 vy: &[0.0],
                 radius: &[rad],
             };
-            let gate = m.likelihood(&[r], None).unwrap().add(view, &mut [0.0]);
+            let gate = m
+                .likelihood(&[r], &[label], None)
+                .unwrap()
+                .add(view, &mut [0.0]);
             assert!(
-                (gate - want).abs() <= 1e-4 * want.abs().max(1.0) && (want == 0.0) != r.is_human(),
-                "{cone_model:?}, {:?}: gate {gate} against {want}",
-                r.label
+                (gate - want).abs() <= 1e-4 * want.abs().max(1.0) && (want == 0.0) != human,
+                "{cone_model:?}, {label:?}: gate {gate} against {want}"
             );
         }
     }
@@ -647,7 +679,7 @@ fn exact_cone_ranges_match_the_capsule_cast_ray_by_ray() {
     let mut deepest = [0.0f32; 3];
     let (mut approach, mut passed) = (0.0f32, 0);
     for (k, (z, elev)) in cases.into_iter().enumerate() {
-        let reading = aimed([0.0, 0.0, z], elev, 2.0, Label::NoReturn);
+        let reading = aimed([0.0, 0.0, z], elev, 2.0);
         let (dir, up) = (reading.direction, reading.up);
         for i in 0..=30 {
             for j in -12..=12 {
@@ -708,7 +740,7 @@ fn exact_cone_ranges_match_the_capsule_cast_ray_by_ray() {
     // whose lowest ray is above the 1.75 m head there: no ray can see either, so neither
     // range nor margin says anything.
     let look = |z: f32, elev: f32, x: f32| {
-        let r = aimed([0.0, 0.0, z], elev, 2.0, Label::NoReturn);
+        let r = aimed([0.0, 0.0, z], elev, 2.0);
         m.expected_range(0, &r, x, 0.0, 0.2).unwrap()
     };
     assert_eq!(look(1.0, 0.0, -0.6), (f32::INFINITY, f32::INFINITY));
@@ -728,7 +760,7 @@ fn the_wedge_is_the_nearest_of_the_floor_rays_within_its_half_angle() {
     // a body centred on the axis reads its floor range over cos 10°.
     let m = model(ConeModel::Wedge);
     let half = synthetic::cone().half_angle as f64;
-    let reading = |elev: f32| aimed([0.0, 0.0, 1.0], elev, 2.0, Label::NoReturn);
+    let reading = |elev: f32| aimed([0.0, 0.0, 1.0], elev, 2.0);
     let level = reading(0.0);
     let (mut worst_t, mut worst_m, mut hits, mut misses) = (0.0f64, 0.0f64, 0, 0);
     for i in 0..=36 {
@@ -789,7 +821,7 @@ fn a_tilted_wedge_sees_the_capsule_at_the_band_its_cone_spans() {
     // cos 25°.
     let m = model(ConeModel::Wedge);
     let (e, half) = (25f64.to_radians(), synthetic::cone().half_angle as f64);
-    let reading = aimed([0.0, 0.0, 1.2], 25.0, 2.0, Label::NoReturn);
+    let reading = aimed([0.0, 0.0, 1.2], 25.0, 2.0);
     let (mut full, mut rounded, mut unseen) = (0, 0, 0);
     for i in 0..=60 {
         for rad in [0.15f64, 0.2, 0.25] {

@@ -3,15 +3,15 @@
 
 mod synthetic;
 
-use insideout_env::{Reading, Room};
+use insideout_env::Room;
 use insideout_track::prelude::*;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
-use synthetic::{DT, layout, noisy, ring_readings, walk};
+use synthetic::{DT, Frame, layout, noisy, ring_readings, walk};
 
-/// 300 frames of a walk: a noisy detection in 3 frames of 4, the ring's readings on every
-/// frame.
-fn frames() -> Vec<(Option<[f32; 2]>, Vec<Reading>)> {
+/// 300 frames of a walk: a noisy detection in 3 frames of 4, the ring's readings (classed by
+/// the synthetic truth) on every frame.
+fn frames() -> Vec<(Option<[f32; 2]>, Frame)> {
     let mut rng = StdRng::seed_from_u64(5);
     walk(5, 300, 1.0, 1.0)
         .iter()
@@ -46,7 +46,8 @@ fn boxed_trackers_match_direct_calls() {
         let frame = FrameInput {
             dt: DT,
             detection: *z,
-            readings,
+            readings: &readings.readings,
+            labels: &readings.labels,
         };
         let direct = [
             pf.step(&frame).unwrap(),
@@ -86,7 +87,8 @@ fn reset_replays_the_run_and_a_new_seed_changes_it() {
                 t.step(&FrameInput {
                     dt: DT,
                     detection: *z,
-                    readings: r,
+                    readings: &r.readings,
+                    labels: &r.labels,
                 })
                 .unwrap();
                 t.estimate()
@@ -132,7 +134,8 @@ fn errors_leave_the_tracker_unchanged() {
         let good = FrameInput {
             dt: DT,
             detection: Some([1.2, 0.4]),
-            readings: &readings,
+            readings: &readings.readings,
+            labels: &readings.labels,
         };
         t.step(&good).unwrap();
         let before = (t.estimate(), t.stats());
@@ -142,7 +145,7 @@ fn errors_leave_the_tracker_unchanged() {
     }
     // The ray filter checks the readings against its layout.
     let (_, _, mut ray) = trackers(3);
-    let short = FrameInput::readings(DT, &readings[..15]);
+    let short = FrameInput::readings(DT, &readings.readings[..15], &readings.labels[..15]);
     assert_eq!(
         ray.step(&short),
         Err(TrackError::ReadingCount {
@@ -151,9 +154,19 @@ fn errors_leave_the_tracker_unchanged() {
         })
     );
     assert_eq!(ray.stats(), FilterStats::default());
+    // And one class per reading.
+    let unclassed = FrameInput::readings(DT, &readings.readings, &readings.labels[..15]);
+    assert_eq!(
+        ray.step(&unclassed),
+        Err(TrackError::ReadingCount {
+            expected: 16,
+            got: 15
+        })
+    );
+    assert_eq!(ray.stats(), FilterStats::default());
     // No readings at all: a predict-only frame.
     assert_eq!(
-        ray.step(&FrameInput::readings(DT, &[])).unwrap(),
+        ray.step(&FrameInput::readings(DT, &[], &[])).unwrap(),
         Update::Predicted
     );
 }

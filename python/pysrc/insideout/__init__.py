@@ -6,6 +6,8 @@ Gymnasium environments.
 - :class:`InsideoutVectorEnv` — a :class:`gymnasium.vector.VectorEnv` over the Rust ``VecEnv``
   (``gymnasium.make_vec("insideout/UR10ToF-v0", num_envs=n)``).
 - :func:`generate` — a dataset as numpy arrays, the columns ``insideout generate`` writes.
+- :class:`Twin` — the robot's own association of every reading (the background twin), on a
+  live or a recorded observation; ``env.associate(obs)`` is the env's default twin.
 - :mod:`insideout.errors` — the exceptions, each carrying the Rust message.
 
 Spaces, dtypes and bounds: :mod:`insideout.spaces`; the env's contract: :mod:`insideout.env`.
@@ -18,8 +20,16 @@ import gymnasium as gym
 from . import _core
 from .dataset import COLUMNS, Dataset, generate
 from .env import InsideoutEnv
-from .errors import ActionError, ConfigError, InsideoutError, ResetNeeded, SimulationError
+from .errors import (
+    ActionError,
+    ConfigError,
+    InsideoutError,
+    ObservationError,
+    ResetNeeded,
+    SimulationError,
+)
 from .spaces import LABELS, STATUSES
+from .twin import Twin
 from .vector import InsideoutVectorEnv
 
 __version__ = _core.__version__
@@ -35,10 +45,12 @@ __all__ = [
     "Dataset",
     "InsideoutEnv",
     "InsideoutVectorEnv",
+    "Twin",
     "generate",
     "InsideoutError",
     "ConfigError",
     "ActionError",
+    "ObservationError",
     "ResetNeeded",
     "SimulationError",
 ]

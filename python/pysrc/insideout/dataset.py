@@ -4,8 +4,9 @@
 column                   dtype    shape       meaning
 =======================  =======  ==========  ================================================
 ``distances``            float32  (N, S)      measured range (m), ``max_range`` when no return
-``labels``               uint8    (N, S)      label codes: 0 no return, 1 human, 2 robot,
-                                              3 static, 4 dropout
+``labels``               uint8    (N, S)      truth: what each return really hit, label
+                                              codes (0 no return, 1 human, 2 robot, 3 static,
+                                              4 dropout; ``info["labels"]`` of each frame)
 ``points``               float32  (N, S, 3)   ``origin + distance · direction``, world (m)
 ``origins``              float32  (N, S, 3)   sensor origin, world (m)
 ``directions``           float32  (N, S, 3)   unit centre-ray direction, world
@@ -15,12 +16,16 @@ column                   dtype    shape       meaning
 ``sigmas``               float32  (N, S)      the range sigma the sensor reported (m)
 ``joint_angles``         float32  (N, 6)      rad
 ``joint_velocities``     float32  (N, 6)      rad/s
-``human_returns``        uint8    (N,)        readings labelled human
+``human_returns``        uint8    (N,)        truth: readings whose return hit the person
 ``episodes``             uint32   (N,)        episode index from 0
 ``times``                float32  (N,)        episode time (s)
 ``poses``                float32  (N, 5)      truth: person x, y, heading, vx, vy
 ``true_hits``            float32  (N, S, 3)   truth: where each return really came from (m)
 =======================  =======  ==========  ================================================
+
+Every column but the truth ones (``labels``, ``human_returns``, ``poses``, ``true_hits``) is an
+observation key, so :meth:`insideout.Twin.associate` takes a dataset whole: ``Twin().associate(ds)``
+gives the twin's classes of every frame, (N, S), to compare with ``ds["labels"]``.
 
 Episode ``e`` is the episode a fresh env gives for ``reset(seed=seed + e)``: its first frame is
 the reset observation, then one frame per step up to and including the one that ended it

@@ -3,9 +3,11 @@
 
 ## Description
 A UR10 arm on the floor moves while a person walks around it. Three rings of 16 single-zone
-time-of-flight rangers (25° cone, 2 m range) on the arm's links look outward; each return is
-labelled by what it hit (the person, the arm itself, the floor). The task is to find — or
-keep clear of — the person from these sparse returns.
+time-of-flight rangers (25° cone, 2 m range) on the arm's links look outward. A return does not
+say what it hit (the person, the arm itself, the floor): that is ground truth, in ``info``, and
+the robot's own estimate of it is :meth:`InsideoutEnv.associate` (the background twin,
+:class:`insideout.Twin`). The task is to find — or keep clear of — the person from these sparse
+returns.
 
 ## Action space
 ``action_mode="joint_targets"`` (default): ``Box(-1, 1, (6,), float32)``, six joint targets
@@ -15,10 +17,11 @@ the commanded target moves toward them at the UR10's joint speed limits.
 In every mode ``step(None)`` means "automatic motion this step". See :mod:`insideout.spaces`.
 
 ## Observation space
-A ``Dict`` of the 48 distances (float32, m), their labels (uint8 codes: 0 no return, 1 human,
-2 robot, 3 static, 4 dropout), the joint angles and velocities, and each sensor's origin,
-direction, up axis and return point (world frame) — everything a real robot has. The table
-with bounds is in :mod:`insideout.spaces`.
+A ``Dict`` of the 48 distances (float32, m), the sensors' own statuses (uint8 codes: 0 valid,
+1 no target, 2 invalid, 3 dropout) and reported range sigmas, the joint angles and velocities,
+and each sensor's origin, direction, up axis and return point (world frame) — what a real robot
+has, and nothing else (no labels: what a return hit is ``info["labels"]``). The table with
+bounds is in :mod:`insideout.spaces`.
 
 ## Rewards
 The minimum distance between the person's capsule and any arm link (m), negative when they
@@ -40,10 +43,20 @@ the first ``reset()``.
 ## Info (ground truth, never in the observation)
 ``human_pose`` float32 (5,): x, y (m), heading (rad), vx, vy (m/s), world frame;
 ``true_hits`` float32 (S, 3): where each reading's return really came from (a single-zone
-sensor cannot know it; for oracle baselines); ``joint_commanded`` and ``joint_goal`` float32
-(6,) (rad); numpy scalars ``min_separation`` (float32, m, = reward), ``time`` (float32, s),
+sensor cannot know it; for oracle baselines); ``labels`` uint8 (S,): what each return really
+hit, as a label code (:data:`insideout.LABELS`: 0 no return, 1 human, 2 robot, 3 static,
+4 dropout; what :meth:`InsideoutEnv.associate` estimates); ``joint_commanded`` and
+``joint_goal`` float32 (6,) (rad); numpy scalars ``min_separation`` (float32, m, = reward), ``time`` (float32, s),
 ``step`` (uint32) and ``episode_seed`` (uint64, the seed this episode's streams derive from).
 Gymnasium's ``SyncVectorEnv`` batches these into the same arrays as ``InsideoutVectorEnv``.
+
+## Association
+``env.associate(obs)`` returns the robot's own classes of an observation's readings —
+``{"labels": uint8 (S,), "background": float32 (S,)}``, label codes and the predicted nearest
+background range (m, ``inf`` when none) — from the background twin of this env's sensor layout
+and arm with the default twin settings (:class:`insideout.Twin` for others, and for recorded
+data). It reads the observation's arrays only, never the truth; ``env.associate()`` without an
+argument classes the current observation straight from Rust.
 
 ## Seeding
 ``reset(seed=s)`` re-seeds the Rust env's generator with ``s``; ``reset()`` without a seed
@@ -165,6 +178,15 @@ class InsideoutEnv(gym.Env[dict[str, np.ndarray], Any]):
             )
             return None
         return self._core.render(self.render_size)
+
+    def associate(self, obs: dict[str, np.ndarray] | None = None) -> dict[str, np.ndarray]:
+        """The twin's classes of ``obs`` (``None``: the current observation): ``{"labels":
+        uint8 (S,), "background": float32 (S,)}``; see "Association" in the module docs and
+        :class:`insideout.Twin`. A malformed ``obs`` raises :class:`insideout.ObservationError`
+        naming the key."""
+        if obs is None:
+            return self._core.associate_current()
+        return self._core.associate(obs)
 
     @property
     def config(self) -> dict[str, Any]:

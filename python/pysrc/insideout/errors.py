@@ -6,7 +6,14 @@ catches a bad config or action and ``except RuntimeError`` a call out of order.
 
 from __future__ import annotations
 
-__all__ = ["InsideoutError", "ConfigError", "ActionError", "ResetNeeded", "SimulationError"]
+__all__ = [
+    "InsideoutError",
+    "ConfigError",
+    "ActionError",
+    "ObservationError",
+    "ResetNeeded",
+    "SimulationError",
+]
 
 
 class InsideoutError(Exception):
@@ -20,6 +27,12 @@ class ConfigError(InsideoutError, ValueError):
 
 class ActionError(InsideoutError, ValueError):
     """An action is outside the action space (wrong shape, out of range, NaN)."""
+
+
+class ObservationError(InsideoutError, ValueError):
+    """An observation handed to :meth:`insideout.Twin.associate` (or ``env.associate``) lacks a
+    key or has another dtype or shape than the observation space's; the message names the key,
+    e.g. ``invalid observation: `origins` must have shape (48, 3), got (48,)``."""
 
 
 class ResetNeeded(InsideoutError, RuntimeError):

@@ -6,8 +6,6 @@ Observation: a :class:`gymnasium.spaces.Dict` (``S`` sensors, ring-major; 48 by 
 key                    dtype    shape    bounds
 =====================  =======  =======  ====================================================
 ``distances``          float32  (S,)     [0, ``sensors.max_range``] m (``max_range``: no return)
-``labels``             uint8    (S,)     ``MultiDiscrete([5] * S)``: 0 no return, 1 human,
-                                         2 robot, 3 static, 4 dropout (``Label::code``)
 ``joint_angles``       float32  (6,)     [-2π, 2π] rad
 ``joint_velocities``   float32  (6,)     ±1.5 × ``robot.max_speed`` rad/s
 ``origins``            float32  (S, 3)   ±R m per coordinate (R: a sphere holding every sensor
@@ -22,8 +20,10 @@ key                    dtype    shape    bounds
 =====================  =======  =======  ====================================================
 
 Everything in the observation is the robot's own: readings and its joint state. The ground
-truth is in ``info``. ``gymnasium.wrappers.FlattenObservation`` turns it into one float Box
-(labels and statuses one-hot).
+truth is in ``info`` — among it ``labels`` (uint8 (S,), the label codes :data:`LABELS` of what
+each return really hit); the robot's own estimate of those is :class:`insideout.Twin`.
+``gymnasium.wrappers.FlattenObservation`` turns the observation into one float Box (statuses
+one-hot).
 
 Action, by ``action_mode``:
 
@@ -42,7 +42,7 @@ from gymnasium import spaces
 
 from . import _core
 
-#: Number of label codes (``labels`` takes 0 .. NUM_LABELS - 1).
+#: Number of label codes (``info["labels"]`` and the twin's ``labels`` take 0 .. NUM_LABELS - 1).
 NUM_LABELS = len(_core.LABELS)
 #: Label name → code, e.g. ``LABELS["Human"] == 1``.
 LABELS = dict(_core.LABELS)
@@ -57,7 +57,6 @@ def observation_space(core) -> spaces.Dict:
     bounds = core.observation_bounds()
     s = core.num_sensors
     parts = {k: spaces.Box(lo, hi, dtype=np.float32) for k, (lo, hi) in bounds.items()}
-    parts["labels"] = spaces.MultiDiscrete(np.full(s, NUM_LABELS), dtype=np.uint8)
     parts["statuses"] = spaces.MultiDiscrete(np.full(s, NUM_STATUSES), dtype=np.uint8)
     return spaces.Dict({k: parts[k] for k in _core.OBS_KEYS})
 

@@ -5,8 +5,10 @@ Observations, rewards, flags and infos are batched numpy arrays with a leading `
 axis (the single env's keys and dtypes, see :mod:`insideout.spaces`); rewards are float64 and
 the flags bool, as Gymnasium's own vector envs give them; ``info`` holds ``human_pose``
 (n, 5), ``true_hits`` (n, S, 3), ``joint_commanded`` and ``joint_goal`` (n, 6) float32,
-``min_separation`` and ``time`` float32 (n,), ``step`` uint32 (n,), ``episode_seed`` uint64
-(n,), each with Gymnasium's ``_key`` mask (all true).
+``labels`` uint8 (n, S) (the truth label codes), ``min_separation`` and ``time`` float32 (n,),
+``step`` uint32 (n,), ``episode_seed`` uint64 (n,), each with Gymnasium's ``_key`` mask (all
+true). ``associate(obs)`` gives the twin's classes of a batch, ``{"labels": uint8 (n, S),
+"background": float32 (n, S)}`` (as :meth:`insideout.InsideoutEnv.associate`).
 
 ## Auto-reset (``AutoresetMode.NEXT_STEP``)
 The step after a sub-env's episode ended (``terminated`` or ``truncated``) resets that sub-env
@@ -116,6 +118,14 @@ class InsideoutVectorEnv(gym.vector.VectorEnv):
             )
             return None
         return tuple(self._core.render(self.render_size))
+
+    def associate(self, obs: dict[str, np.ndarray] | None = None) -> dict[str, np.ndarray]:
+        """The twin's classes of the batched ``obs`` (``None``: every sub-env's current
+        observation): ``{"labels": uint8 (n, S), "background": float32 (n, S)}``; see
+        :class:`insideout.Twin`."""
+        if obs is None:
+            return self._core.associate_current()
+        return self._core.associate(obs)
 
     @property
     def threads(self) -> int:

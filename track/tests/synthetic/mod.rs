@@ -1,12 +1,15 @@
 //! Synthetic worlds for the filter tests: a random-turn walker like the env's (no physics) and
 //! hand-built ToF readings of a capsule person from rings of sensors, with the sensor layout
-//! that explains them.
+//! that explains them. A hand-built frame carries its readings' classes beside them
+//! ([`Frame::labels`]): the truth of this world, which is what the filters' unit tests hand
+//! the filters (no twin here: there is no arm to tell the person from).
 
 #![allow(dead_code)] // each test file uses part of it
 
 use insideout_env::geometry::ray_vertical_capsule;
 use insideout_env::rapier3d::prelude::Vector as Vec3;
 use insideout_env::{Cone, Label, Reading, SensorLayout, SensorSpec};
+use insideout_track::FrameInput;
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use rand_distr::{Distribution, Normal, StandardNormal};
@@ -96,21 +99,55 @@ pub fn rmse(pairs: &[([f32; 2], [f32; 2])]) -> f32 {
     (s / pairs.len().max(1) as f32).sqrt()
 }
 
+/// One frame's readings and their classes (one per reading, same order).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Frame {
+    /// The readings, sensor-layout order.
+    pub readings: Vec<Reading>,
+    /// What each reading hit, as this synthetic world knows it.
+    pub labels: Vec<Label>,
+}
+
+impl Frame {
+    /// The frame as a tracker's input: readings only.
+    pub fn input(&self, dt: f32) -> FrameInput<'_> {
+        FrameInput::readings(dt, &self.readings, &self.labels)
+    }
+
+    /// Readings classed as the person.
+    pub fn humans(&self) -> usize {
+        self.labels.iter().filter(|l| **l == Label::Human).count()
+    }
+
+    /// Whether any reading is classed as the person.
+    pub fn sees(&self) -> bool {
+        self.humans() > 0
+    }
+
+    /// Appends `other`'s readings and classes (another ring of the same frame).
+    pub fn extend(&mut self, other: Frame) {
+        self.readings.extend(other.readings);
+        self.labels.extend(other.labels);
+    }
+
+    /// The readings classed as the person, mutably.
+    pub fn humans_mut(&mut self) -> impl Iterator<Item = &mut Reading> {
+        self.readings
+            .iter_mut()
+            .zip(&self.labels)
+            .filter(|(_, l)| **l == Label::Human)
+            .map(|(r, _)| r)
+    }
+}
+
 /// Readings of a person (capsule of radius `radius`, height 1.75) at `(px, py)` from a ring of
 /// 16 horizontal sensors of radius 0.08 m at height `z` around `centre`, sensor `k` looking
 /// along the angle `phase + k·22.5°`, each cone sampled by the env's 9-ray pattern with the
 /// ring's axis (+z) as `up`, range 2 m, the nearest return per sensor (no noise). No floor in
 /// this world: a cone that misses reads `NoReturn` at 2 m.
-pub fn ring_at(
-    centre: [f32; 2],
-    z: f32,
-    phase: f32,
-    px: f32,
-    py: f32,
-    radius: f32,
-) -> Vec<Reading> {
+pub fn ring_at(centre: [f32; 2], z: f32, phase: f32, px: f32, py: f32, radius: f32) -> Frame {
     let c = cone();
-    (0..PER_RING)
+    let (readings, labels) = (0..PER_RING)
         .map(|k| {
             let a = phase + k as f32 * std::f32::consts::TAU / PER_RING as f32;
             let axis = Vec3::new(a.cos(), a.sin(), 0.0);
@@ -126,32 +163,32 @@ pub fn ring_at(
                 Some(t) => (t, Label::Human),
                 None => (2.0, Label::NoReturn),
             };
-            Reading {
+            let reading = Reading {
                 distance,
-                label,
                 origin: o.to_array(),
                 direction: axis.to_array(),
                 up: [0.0, 0.0, 1.0],
                 point: (o + axis * distance).to_array(),
                 ..Reading::default()
-            }
+            };
+            (reading, label)
         })
-        .collect()
+        .unzip();
+    Frame { readings, labels }
 }
 
 /// [`ring_at`] for a person of radius 0.2 m, ring at `centre`, no phase.
-pub fn ring_readings(centre: [f32; 2], z: f32, px: f32, py: f32) -> Vec<Reading> {
+pub fn ring_readings(centre: [f32; 2], z: f32, px: f32, py: f32) -> Frame {
     ring_at(centre, z, 0.0, px, py, 0.2)
 }
 
-/// A reading of `label` at `distance` from a sensor at `origin` looking along +x, tilted up by
+/// A reading at `distance` from a sensor at `origin` looking along +x, tilted up by
 /// `elev_deg` (negative: down), its `up` in the x-z plane.
-pub fn aimed(origin: [f32; 3], elev_deg: f32, distance: f32, label: Label) -> Reading {
+pub fn aimed(origin: [f32; 3], elev_deg: f32, distance: f32) -> Reading {
     let e = elev_deg.to_radians();
     let direction = [e.cos(), 0.0, e.sin()];
     Reading {
         distance,
-        label,
         origin,
         direction,
         up: [-e.sin(), 0.0, e.cos()],
