@@ -14,7 +14,7 @@ use std::sync::OnceLock;
 use insideout::data::checksum::fnv1a64_hex;
 use insideout::env::EnvConfig;
 use insideout::learn::{
-    CircleFitConfig, Dataset, Detector, DetectorKind, SplitConfig, TrainConfig,
+    CircleFitConfig, Classed, Dataset, Detector, DetectorKind, SplitConfig, TrainConfig,
 };
 use proptest::prelude::*;
 
@@ -38,11 +38,16 @@ fn fixtures() -> &'static (PathBuf, PathBuf) {
             epochs: 1,
             ..TrainConfig::default()
         };
+        let twin = insideout::paper::association::dataset_twin(&s.train).unwrap();
+        let (lt, lv) = (
+            s.train.associate(&twin).unwrap(),
+            s.val.associate(&twin).unwrap(),
+        );
         let det = Detector::train(
             DetectorKind::BEST,
             &CircleFitConfig::default(),
-            &s.train,
-            &s.val,
+            Classed::new(&s.train, &lt).unwrap(),
+            Classed::new(&s.val, &lv).unwrap(),
             &cfg,
             1,
         )
@@ -124,7 +129,9 @@ proptest! {
             Ok(det) => {
                 // It loaded: it must still be a working detector for this data or say why not.
                 let data = Dataset::load(data_dir).unwrap();
-                match det.predict_dataset(&data) {
+                let twin = insideout::paper::association::dataset_twin(&data).unwrap();
+                let labels = data.associate(&twin).unwrap();
+                match det.predict_dataset(Classed::new(&data, &labels).unwrap()) {
                     Ok(p) => prop_assert!(p.iter().flatten().all(|x| x[0].is_finite() && x[1].is_finite())),
                     Err(e) => prop_assert!(!e.to_string().is_empty()),
                 }
@@ -219,7 +226,9 @@ proptest! {
             // A forged file that decodes is a model: it predicts finite positions or says why not.
             Ok(det) => {
                 let data = Dataset::load(data_dir).unwrap();
-                match det.predict_dataset(&data) {
+                let twin = insideout::paper::association::dataset_twin(&data).unwrap();
+                let labels = data.associate(&twin).unwrap();
+                match det.predict_dataset(Classed::new(&data, &labels).unwrap()) {
                     Ok(p) => prop_assert!(p.iter().flatten().all(|x| x[0].is_finite() && x[1].is_finite())),
                     Err(e) => prop_assert!(!e.to_string().is_empty()),
                 }

@@ -27,8 +27,8 @@
 //! Geometry (exact for a sphere and a plane): the nearest point of a sphere of centre `c` and
 //! radius `r` inside a cone of apex `o`, axis `u`, half-angle `a` lies on the cone ray nearest in
 //! angle to `c − o`; a plane's nearest point lies on the cone ray steepest toward it. A capsule is
-//! the union of spheres along its segment, sampled every quarter radius, its nearest range made
-//! conservative by the sampling's largest gap.
+//! the union of spheres along its segment, sampled every radius, its nearest range made
+//! conservative by the sampling's largest gap (13 % of the radius).
 
 use serde::{Deserialize, Serialize};
 
@@ -88,9 +88,10 @@ impl TwinConfig {
 pub struct Association {
     /// The twin's class of each reading (see the module docs).
     pub labels: Vec<Label>,
-    /// The nearest background surface (the arm or the cell) inside each sensor's continuous
-    /// field of view (m, along the cone's ray); infinite when none is in front of the sensor.
-    /// Not capped at the sensor's range.
+    /// The nearest static surface of the cell inside each sensor's continuous field of view
+    /// (m, along the cone's ray); infinite when none is in front of the sensor. Not capped at
+    /// the sensor's range. (The arm's parts are checked only against a reading's own range,
+    /// where they can explain it.)
     pub background: Vec<f32>,
 }
 
@@ -114,20 +115,24 @@ struct ArmPart {
 /// Most capsules the arm model has (two per UR10 link and the base).
 const MAX_PARTS: usize = 2 * NUM_JOINTS + 1;
 
-/// A posed capsule, world frame.
+/// A posed capsule, world frame, with its segment's midpoint and half-length.
 #[derive(Clone, Copy, Debug, Default)]
 struct Capsule {
     link: usize,
     a: [f32; 3],
     b: [f32; 3],
     radius: f32,
+    mid: [f32; 3],
+    half_len: f32,
 }
 
 /// The background twin; see the module docs. Build once per layout, then
 /// [`Twin::associate`] every frame (it keeps no state between frames).
 #[derive(Clone, Debug)]
 pub struct Twin {
-    cones: Vec<(usize, Cone, f32)>,
+    /// Per reading: the sensor's link, its cone, and the cosine and sine of its field's
+    /// half-angle.
+    cones: Vec<(usize, Cone, [f32; 2])>,
     parts: Vec<ArmPart>,
     cell: CellMap,
     k_sigma: f32,
@@ -170,7 +175,10 @@ impl Twin {
         let cones = layout
             .sensors
             .iter()
-            .map(|s| (s.link, s.cone, field_half_angle(&s.cone)))
+            .map(|s| {
+                let half = field_half_angle(&s.cone);
+                (s.link, s.cone, [half.cos(), half.sin()])
+            })
             .collect();
         Ok(Twin {
             cones,
@@ -227,6 +235,8 @@ impl Twin {
                     a,
                     b,
                     radius: p.radius,
+                    mid: std::array::from_fn(|i| 0.5 * (a[i] + b[i])),
+                    half_len: 0.5 * dot(sub(b, a), sub(b, a)).sqrt(),
                 };
                 m += 1;
             }
@@ -245,7 +255,7 @@ impl Twin {
         r: &Reading,
         link: usize,
         cone: &Cone,
-        half: f32,
+        half: [f32; 2],
         caps: &[Capsule],
     ) -> (Label, f32) {
         let geometry_ok = r.origin.iter().chain(&r.direction).all(|v| v.is_finite());
@@ -257,18 +267,6 @@ impl Twin {
         for s in &self.cell.shapes {
             stat = stat.min(field.shape_range(s));
         }
-        // The arm's parts in the cone, as range spans [nearest, farthest front point].
-        let mut arm_near = f32::INFINITY;
-        let mut spans = [(0.0f32, 0.0f32); MAX_PARTS];
-        let mut k = 0;
-        for c in caps.iter().filter(|c| c.link != link) {
-            if let Some(span) = field.capsule_span(c.a, c.b, c.radius) {
-                arm_near = arm_near.min(span.0);
-                spans[k] = span;
-                k += 1;
-            }
-        }
-        let bg = stat.min(arm_near);
         let label = match r.status {
             Status::NoTarget => Label::NoReturn,
             Status::Invalid | Status::Dropout => Label::Dropout,
@@ -282,10 +280,29 @@ impl Twin {
                 };
                 let tol = self.k_sigma * sigma + self.margin;
                 let arm_tol = tol + self.arm_margin;
-                if spans[..k]
-                    .iter()
-                    .any(|&(near, far)| d >= near - arm_tol && d <= far + arm_tol)
-                {
+                // An arm part explains the return when the return lies in its range span in
+                // the cone ([nearest, farthest front point]) widened by the tolerance; parts
+                // whose nearest point is beyond the return are not looked at in detail.
+                let limit = d + arm_tol;
+                let explains = |c: &Capsule| {
+                    if c.link == link {
+                        return false;
+                    }
+                    // Ranges of the part's points lie within its bounding sphere's: a part
+                    // wholly nearer or farther than the return cannot explain it.
+                    // (Squared, to spare a root: l + h + tol < d, l − h − r > limit.)
+                    let v = sub(c.mid, field.o);
+                    let l2 = dot(v, v);
+                    let below = d - c.half_len - arm_tol;
+                    let above = limit + c.half_len + c.radius;
+                    if (below > 0.0 && l2 < below * below) || l2 > above * above {
+                        return false;
+                    }
+                    field
+                        .capsule_span(c.a, c.b, c.radius, limit)
+                        .is_some_and(|(near, far)| d >= near - arm_tol && d <= far + arm_tol)
+                };
+                if caps.iter().any(explains) {
                     Label::Robot
                 } else if d >= stat - tol {
                     Label::Static
@@ -294,7 +311,7 @@ impl Twin {
                 }
             }
         };
-        (label, bg)
+        (label, stat)
     }
 }
 
@@ -330,7 +347,8 @@ fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
 }
 
 impl Field {
-    fn new(o: [f32; 3], dir: [f32; 3], half: f32) -> Field {
+    /// The field of apex `o`, axis `dir` and a half-angle of cosine and sine `half`.
+    fn new(o: [f32; 3], dir: [f32; 3], half: [f32; 2]) -> Field {
         let n = dot(dir, dir).sqrt();
         let u = if n > 0.0 {
             [dir[0] / n, dir[1] / n, dir[2] / n]
@@ -340,8 +358,8 @@ impl Field {
         Field {
             o,
             u,
-            cos_a: half.cos(),
-            sin_a: half.sin(),
+            cos_a: half[0],
+            sin_a: half[1],
         }
     }
 
@@ -350,7 +368,7 @@ impl Field {
         match *s {
             CellShape::Plane { normal, offset } => self.plane_range(normal, offset),
             CellShape::Capsule { a, b, radius } => self
-                .capsule_span(a, b, radius)
+                .capsule_span(a, b, radius, f32::INFINITY)
                 .map_or(f32::INFINITY, |s| s.0),
         }
     }
@@ -382,11 +400,16 @@ impl Field {
     /// point of its front can be), `None` when the field misses it.
     fn sphere_span(&self, c: [f32; 3], r: f32) -> Option<(f32, f32)> {
         let v = sub(c, self.o);
+        let vu = dot(v, self.u);
+        // Wholly behind the sensor's plane: outside any forward cone (half-angle < 90°).
+        if vu < -r {
+            return None;
+        }
         let l = dot(v, v).sqrt();
         if l <= r {
             return Some((0.0, l + r));
         }
-        let cos_t = dot(v, self.u) / l;
+        let cos_t = vu / l;
         if cos_t >= self.cos_a {
             return Some((l - r, l));
         }
@@ -405,8 +428,9 @@ impl Field {
         Some((near.max(0.0), l))
     }
 
-    /// A capsule's span in the field (see [`Field::sphere_span`]), `None` when it misses.
-    fn capsule_span(&self, a: [f32; 3], b: [f32; 3], r: f32) -> Option<(f32, f32)> {
+    /// A capsule's span in the field (see [`Field::sphere_span`]) over its points nearer than
+    /// `limit` (m), `None` when the field misses all of them.
+    fn capsule_span(&self, a: [f32; 3], b: [f32; 3], r: f32, limit: f32) -> Option<(f32, f32)> {
         let ab = sub(b, a);
         let len = dot(ab, ab).sqrt();
         let mid = [
@@ -415,8 +439,11 @@ impl Field {
             0.5 * (a[2] + b[2]),
         ];
         // Cull by the bounding sphere first: most parts are outside most cones.
-        self.sphere_span(mid, 0.5 * len + r)?;
-        let step = 0.25 * r;
+        let (near, _) = self.sphere_span(mid, 0.5 * len + r)?;
+        if near > limit {
+            return None;
+        }
+        let step = r;
         let n = (len / step).ceil().max(1.0) as usize;
         // Between two sampled spheres the capsule bulges past their union by at most this.
         let h = 0.5 * len / n as f32;
@@ -425,6 +452,10 @@ impl Field {
         for k in 0..=n {
             let t = k as f32 / n as f32;
             let c = [a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]];
+            let v = sub(c, self.o);
+            if dot(v, v) > (limit + r) * (limit + r) {
+                continue;
+            }
             if let Some((near, far)) = self.sphere_span(c, r) {
                 best = Some(match best {
                     None => (near, far),
@@ -445,6 +476,10 @@ mod tests {
         d.to_radians()
     }
 
+    fn cs(a: f32) -> [f32; 2] {
+        [a.cos(), a.sin()]
+    }
+
     /// First hit of the unit ray from the origin along `d` on the sphere (c, r).
     fn ray_sphere(d: [f32; 3], c: [f32; 3], r: f32) -> Option<f32> {
         let b = dot(d, c);
@@ -456,22 +491,22 @@ mod tests {
     fn a_tilted_cone_meets_the_floor_at_its_steepest_ray() {
         let e = deg(30.0);
         let a = deg(12.5);
-        let f = Field::new([0.0, 0.0, 1.0], [e.cos(), 0.0, -e.sin()], a);
+        let f = Field::new([0.0, 0.0, 1.0], [e.cos(), 0.0, -e.sin()], cs(a));
         let r = f.plane_range([0.0, 0.0, 1.0], 0.0);
         let want = 1.0 / (e + a).sin();
         assert!((r - want).abs() < 1e-5, "{r} vs {want}");
         // Pointing up: the floor is not in the field.
-        let up = Field::new([0.0, 0.0, 1.0], [0.0, 0.0, 1.0], a);
+        let up = Field::new([0.0, 0.0, 1.0], [0.0, 0.0, 1.0], cs(a));
         assert!(up.plane_range([0.0, 0.0, 1.0], 0.0).is_infinite());
         // Straight down: the height.
-        let down = Field::new([0.0, 0.0, 1.0], [0.0, 0.0, -1.0], a);
+        let down = Field::new([0.0, 0.0, 1.0], [0.0, 0.0, -1.0], cs(a));
         assert!((down.plane_range([0.0, 0.0, 1.0], 0.0) - 1.0).abs() < 1e-6);
     }
 
     #[test]
     fn a_sphere_beside_the_axis_is_met_by_the_cone_edge() {
         let a = deg(12.5);
-        let f = Field::new([0.0; 3], [1.0, 0.0, 0.0], a);
+        let f = Field::new([0.0; 3], [1.0, 0.0, 0.0], cs(a));
         // On the axis: its front.
         let (near, far) = f.sphere_span([1.0, 0.0, 0.0], 0.1).unwrap();
         assert!((near - 0.9).abs() < 1e-6 && (far - 1.0).abs() < 1e-6);
@@ -500,15 +535,15 @@ mod tests {
 
     #[test]
     fn a_capsule_span_is_conservative_and_tight() {
-        let f = Field::new([0.0; 3], [1.0, 0.0, 0.0], deg(12.5));
+        let f = Field::new([0.0; 3], [1.0, 0.0, 0.0], cs(deg(12.5)));
         // A vertical capsule across the axis at 1 m: its front at 0.95 m.
         let (near, far) = f
-            .capsule_span([1.0, 0.0, -1.0], [1.0, 0.0, 1.0], 0.05)
+            .capsule_span([1.0, 0.0, -1.0], [1.0, 0.0, 1.0], 0.05, f32::INFINITY)
             .unwrap();
         assert!(near <= 0.95 && near > 0.948, "{near}");
         assert!(far >= 1.0 && far < 1.05, "{far}");
         assert!(
-            f.capsule_span([1.0, 1.0, -1.0], [1.0, 1.0, 1.0], 0.05)
+            f.capsule_span([1.0, 1.0, -1.0], [1.0, 1.0, 1.0], 0.05, f32::INFINITY)
                 .is_none()
         );
     }

@@ -71,7 +71,12 @@ fn ray_distance_equals_analytic_capsule_distance() {
     // Every human return of the frame agrees with the analytic capsule.
     let mut checked = 0;
     let labels = &env.info().labels;
-    for (r, _) in obs.readings.iter().zip(labels).filter(|(_, l)| **l == Label::Human) {
+    for (r, _) in obs
+        .readings
+        .iter()
+        .zip(labels)
+        .filter(|(_, l)| **l == Label::Human)
+    {
         let e = ray_vertical_capsule(
             v(r.origin),
             v(r.direction),

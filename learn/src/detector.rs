@@ -19,8 +19,8 @@ use burn::tensor::Bytes;
 use insideout_env::{Label, Observation};
 use serde::{Deserialize, Serialize};
 
-use crate::classed::Classed;
 use crate::circle_fit::{CircleFitConfig, fit_circle, floor_hits, pushed_out};
+use crate::classed::Classed;
 use crate::error::LearnError;
 use crate::features::{FeatureSpec, FeatureTable, Layout, Standardiser};
 use crate::model::Mlp;

@@ -60,7 +60,7 @@ pub use train::{EpochStats, TrainConfig};
 /// The names a training script needs.
 pub mod prelude {
     pub use crate::{
-        CircleFitConfig, Classed, Dataset, Detector, DetectorKind, Evaluation, Layout,
-        SplitConfig, TrainConfig, evaluate,
+        CircleFitConfig, Classed, Dataset, Detector, DetectorKind, Evaluation, Layout, SplitConfig,
+        TrainConfig, evaluate,
     };
 }

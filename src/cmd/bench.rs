@@ -47,6 +47,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut f = Map::new();
     rays(&mut f, secs)?;
     env_steps(&mut f, secs)?;
+    association(&mut f, secs)?;
     filters(&mut f, secs)?;
     if !args.no_detector {
         detector(&mut f, secs)?;
@@ -235,6 +236,35 @@ fn env_steps(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
         f.insert(
             format!("vec_env_{threads}t_steps_per_s"),
             json!(r * ENVS as f64),
+        );
+    }
+    Ok(())
+}
+
+/// The twin's association of one frame (48 single-zone sensors, the kinematic paper arm), over
+/// 500 recorded frames in turn, and its share of a kinematic 48×9 env frame (measured above).
+fn association(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
+    let mut cfg = EnvConfig::default();
+    cfg.robot.mode = ArmMode::Kinematic;
+    let twin = Twin::new(&cfg.sensors.layout(), &cfg.robot, &TwinConfig::default())?;
+    let mut env = Env::new(cfg)?;
+    env.reset(Some(3));
+    let frames: Vec<Observation> = (0..500)
+        .map(|_| Ok(env.step(&Action::Auto)?.observation))
+        .collect::<anyhow::Result<_>>()?;
+    let mut assoc = Association::default();
+    let mut k = 0;
+    let per_s = rate(secs, || {
+        twin.associate(&frames[k % frames.len()], &mut assoc)?;
+        k += 1;
+        Ok(())
+    })?;
+    let us = 1e6 / per_s;
+    f.insert("assoc_us_per_frame".into(), json!(us));
+    if let Some(fps) = f.get("frames_per_s_kinematic_48x9").and_then(Value::as_f64) {
+        f.insert(
+            "assoc_share_of_kinematic_48x9_frame".into(),
+            json!(us * fps / 1e6),
         );
     }
     Ok(())

@@ -1,12 +1,23 @@
 //! The trackers the paper experiment compares, by name. Adding one is one line here.
 
-use insideout_env::SensorLayout;
+use insideout_env::{Room, SensorLayout};
 use insideout_track::{KalmanFilter, ParticleFilter, RayParticleFilter, RayPfConfig, Tracker};
 
 use super::config::PaperConfig;
 use crate::error::Result;
 
-/// The trackers compared, in table order, named, for the cell of `cfg.env` (its room) and the
+/// The floor a tracker assumes the person can stand on: the cell's fence (`cfg.env.room.half`,
+/// what the robot's integrator enters) and, around the base, only the arm's own volume — the
+/// base cylinder plus the smallest body radius of the trackers' prior. Not the simulated
+/// walker's 0.6 m keep-out disc, which is a fact of the simulator's walk, not of the cell.
+pub fn tracker_room(cfg: &PaperConfig) -> Room {
+    Room {
+        half: cfg.env.room.half,
+        keep_out: cfg.env.robot.base_radius + cfg.ray_pf.model.body.radius_min,
+    }
+}
+
+/// The trackers compared, in table order, named, for the cell of `cfg` ([`tracker_room`]) and the
 /// robot's `layout`; each owns a generator seeded from `seed`:
 /// - `pf`: the paper's particle filter on the detector's output;
 /// - `kf`: a constant-velocity Kalman filter on the same;
@@ -19,7 +30,7 @@ pub fn build_trackers(
     layout: &SensorLayout,
     seed: u64,
 ) -> Result<Vec<(&'static str, Box<dyn Tracker>)>> {
-    let room = cfg.env.room;
+    let room = tracker_room(cfg);
     let human = &cfg.env.human;
     let m = cfg.matched_priors;
     let pf = if m {

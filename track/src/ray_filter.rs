@@ -161,13 +161,11 @@ impl MeasurementModel for RayMeasurement {
         frame: &FrameInput<'_>,
         room: &Room,
     ) -> Result<Evidence<RayLikelihood>, TrackError> {
-        let l = self
-            .model
-            .likelihood(
-                frame.readings,
-                frame.labels,
-                Some((room, self.cfg.gate.reject_margin)),
-            )?;
+        let l = self.model.likelihood(
+            frame.readings,
+            frame.labels,
+            Some((room, self.cfg.gate.reject_margin)),
+        )?;
         if l.is_empty() {
             return Ok(Evidence::Nothing);
         }

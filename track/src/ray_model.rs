@@ -389,7 +389,14 @@ impl RayModel {
         let spec = self.layout.sensors.get(sensor)?;
         let mut rays = Vec::new();
         // The geometry of a return from the person, whatever the reading was classed.
-        let b = Beam::new(reading, Label::Human, &spec.cone, 0.0, self.heights(), &mut rays)?;
+        let b = Beam::new(
+            reading,
+            Label::Human,
+            &spec.cone,
+            0.0,
+            self.heights(),
+            &mut rays,
+        )?;
         if !b.exact {
             return Some(b.wedge(x, y, radius, self.cfg.body.height));
         }
