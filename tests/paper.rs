@@ -73,6 +73,8 @@ fn small_paper_run_matches_its_recorded_numbers() {
     assert_eq!(stages, ["simulate", "train", "track"]);
     let j = r.to_json();
     println!("{j}");
+    let by_returns: Vec<f32> = r.best.by_returns.iter().map(|b| b.rmse).collect();
+    println!("by returns {by_returns:?}");
     for key in [
         "nn_rmse",
         "pf_rmse",
@@ -95,6 +97,8 @@ fn small_paper_run_matches_its_recorded_numbers() {
         "seconds_train",
         "seconds_track",
         "detector_circle_fit_rmse",
+        "assoc_person_precision",
+        "assoc_person_recall",
     ] {
         assert!(j.get(key).is_some(), "missing {key} in {j}");
     }
@@ -102,18 +106,30 @@ fn small_paper_run_matches_its_recorded_numbers() {
         j["frames"].as_u64().unwrap() as usize,
         r.test_episodes * 1001
     );
-    // Recorded on 2026-12-17 with `cargo test --release --test paper -- --nocapture` (this
-    // run, seed 3, on the paper's default kinematic arm; the JSON is printed above the
-    // assertions).
+    // Recorded on 2026-12-22 with `cargo test --release --test paper -- --nocapture` (this
+    // run, seed 3, on the paper's default kinematic arm, every estimator on the robot twin's
+    // classes; the JSON is printed above the assertions). Every figure of the README's
+    // tables: each tracker on the three frame sets, every detector row, the association.
     for (key, recorded) in [
-        ("nn_rmse", 0.1125),
-        ("pf_rmse", 0.0960),
-        ("kf_rmse", 0.0952),
-        ("ray_pf_rmse", 0.0797),
-        ("ray_pf_exact_rmse", 0.0380),
-        ("pf_rmse_all", 0.2328),
-        ("ray_pf_rmse_all", 0.1256),
-        ("ray_pf_exact_rmse_all", 0.0917),
+        ("nn_rmse", 0.1227),
+        ("pf_rmse", 0.1325),
+        ("kf_rmse", 0.1344),
+        ("ray_pf_rmse", 0.1008),
+        ("ray_pf_exact_rmse", 0.0691),
+        ("pf_rmse_gap1s", 0.6162),
+        ("kf_rmse_gap1s", 0.5654),
+        ("ray_pf_rmse_gap1s", 0.3202),
+        ("ray_pf_exact_rmse_gap1s", 0.2515),
+        ("pf_rmse_all", 0.2576),
+        ("kf_rmse_all", 0.2406),
+        ("ray_pf_rmse_all", 0.1455),
+        ("ray_pf_exact_rmse_all", 0.1127),
+        ("detector_circle_fit_rmse", 0.1259),
+        ("detector_pushed_out_mean_rmse", 0.1250),
+        (
+            "detector_circle_fit_on_true_hit_points__simulation_oracle__rmse",
+            0.0575,
+        ),
         ("coverage", 0.9019),
     ] {
         let v = j[key].as_f64().unwrap_or(f64::NAN);
@@ -122,12 +138,37 @@ fn small_paper_run_matches_its_recorded_numbers() {
             "{key} = {v}, recorded {recorded} (±15 %)"
         );
     }
+    // The chosen detector by number of returns classed as the person (1, 2, ..., ≥ 6).
+    for (k, recorded) in [0.1849f32, 0.1312, 0.1229, 0.1064, 0.0915, 0.0760]
+        .into_iter()
+        .enumerate()
+    {
+        let v = by_returns[k];
+        assert!(
+            (v - recorded).abs() <= 0.15 * recorded,
+            "{} returns: {v}, recorded {recorded} (±15 %)",
+            k + 1
+        );
+    }
+    // The twin's association of the held-out readings: precision 0.9991, recall 0.9397.
+    for (key, recorded) in [
+        ("assoc_person_precision", 0.9991),
+        ("assoc_person_recall", 0.9397),
+        ("assoc_arm_recall", 0.9998),
+        ("assoc_background_recall", 0.9955),
+    ] {
+        let v = j[key].as_f64().unwrap_or(f64::NAN);
+        assert!(
+            (v - recorded).abs() <= 0.005,
+            "{key} = {v}, recorded {recorded} (±0.005)"
+        );
+    }
     // Calibration: how often each tracker's 95 % region held the truth, within 3 points.
     for (key, recorded) in [
-        ("pf_cover95", 0.956),
-        ("kf_cover95", 0.958),
-        ("ray_pf_cover95", 0.978),
-        ("ray_pf_exact_cover95", 0.985),
+        ("pf_cover95", 0.945),
+        ("kf_cover95", 0.944),
+        ("ray_pf_cover95", 0.976),
+        ("ray_pf_exact_cover95", 0.961),
     ] {
         let v = j[key].as_f64().unwrap_or(f64::NAN);
         assert!(

@@ -8,13 +8,15 @@ use insideout::env::SensorKind;
 use insideout::study::{self, LayoutConfig, StudyConfig};
 
 /// The documented keys of one layout in `insideout study --json`.
-const KEYS: [&str; 13] = [
+const KEYS: [&str; 15] = [
     "name",
     "kind",
     "zones",
     "sensors",
     "rays_per_frame",
     "coverage",
+    "assoc_person_precision",
+    "assoc_person_recall",
     "detector_rmse",
     "best_tracker",
     "tracker_rmse",

@@ -144,10 +144,32 @@ fn scrambling_changes_every_truth_column_and_nothing_else() {
     let data = small(1, 4);
     let mut s = data.clone();
     s.scramble_truth(7);
-    assert_eq!(Dataset::truth_files(), ["poses.npy", "true_hits.npy"]);
+    assert_eq!(
+        Dataset::truth_files(),
+        [
+            "poses.npy",
+            "true_hits.npy",
+            "labels.npy",
+            "human_returns.npy"
+        ]
+    );
     let changed = |a: &[f32], b: &[f32]| a.iter().zip(b).filter(|(x, y)| x != y).count();
     assert!(changed(&s.poses, &data.poses) > data.poses.len() * 99 / 100);
     assert!(changed(&s.true_hits, &data.true_hits) > data.true_hits.len() * 99 / 100);
+    // Labels: random codes of the five classes, most of them changed.
+    let flipped = (s.labels.iter())
+        .zip(&data.labels)
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        flipped > data.labels.len() * 7 / 10,
+        "{flipped} labels changed"
+    );
+    assert!(s.labels.iter().all(|&c| c < 5));
+    let counted = (s.human_returns.iter())
+        .zip(&data.human_returns)
+        .filter(|(a, b)| a != b);
+    assert!(counted.count() > data.human_returns.len() * 9 / 10);
     assert!(s.poses.iter().all(|v| v.abs() <= 10.0));
     for i in 0..data.len() {
         assert_eq!(s.observation(i), data.observation(i));

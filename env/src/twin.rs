@@ -536,11 +536,17 @@ mod tests {
     #[test]
     fn a_capsule_span_is_conservative_and_tight() {
         let f = Field::new([0.0; 3], [1.0, 0.0, 0.0], cs(deg(12.5)));
-        // A vertical capsule across the axis at 1 m: its front at 0.95 m.
+        // A vertical capsule across the axis at 1 m: its front at 0.95 m, the sampling's
+        // conservative slack at most 14 % of the radius.
         let (near, far) = f
             .capsule_span([1.0, 0.0, -1.0], [1.0, 0.0, 1.0], 0.05, f32::INFINITY)
             .unwrap();
-        assert!(near <= 0.95 && near > 0.948, "{near}");
+        assert!(near <= 0.95 && near > 0.95 - 0.14 * 0.05, "{near}");
+        // Beyond the limit: not looked at.
+        assert!(
+            f.capsule_span([1.0, 0.0, -1.0], [1.0, 0.0, 1.0], 0.05, 0.5)
+                .is_none()
+        );
         assert!(far >= 1.0 && far < 1.05, "{far}");
         assert!(
             f.capsule_span([1.0, 1.0, -1.0], [1.0, 1.0, 1.0], 0.05, f32::INFINITY)
