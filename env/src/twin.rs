@@ -27,8 +27,8 @@
 //! Geometry (exact for a sphere and a plane): the nearest point of a sphere of centre `c` and
 //! radius `r` inside a cone of apex `o`, axis `u`, half-angle `a` lies on the cone ray nearest in
 //! angle to `c − o`; a plane's nearest point lies on the cone ray steepest toward it. A capsule is
-//! the union of spheres along its segment, sampled every radius, its nearest range made
-//! conservative by the sampling's largest gap (13 % of the radius).
+//! the union of spheres along its segment, sampled every half radius, its nearest range made
+//! conservative by the sampling's largest gap (3 % of the radius).
 
 use serde::{Deserialize, Serialize};
 
@@ -428,8 +428,8 @@ impl Field {
         Some((near.max(0.0), l))
     }
 
-    /// A capsule's span in the field (see [`Field::sphere_span`]) over its points nearer than
-    /// `limit` (m), `None` when the field misses all of them.
+    /// A capsule's span in the field (see [`Field::sphere_span`]), `None` when the field misses
+    /// it or its bounding sphere lies wholly beyond `limit` (m).
     fn capsule_span(&self, a: [f32; 3], b: [f32; 3], r: f32, limit: f32) -> Option<(f32, f32)> {
         let ab = sub(b, a);
         let len = dot(ab, ab).sqrt();
@@ -443,7 +443,7 @@ impl Field {
         if near > limit {
             return None;
         }
-        let step = r;
+        let step = 0.5 * r;
         let n = (len / step).ceil().max(1.0) as usize;
         // Between two sampled spheres the capsule bulges past their union by at most this.
         let h = 0.5 * len / n as f32;
@@ -452,10 +452,6 @@ impl Field {
         for k in 0..=n {
             let t = k as f32 / n as f32;
             let c = [a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]];
-            let v = sub(c, self.o);
-            if dot(v, v) > (limit + r) * (limit + r) {
-                continue;
-            }
             if let Some((near, far)) = self.sphere_span(c, r) {
                 best = Some(match best {
                     None => (near, far),
@@ -463,7 +459,8 @@ impl Field {
                 });
             }
         }
-        best.map(|(near, far)| ((near - slack).max(0.0), far))
+        // A front point of the capsule in the field lies within a radius of some sample's centre.
+        best.map(|(near, far)| ((near - slack).max(0.0), far + r))
     }
 }
 
@@ -542,12 +539,12 @@ mod tests {
             .capsule_span([1.0, 0.0, -1.0], [1.0, 0.0, 1.0], 0.05, f32::INFINITY)
             .unwrap();
         assert!(near <= 0.95 && near > 0.95 - 0.14 * 0.05, "{near}");
-        // Beyond the limit: not looked at.
-        assert!(
-            f.capsule_span([1.0, 0.0, -1.0], [1.0, 0.0, 1.0], 0.05, 0.5)
-                .is_none()
-        );
-        assert!(far >= 1.0 && far < 1.05, "{far}");
+        // Wholly beyond the limit: not looked at; within it, seen.
+        let short = ([1.0, 0.0, -0.1], [1.0, 0.0, 0.1]);
+        assert!(f.capsule_span(short.0, short.1, 0.05, 0.5).is_none());
+        assert!(f.capsule_span(short.0, short.1, 0.05, 1.0).is_some());
+        // The farthest front point in the cone: the sphere at the cone's edge (1.033 m) plus r.
+        assert!(far >= 1.03 && far <= 1.1, "{far}");
         assert!(
             f.capsule_span([1.0, 1.0, -1.0], [1.0, 1.0, 1.0], 0.05, f32::INFINITY)
                 .is_none()

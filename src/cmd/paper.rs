@@ -101,6 +101,23 @@ fn print_tables(r: &PaperReport) {
         r.stages.train,
         r.stages.track
     );
+    let a = &r.association;
+    println!(
+        "association (the robot's twin against the truth labels): person precision {:.4}, \
+         recall {:.4}; person returns classed floor {}, arm {}; floor classed person {}, arm \
+         classed person {}{}",
+        a.person.precision,
+        a.person.recall,
+        a.person_as_background,
+        a.person_as_arm,
+        a.background_as_person,
+        a.arm_as_person,
+        if r.oracle_labels {
+            " (the estimators were handed the truth labels: --oracle-labels)"
+        } else {
+            ""
+        }
+    );
     println!();
     println!(
         "{:<55}paper    ours",

@@ -42,6 +42,8 @@ pub struct PaperReport {
     pub scores: Scores,
     /// The twin's association of the held-out readings against the truth labels.
     pub association: AssociationScore,
+    /// Whether the estimators were handed the truth labels instead of the twin's classes.
+    pub oracle_labels: bool,
     /// Every detector on the held-out frames, best first.
     pub detectors: Vec<DetectorRow>,
     /// The chosen detector's evaluation (per number of human returns).
@@ -71,6 +73,7 @@ impl PaperReport {
         let mut m = serde_json::Map::new();
         let num = |x: f64| serde_json::json!(if x.is_finite() { Some(x) } else { None });
         m.insert("nn_rmse".into(), num(s.detector.value()));
+        m.insert("oracle_labels".into(), self.oracle_labels.into());
         let a = &self.association;
         m.insert("assoc_person_precision".into(), num(a.person.precision));
         m.insert("assoc_person_recall".into(), num(a.person.recall));

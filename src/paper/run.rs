@@ -283,6 +283,7 @@ pub fn run(
     Ok(PaperReport {
         scores,
         association,
+        oracle_labels: cfg.oracle_labels,
         detectors: rows,
         best: best_eval,
         test_episodes: estimates.len(),
