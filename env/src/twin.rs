@@ -544,7 +544,7 @@ mod tests {
         assert!(f.capsule_span(short.0, short.1, 0.05, 0.5).is_none());
         assert!(f.capsule_span(short.0, short.1, 0.05, 1.0).is_some());
         // The farthest front point in the cone: the sphere at the cone's edge (1.033 m) plus r.
-        assert!(far >= 1.03 && far <= 1.1, "{far}");
+        assert!((1.03..=1.1).contains(&far), "{far}");
         assert!(
             f.capsule_span([1.0, 1.0, -1.0], [1.0, 1.0, 1.0], 0.05, f32::INFINITY)
                 .is_none()
