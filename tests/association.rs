@@ -278,3 +278,79 @@ fn the_safety_eyes_never_read_the_truth_labels() {
         );
     }
 }
+
+#[test]
+fn a_foreground_return_no_track_accounts_for_is_an_obstacle() {
+    let mut paper = PaperConfig::default();
+    paper.env.episode.max_steps = 400;
+    let env_cfg = paper.env.clone();
+    let data = Dataset::generate(&env_cfg, 2, 41, 1, |_, _| {}).unwrap();
+    let (train, val) = (data.select(&[0]), data.select(&[1]));
+    let twin = twin_of(&env_cfg);
+    let (lt, lv) = (
+        train.associate(&twin).unwrap(),
+        val.associate(&twin).unwrap(),
+    );
+    let det = Detector::train(
+        DetectorKind::CircleFit,
+        &CircleFitConfig::default(),
+        Classed::new(&train, &lt).unwrap(),
+        Classed::new(&val, &lv).unwrap(),
+        &TrainConfig::default(),
+        1,
+    )
+    .unwrap();
+    let layout = env_cfg.sensors.layout();
+    let mut eyes = SensingEyes::new(EyesKind::RayPf, &paper, &layout, &det, 0.1, 3).unwrap();
+    let mut env = Env::new(env_cfg.clone()).unwrap();
+    env.reset(Some(5));
+    let dt = env_cfg.physics.sensor_period;
+    let mut tested = 0;
+    for t in 0..300 {
+        let s = env.step(&Action::Auto).unwrap();
+        let mut obs = s.observation.clone();
+        // Every 20th frame: one near-horizontal sensor far from the person reports a return at
+        // 0.8 m, which the twin cannot explain (nothing of the cell is there).
+        let pick = (t % 20 == 19)
+            .then(|| {
+                (0..obs.readings.len()).find(|&k| {
+                    let r = &obs.readings[k];
+                    let p = [
+                        r.origin[0] + 0.8 * r.direction[0],
+                        r.origin[1] + 0.8 * r.direction[1],
+                    ];
+                    r.direction[2].abs() < 0.2
+                        && (p[0] - s.info.human.x).hypot(p[1] - s.info.human.y) > 1.5
+                })
+            })
+            .flatten();
+        if let Some(k) = pick {
+            let r = &mut obs.readings[k];
+            r.distance = 0.8;
+            r.status = Status::Valid;
+            r.sigma = 0.017;
+            r.point = std::array::from_fn(|i| r.origin[i] + 0.8 * r.direction[i]);
+        }
+        let sight = eyes.see(&obs, &s.info.labels, dt).unwrap();
+        if let Some(k) = pick {
+            let p = obs.readings[k].point;
+            let insideout::safety::Sight::Person(est) = sight else {
+                continue;
+            };
+            let m = est.position();
+            // Only where the track is itself far from the planted return.
+            if (p[0] - m[0]).hypot(p[1] - m[1]) < 1.5 {
+                continue;
+            }
+            assert!(
+                eyes.obstacles()
+                    .iter()
+                    .any(|o| (o.mean[0] - p[0]).abs() < 1e-4 && (o.mean[1] - p[1]).abs() < 1e-4),
+                "frame {t}: the planted return at {p:?} is no obstacle: {:?}",
+                eyes.obstacles()
+            );
+            tested += 1;
+        }
+    }
+    assert!(tested >= 5, "only {tested} planted returns tested");
+}

@@ -171,33 +171,34 @@ impl SsmController {
     /// The speed override for the next frame, from the robot's own state in `robot` (joint
     /// angles and speeds; its readings are not used here) and what the eyes report.
     pub fn decide(&mut self, robot: &Observation, sight: &Sight) -> Decision {
+        self.decide_with_obstacles(robot, sight, &[])
+    }
+
+    /// [`SsmController::decide`], with `obstacles` besides the person: foreground returns the
+    /// eyes could not account for (each a floor point with its spread), every one kept clear of
+    /// as a person standing there would be. The most restrictive of them all binds.
+    pub fn decide_with_obstacles(
+        &mut self,
+        robot: &Observation,
+        sight: &Sight,
+        obstacles: &[Estimate],
+    ) -> Decision {
         let (q, qd) = (&robot.joint_angles, &robot.joint_velocities);
-        let (target, raise, protective, separation, sp) = match sight {
+        let (mut target, mut raise, mut protective, mut separation, mut sp) = match sight {
             Sight::Nobody => (1.0, 1.0, false, None, None),
             Sight::Unknown => (self.blind_scale, self.blind_scale, false, None, None),
-            Sight::Person(est) => {
-                let aps = self.arm.approaches(q, est.position(), &self.cfg.person);
-                let binding = aps
-                    .iter()
-                    .map(|a| (a.separation, a.separation - self.ssm.terms(a, qd, est).s_p))
-                    .fold((f32::INFINITY, f32::INFINITY), |(s, m), (a, b)| {
-                        (s.min(a), m.min(b))
-                    });
-                // Stopping from here is the least the arm can do; if even that is not safe,
-                // stop now (braking at the limit, as any lower scale would).
-                let stop_safe = aps.iter().all(|a| self.safe(a, qd, est, 0.0));
-                let target = self.largest_safe(&aps, est, 0.0);
-                let raise = self.largest_safe(&aps, est, self.cfg.resume_margin);
-                (
-                    if stop_safe { target } else { 0.0 },
-                    raise,
-                    // A stop the arm's own motion forced (a resting arm is merely held).
-                    !stop_safe && self.scale > 0.0,
-                    Some(binding.0),
-                    Some(binding.0 - binding.1),
-                )
-            }
+            Sight::Person(est) => self.assess(q, qd, est),
         };
+        for o in obstacles {
+            let (t, r, p, sep, s) = self.assess(q, qd, o);
+            target = f32::min(target, t);
+            raise = f32::min(raise, r);
+            protective |= p;
+            if sep < separation.or(Some(f32::INFINITY)) {
+                separation = sep;
+                sp = s;
+            }
+        }
         // Lower at once; raise (or resume) only with the margin to spare.
         let mut scale = if target < self.scale {
             target
@@ -222,6 +223,36 @@ impl SsmController {
             separation,
             protective_distance: sp,
         }
+    }
+
+    /// The target and raise scales, whether a protective stop is forced, the separation and
+    /// the protective distance implied, for a person (or an obstacle) estimated as `est`.
+    fn assess(
+        &self,
+        q: &[f32; NUM_JOINTS],
+        qd: &[f32; NUM_JOINTS],
+        est: &Estimate,
+    ) -> (f32, f32, bool, Option<f32>, Option<f32>) {
+        let aps = self.arm.approaches(q, est.position(), &self.cfg.person);
+        let binding = aps
+            .iter()
+            .map(|a| (a.separation, a.separation - self.ssm.terms(a, qd, est).s_p))
+            .fold((f32::INFINITY, f32::INFINITY), |(s, m), (a, b)| {
+                (s.min(a), m.min(b))
+            });
+        // Stopping from here is the least the arm can do; if even that is not safe, stop now
+        // (braking at the limit, as any lower scale would).
+        let stop_safe = aps.iter().all(|a| self.safe(a, qd, est, 0.0));
+        let target = self.largest_safe(&aps, est, 0.0);
+        let raise = self.largest_safe(&aps, est, self.cfg.resume_margin);
+        (
+            if stop_safe { target } else { 0.0 },
+            raise,
+            // A stop the arm's own motion forced (a resting arm is merely held).
+            !stop_safe && self.scale > 0.0,
+            Some(binding.0),
+            Some(binding.0 - binding.1),
+        )
     }
 
     /// Whether joint speeds `qd` are safe at `ap` with `margin` metres to spare: after one
@@ -315,6 +346,33 @@ mod tests {
             mean: [x, y, 0.0, 0.0],
             cov,
         })
+    }
+
+    #[test]
+    fn an_unexplained_obstacle_binds_like_a_person_standing_there() {
+        let q = [0.0, -1.6, 0.5, 0.0, 0.0, 0.0];
+        let at_rest = robot(q, [0.0; 6]);
+        let far = person(6.0, 0.0, 0.0);
+        let Sight::Person(near) = person(0.3, 0.0, 0.01) else {
+            unreachable!()
+        };
+        let mut c = controller();
+        assert_eq!(
+            c.decide_with_obstacles(&at_rest, &far, &[]).mode,
+            Mode::Full
+        );
+        let mut c = controller();
+        let d = c.decide_with_obstacles(&at_rest, &far, &[near]);
+        assert_eq!(d.mode, Mode::Stopped, "{d:?}");
+        // The separation reported is the obstacle's, the nearer one.
+        assert!(d.separation.unwrap() < 0.3, "{d:?}");
+        // Even with nobody seen, an obstacle within reach stops the arm.
+        let mut c = controller();
+        assert_eq!(
+            c.decide_with_obstacles(&at_rest, &Sight::Nobody, &[near])
+                .mode,
+            Mode::Stopped
+        );
     }
 
     #[test]

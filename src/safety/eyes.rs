@@ -8,7 +8,10 @@
 //!
 //! No detection is not "nobody": a single-zone ranger that reports no return clears only its
 //! own cone, so the detector-alone eyes report [`Sight::Unknown`] (the blind cell's speed)
-//! whenever they have no detection.
+//! whenever they have no detection. And a foreground return that the estimate does not
+//! account for — classed as the person, but farther from the tracked (or detected) person than
+//! its uncertainty, the body and the cone's width allow — is an obstacle at its point
+//! ([`SensingEyes::obstacles`]), kept clear of as a person would be.
 
 use insideout_env::{Association, Info, Label, Observation, SensorLayout, SensorMonitor, Twin};
 use insideout_learn::Detector;
@@ -102,6 +105,10 @@ pub struct SensingEyes<'a> {
     assoc: Association,
     sensing: Sensing<'a>,
     obs: Observation,
+    /// Each reading's cone half-angle (rad), for the lateral reach of a return.
+    half_angles: Vec<f32>,
+    /// The last frame's unexplained foreground returns.
+    obstacles: Vec<Estimate>,
 }
 
 impl<'a> SensingEyes<'a> {
@@ -151,11 +158,57 @@ impl<'a> SensingEyes<'a> {
             assoc: Association::default(),
             sensing,
             obs: Observation::default(),
+            half_angles: layout.sensors.iter().map(|s| s.cone.half_angle).collect(),
+            obstacles: Vec::new(),
         })
+    }
+
+    /// The last frame's foreground returns that its sight does not account for, each as a
+    /// still floor point with the reading's range sigma: for
+    /// [`super::SsmController::decide_with_obstacles`].
+    pub fn obstacles(&self) -> &[Estimate] {
+        &self.obstacles
+    }
+
+    /// Fills `obstacles` with the readings classed as the person that lie farther from `est`
+    /// (the tracked or detected person; none: every such reading) than three of its standard
+    /// deviations, the broadest body (0.25 m) and the cone's half-width at the reading's range.
+    fn unexplained(&mut self, est: Option<&Estimate>) {
+        self.obstacles.clear();
+        let (centre, spread) = match est {
+            Some(e) => {
+                let c = e.position_cov();
+                (
+                    Some(e.position()),
+                    3.0 * c[0][0].max(c[1][1]).max(0.0).sqrt(),
+                )
+            }
+            None => (None, 0.0),
+        };
+        let readings = self.obs.readings.iter().zip(&self.assoc.labels);
+        for ((r, l), half) in readings.zip(&self.half_angles) {
+            if *l != Label::Human || !r.point.iter().all(|v| v.is_finite()) {
+                continue;
+            }
+            let p = [r.point[0], r.point[1]];
+            let gate = spread + 0.25 + r.distance * half.tan();
+            let explained = centre.is_some_and(|c| (p[0] - c[0]).hypot(p[1] - c[1]) <= gate);
+            if !explained {
+                let var = r.sigma * r.sigma;
+                let mut cov = [[0.0; 4]; 4];
+                cov[0][0] = var;
+                cov[1][1] = var;
+                self.obstacles.push(Estimate {
+                    mean: [p[0], p[1], 0.0, 0.0],
+                    cov,
+                });
+            }
+        }
     }
 
     /// Back to the start of an episode (the tracker reseeded with `seed`).
     pub fn reset(&mut self, seed: u64) {
+        self.obstacles.clear();
         self.monitor.reset();
         if let Sensing::Tracker { tracker, .. } = &mut self.sensing {
             tracker.reset(seed);
@@ -167,6 +220,7 @@ impl<'a> SensingEyes<'a> {
     /// every other eyes classes the readings with its own twin.
     pub fn see(&mut self, obs: &Observation, truth_labels: &[Label], dt: f32) -> Result<Sight> {
         if matches!(self.sensing, Sensing::Blind) {
+            self.obstacles.clear();
             return Ok(Sight::Unknown);
         }
         // Stuck sensors become dropouts before anything estimates from them.
@@ -189,7 +243,7 @@ impl<'a> SensingEyes<'a> {
             }
         }
         let labels = &self.assoc.labels;
-        match &mut self.sensing {
+        let sight = match &mut self.sensing {
             Sensing::Tracker { detector, tracker } => {
                 let input = FrameInput {
                     dt,
@@ -198,23 +252,26 @@ impl<'a> SensingEyes<'a> {
                     labels,
                 };
                 tracker.step(&input)?;
-                Ok(Sight::Person(tracker.estimate()))
+                Sight::Person(tracker.estimate())
             }
-            Sensing::Detector { detector, sigma } => {
-                Ok(match detector.predict(&self.obs, labels) {
-                    Some([x, y]) => {
-                        let mut cov = [[0.0; 4]; 4];
-                        cov[0][0] = *sigma * *sigma;
-                        cov[1][1] = *sigma * *sigma;
-                        Sight::Person(Estimate {
-                            mean: [x, y, 0.0, 0.0],
-                            cov,
-                        })
-                    }
-                    None => Sight::Unknown,
-                })
-            }
-            Sensing::Blind => Ok(Sight::Unknown),
+            Sensing::Detector { detector, sigma } => match detector.predict(&self.obs, labels) {
+                Some([x, y]) => {
+                    let mut cov = [[0.0; 4]; 4];
+                    cov[0][0] = *sigma * *sigma;
+                    cov[1][1] = *sigma * *sigma;
+                    Sight::Person(Estimate {
+                        mean: [x, y, 0.0, 0.0],
+                        cov,
+                    })
+                }
+                None => Sight::Unknown,
+            },
+            Sensing::Blind => Sight::Unknown,
+        };
+        match &sight {
+            Sight::Person(est) => self.unexplained(Some(est)),
+            _ => self.unexplained(None),
         }
+        Ok(sight)
     }
 }

@@ -368,7 +368,8 @@ pub fn run_episode(
             // (`info.labels` is read only by the `oracle_labels` baseline's eyes.)
             Some(e) => e.see(obs, &info.labels, dt)?,
         };
-        let decision = controller.decide(obs, &sight);
+        let obstacles = eyes.as_ref().map_or(&[][..], |e| e.obstacles());
+        let decision = controller.decide_with_obstacles(obs, &sight, obstacles);
         // Scoring: the truth's S_p for the arm's actual joint speeds.
         let h = &info.human;
         let truth = Estimate {
