@@ -31,7 +31,8 @@ pub struct Evaluation {
     pub by_returns: Vec<Rmse>,
     /// All frames of the dataset.
     pub frames: usize,
-    /// Frames with a human return where the detector gave no output (with the twin's classes: frames the person truly gave a return in but no reading was classed as the person).
+    /// Frames with a human return where the detector gave no output: with the twin's classes,
+    /// frames in which the person truly gave a return but no reading was classed as the person.
     pub missed: usize,
 }
 
