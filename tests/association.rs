@@ -21,6 +21,31 @@ fn twin_of(cfg: &EnvConfig) -> Twin {
     Twin::new(&cfg.sensors.layout(), &cfg.robot, &TwinConfig::default()).unwrap()
 }
 
+/// The circle-fit detector (no training) for `cfg`, built on `episodes` short episodes of
+/// `seed`, their readings classed by the twin.
+fn circle_fit(cfg: &EnvConfig, episodes: usize, seed: u64) -> Detector {
+    let data = Dataset::generate(cfg, episodes, seed, 1, |_, _| {}).unwrap();
+    let last = episodes as u32 - 1;
+    let (train, val) = (
+        data.select(&(0..last).collect::<Vec<_>>()),
+        data.select(&[last]),
+    );
+    let twin = twin_of(cfg);
+    let (lt, lv) = (
+        train.associate(&twin).unwrap(),
+        val.associate(&twin).unwrap(),
+    );
+    Detector::train(
+        DetectorKind::CircleFit,
+        &CircleFitConfig::default(),
+        Classed::new(&train, &lt).unwrap(),
+        Classed::new(&val, &lv).unwrap(),
+        &TrainConfig::default(),
+        1,
+    )
+    .unwrap()
+}
+
 /// An observation of the default layout where every sensor sees nothing, far from the arm
 /// (the arm at zero joint angles), pointing up.
 fn empty_observation(cfg: &EnvConfig) -> Observation {
@@ -235,22 +260,7 @@ fn the_safety_eyes_never_read_the_truth_labels() {
     let mut paper = PaperConfig::default();
     paper.env.episode.max_steps = 400;
     let env_cfg = paper.env.clone();
-    let data = Dataset::generate(&env_cfg, 3, 31, 1, |_, _| {}).unwrap();
-    let (train, val) = (data.select(&[0, 1]), data.select(&[2]));
-    let twin = twin_of(&env_cfg);
-    let (lt, lv) = (
-        train.associate(&twin).unwrap(),
-        val.associate(&twin).unwrap(),
-    );
-    let det = Detector::train(
-        DetectorKind::CircleFit,
-        &CircleFitConfig::default(),
-        Classed::new(&train, &lt).unwrap(),
-        Classed::new(&val, &lv).unwrap(),
-        &TrainConfig::default(),
-        1,
-    )
-    .unwrap();
+    let det = circle_fit(&env_cfg, 3, 31);
     let layout = env_cfg.sensors.layout();
     for kind in [EyesKind::Pf, EyesKind::RayPf, EyesKind::Detector] {
         let mut a = SensingEyes::new(kind, &paper, &layout, &det, 0.1, 3).unwrap();
@@ -284,22 +294,7 @@ fn a_foreground_return_no_track_accounts_for_is_an_obstacle() {
     let mut paper = PaperConfig::default();
     paper.env.episode.max_steps = 400;
     let env_cfg = paper.env.clone();
-    let data = Dataset::generate(&env_cfg, 2, 41, 1, |_, _| {}).unwrap();
-    let (train, val) = (data.select(&[0]), data.select(&[1]));
-    let twin = twin_of(&env_cfg);
-    let (lt, lv) = (
-        train.associate(&twin).unwrap(),
-        val.associate(&twin).unwrap(),
-    );
-    let det = Detector::train(
-        DetectorKind::CircleFit,
-        &CircleFitConfig::default(),
-        Classed::new(&train, &lt).unwrap(),
-        Classed::new(&val, &lv).unwrap(),
-        &TrainConfig::default(),
-        1,
-    )
-    .unwrap();
+    let det = circle_fit(&env_cfg, 2, 41);
     let layout = env_cfg.sensors.layout();
     let mut eyes = SensingEyes::new(EyesKind::RayPf, &paper, &layout, &det, 0.1, 3).unwrap();
     let mut env = Env::new(env_cfg.clone()).unwrap();

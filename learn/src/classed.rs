@@ -5,9 +5,23 @@
 //! dataset's label column itself.
 
 use insideout_data::Dataset;
-use insideout_env::Label;
+use insideout_env::{Label, Observation};
 
 use crate::error::LearnError;
+
+/// Checks that `labels` hold one class per reading of `obs`.
+pub(crate) fn check_frame(obs: &Observation, labels: &[Label]) -> Result<(), LearnError> {
+    if labels.len() != obs.readings.len() {
+        return Err(LearnError::Layout {
+            reason: format!(
+                "{} classes for an observation of {} readings",
+                labels.len(),
+                obs.readings.len()
+            ),
+        });
+    }
+    Ok(())
+}
 
 /// A dataset and the classes of its readings (N·S, frame-major).
 #[derive(Clone, Copy, Debug)]

@@ -275,15 +275,7 @@ impl Detector {
         obs: &Observation,
         labels: &[Label],
     ) -> Result<Option<[f32; 2]>, LearnError> {
-        if labels.len() != obs.readings.len() {
-            return Err(LearnError::Layout {
-                reason: format!(
-                    "{} classes for an observation of {} readings",
-                    labels.len(),
-                    obs.readings.len()
-                ),
-            });
-        }
+        crate::classed::check_frame(obs, labels)?;
         let mut hits = Vec::new();
         match self {
             Detector::PushedOut(c) => {

@@ -194,15 +194,7 @@ impl FeatureSpec {
     /// Checks that `obs` has the sensor count this spec was built for, and `labels` one class
     /// per reading.
     pub fn check(&self, obs: &Observation, labels: &[Label]) -> Result<(), LearnError> {
-        if labels.len() != obs.readings.len() {
-            return Err(LearnError::Layout {
-                reason: format!(
-                    "{} classes for an observation of {} readings",
-                    labels.len(),
-                    obs.readings.len()
-                ),
-            });
-        }
+        crate::classed::check_frame(obs, labels)?;
         if obs.readings.len() != self.sensors {
             return Err(LearnError::Layout {
                 reason: format!(
