@@ -59,7 +59,7 @@ fn bench(c: &mut Criterion) {
     let batch = s.train.select(&ids[..3]);
     let lb = batch.associate(&twin).expect("associate");
     let batch = Classed::new(&batch, &lb).expect("classes");
-    let with_returns = (0..batch.data.len())
+    let with_returns = (0..batch.data().len())
         .filter(|&i| batch.sees_person(i))
         .count();
     g.throughput(Throughput::Elements(with_returns as u64));

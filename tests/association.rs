@@ -199,7 +199,8 @@ fn a_link_inside_part_of_a_cone_is_the_arm() {
         both as f64 / twin_arm as f64,
         both as f64 / truth_arm as f64,
     );
-    // Measured 0.99 and 0.998 (seed 8, 2000 frames).
+    println!("arm precision {precision}, recall {recall} over {truth_arm} arm returns");
+    // Measured 0.9944 and 1.0 over 5,179 arm returns (seed 8, 2000 frames; printed above).
     assert!(
         precision > 0.97 && recall > 0.98,
         "arm precision {precision}, recall {recall}"

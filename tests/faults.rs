@@ -12,10 +12,11 @@ use std::sync::OnceLock;
 
 use insideout::data::Dataset;
 use insideout::env::prelude::*;
-use insideout::env::{Association, Label, Room, SensorMonitor, Status};
+use insideout::env::{Association, Room, SensorMonitor, Status};
 use insideout::learn::{
     CircleFitConfig, Classed, Detector, DetectorKind, SplitConfig, TrainConfig,
 };
+use insideout::paper::association::oracle_label;
 use insideout::track::{
     FrameInput, KalmanFilter, KfConfig, ParticleFilter, PfConfig, RayParticleFilter, RayPfConfig,
     Tracker,
@@ -113,11 +114,7 @@ fn run_with(
                 .zip(&step.info.labels)
                 .zip(&obs.readings)
             {
-                *l = if matches!(r.status, Status::Valid | Status::NoTarget) {
-                    *t
-                } else {
-                    Label::Dropout
-                };
+                *l = oracle_label(*t, r.status);
             }
         }
         let input = FrameInput {

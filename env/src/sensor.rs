@@ -76,6 +76,22 @@ impl Cone {
     pub fn noise_sigma(&self, d: f32) -> f32 {
         self.noise_abs + self.noise_rel * d
     }
+
+    /// A measured range with the calibrated bias taken out (`true + bias(true)` inverted),
+    /// at least 0 (m).
+    pub fn unbiased(&self, d: f32) -> f32 {
+        ((d - self.bias_abs) / (1.0 + self.bias_rel)).max(0.0)
+    }
+
+    /// The range sigma of a reading at (unbiased) range `d`: the one the sensor reported with
+    /// it, or, where it reported none (0: a hand-built reading), this cone's noise model (m).
+    pub fn sigma_of(&self, reported: f32, d: f32) -> f32 {
+        if reported > 0.0 && reported.is_finite() {
+            reported
+        } else {
+            self.noise_sigma(d)
+        }
+    }
 }
 
 /// One sensor as a tracker may know it: where it is mounted and its cone.

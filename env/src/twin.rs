@@ -272,12 +272,8 @@ impl Twin {
             Status::Invalid | Status::Dropout => Label::Dropout,
             Status::Valid if !r.distance.is_finite() => Label::Dropout,
             Status::Valid => {
-                let d = ((r.distance - cone.bias_abs) / (1.0 + cone.bias_rel)).max(0.0);
-                let sigma = if r.sigma > 0.0 && r.sigma.is_finite() {
-                    r.sigma
-                } else {
-                    cone.noise_sigma(d)
-                };
+                let d = cone.unbiased(r.distance);
+                let sigma = cone.sigma_of(r.sigma, d);
                 let tol = self.k_sigma * sigma + self.margin;
                 let arm_tol = tol + self.arm_margin;
                 // An arm part explains the return when the return lies in its range span in

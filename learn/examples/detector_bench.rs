@@ -78,7 +78,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let lb = batch.associate(&twin)?;
     let batch = Classed::new(&batch, &lb)?;
     debug_assert_eq!(
-        (0..batch.data.len())
+        (0..batch.data().len())
             .filter(|&i| batch.sees_person(i))
             .count(),
         n

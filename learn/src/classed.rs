@@ -23,13 +23,12 @@ pub(crate) fn check_frame(obs: &Observation, labels: &[Label]) -> Result<(), Lea
     Ok(())
 }
 
-/// A dataset and the classes of its readings (N·S, frame-major).
+/// A dataset and the classes of its readings (N·S, frame-major), their lengths checked on
+/// construction ([`Classed::new`]), so that frame access cannot go out of range.
 #[derive(Clone, Copy, Debug)]
 pub struct Classed<'a> {
-    /// The frames.
-    pub data: &'a Dataset,
-    /// One class per reading of every frame, frame-major.
-    pub labels: &'a [Label],
+    data: &'a Dataset,
+    labels: &'a [Label],
 }
 
 impl<'a> Classed<'a> {
@@ -49,6 +48,16 @@ impl<'a> Classed<'a> {
             });
         }
         Ok(Classed { data, labels })
+    }
+
+    /// The frames.
+    pub fn data(&self) -> &'a Dataset {
+        self.data
+    }
+
+    /// One class per reading of every frame, frame-major.
+    pub fn labels(&self) -> &'a [Label] {
+        self.labels
     }
 
     /// Frame `i`'s classes.

@@ -223,7 +223,8 @@ impl Detector {
             DetectorKind::CircleFit => Ok(Detector::CircleFit(fit)),
             DetectorKind::OracleCircleFit => Ok(Detector::OracleCircleFit(fit.for_true_hits())),
             DetectorKind::Network { layout, joints } => {
-                let spec = FeatureSpec::new(layout, joints, &train_data.data.meta.env.sensors, fit);
+                let spec =
+                    FeatureSpec::new(layout, joints, &train_data.data().meta.env.sensors, fit);
                 let tt = FeatureTable::build(&spec, train_data)?;
                 let vt = FeatureTable::build(&spec, val_data)?;
                 let t = train(&tt, &vt, cfg, seed)?;
@@ -335,7 +336,7 @@ impl Detector {
         &self,
         classed: Classed<'_>,
     ) -> Result<Vec<Option<[f32; 2]>>, LearnError> {
-        let data = classed.data;
+        let data = classed.data();
         self.check_data(data)?;
         let mut out = vec![None; data.len()];
         match self {

@@ -98,7 +98,7 @@ pub fn score(
 /// return (the truth's frame set, whatever the classes).
 pub fn evaluate(detector: &Detector, classed: Classed<'_>) -> Result<Evaluation, LearnError> {
     let p = detector.predict_dataset(classed)?;
-    score(&detector.kind().to_string(), classed.data, &p)
+    score(&detector.kind().to_string(), classed.data(), &p)
 }
 
 /// The RMSE (m) of always answering the training targets' mean position: the floor any

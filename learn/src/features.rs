@@ -389,7 +389,7 @@ pub struct FeatureTable {
 impl FeatureTable {
     /// Extracts the frames of `data` with a reading classed as the person.
     pub fn build(spec: &FeatureSpec, classed: Classed<'_>) -> Result<FeatureTable, LearnError> {
-        let data = classed.data;
+        let data = classed.data();
         let mut t = FeatureTable {
             dim: spec.dim(),
             ..FeatureTable::default()

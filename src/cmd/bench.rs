@@ -328,10 +328,10 @@ fn detector(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
             json!(n.samples_per_second),
         );
     }
-    let i = (0..val.data.len())
+    let i = (0..val.data().len())
         .find(|&i| val.sees_person(i))
         .context("no frame of the small dataset sees the person")?;
-    let obs = val.data.observation(i);
+    let obs = val.data().observation(i);
     let one = rate(secs, || {
         std::hint::black_box(det.predict(&obs, val.frame(i)));
         Ok(())
@@ -342,7 +342,7 @@ fn detector(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
         Ok(())
     })?;
     f.insert(
-        format!("detector_batch{}_us", val.data.len()),
+        format!("detector_batch{}_us", val.data().len()),
         json!(1e6 / per_s),
     );
     Ok(())

@@ -36,20 +36,23 @@ pub fn classes(cfg: &PaperConfig, data: &Dataset, twin: &Twin) -> Result<Vec<Lab
     }
 }
 
-/// The truth labels as an oracle classifier hands them on: what each return hit, except that a
-/// reading the robot itself reports as no measurement (the [`insideout_env::SensorMonitor`]
-/// turns a stuck sensor's readings into dropouts) stays a dropout.
-pub fn oracle_labels(data: &Dataset) -> Vec<Label> {
-    let mut labels = data.truth_labels();
-    for (l, &code) in labels.iter_mut().zip(&data.statuses) {
-        if matches!(
-            Status::from_code(code),
-            Some(Status::Dropout | Status::Invalid)
-        ) {
-            *l = Label::Dropout;
-        }
+/// What an oracle classifier hands on for a reading of status `status` whose return truly hit
+/// `truth`: the truth, except that a reading the robot itself reports as no measurement (the
+/// [`insideout_env::SensorMonitor`] turns a stuck sensor's readings into dropouts) stays a
+/// dropout.
+pub fn oracle_label(truth: Label, status: Status) -> Label {
+    match status {
+        Status::Valid | Status::NoTarget => truth,
+        Status::Invalid | Status::Dropout => Label::Dropout,
     }
-    labels
+}
+
+/// [`oracle_label`] for every reading of `data` (N·S, frame-major).
+pub fn oracle_labels(data: &Dataset) -> Vec<Label> {
+    let statuses = data.statuses.iter().map(|&c| Status::from_code(c));
+    (data.truth_labels().into_iter().zip(statuses))
+        .map(|(l, s)| oracle_label(l, s.unwrap_or(Status::Dropout)))
+        .collect()
 }
 
 /// Precision and recall of one class.

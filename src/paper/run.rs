@@ -372,7 +372,7 @@ fn track_episode(
     let mut obs = Observation::default();
     let mut frames = Vec::with_capacity(range.len());
     for i in range {
-        classed.data.observation_into(i, &mut obs);
+        classed.data().observation_into(i, &mut obs);
         let input = FrameInput {
             dt,
             detection: detections[i],

@@ -230,16 +230,9 @@ impl<'a> SensingEyes<'a> {
             Some(twin) => twin.associate(&self.obs, &mut self.assoc)?,
             None => {
                 self.assoc.labels.clear();
-                self.assoc.labels.extend(truth_labels);
-                // A reading the monitor turned into a dropout stays one.
-                for (l, r) in self.assoc.labels.iter_mut().zip(&self.obs.readings) {
-                    if !matches!(
-                        r.status,
-                        insideout_env::Status::Valid | insideout_env::Status::NoTarget
-                    ) {
-                        *l = Label::Dropout;
-                    }
-                }
+                let truth = truth_labels.iter().zip(&self.obs.readings);
+                (self.assoc.labels)
+                    .extend(truth.map(|(l, r)| association::oracle_label(*l, r.status)));
             }
         }
         let labels = &self.assoc.labels;

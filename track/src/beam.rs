@@ -135,7 +135,7 @@ impl Beam {
         // bias_rel · true`, inverted; no change for an unbiased sensor); "nothing within range"
         // stays at the range.
         let d = if label.is_return() {
-            ((d - cone.bias_abs) / (1.0 + cone.bias_rel)).max(0.0)
+            cone.unbiased(d)
         } else {
             d
         };

@@ -312,11 +312,7 @@ impl RayModel {
             };
             // The sensor's reported sigma for this reading (a zone's own); a reading without
             // one (0: hand-built) gets the layout's noise model.
-            let reported = if r.sigma > 0.0 && r.sigma.is_finite() {
-                r.sigma
-            } else {
-                spec.cone.noise_sigma(b.d)
-            };
+            let reported = spec.cone.sigma_of(r.sigma, b.d);
             let sigma = self.cfg.range_sigma.hypot(reported);
             humans += b.human as usize;
             let zone = spec.cone.zone.is_some();
