@@ -69,9 +69,9 @@ pub(crate) fn splat3(v: Vector) -> [F; 3] {
 #[inline(always)]
 pub(crate) fn lanes3(v: &[Vector; LANES]) -> [F; 3] {
     [
-        F::new(v.map(|p| p.x)),
-        F::new(v.map(|p| p.y)),
-        F::new(v.map(|p| p.z)),
+        F::from(v.map(|p| p.x)),
+        F::from(v.map(|p| p.y)),
+        F::from(v.map(|p| p.z)),
     ]
 }
 
@@ -327,9 +327,9 @@ mod tests {
 
     fn packet(d: &[Vector; 4]) -> Packet {
         Packet {
-            x: F::new(d.map(|v| v.x)),
-            y: F::new(d.map(|v| v.y)),
-            z: F::new(d.map(|v| v.z)),
+            x: F::from(d.map(|v| v.x)),
+            y: F::from(d.map(|v| v.y)),
+            z: F::from(d.map(|v| v.z)),
         }
     }
 

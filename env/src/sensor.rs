@@ -158,9 +158,9 @@ impl Sensor {
                 let lane = |k: usize| c[k.min(c.len() - 1)];
                 let v: [Vector; LANES] = std::array::from_fn(lane);
                 [
-                    F::new(v.map(|d| d.x)),
-                    F::new(v.map(|d| d.y)),
-                    F::new(v.map(|d| d.z)),
+                    F::from(v.map(|d| d.x)),
+                    F::from(v.map(|d| d.y)),
+                    F::from(v.map(|d| d.z)),
                 ]
             })
             .collect();
