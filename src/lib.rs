@@ -18,6 +18,8 @@ pub use insideout_track as track;
 mod config_file;
 mod error;
 pub mod paper;
+pub mod provenance;
+pub mod report;
 pub mod safety;
 pub mod study;
 

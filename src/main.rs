@@ -1,5 +1,5 @@
 //! The `insideout` command line: the demo, dataset generation, training, evaluation, the
-//! paper's experiment end to end, and the benchmarks.
+//! paper's experiment end to end, the studies, the benchmarks, and the docs' tables.
 
 mod cmd;
 
@@ -33,6 +33,8 @@ enum Cmd {
     Study(cmd::study::Args),
     /// Quick benchmarks of every hot path, optionally as JSON.
     Bench(cmd::bench::Args),
+    /// Render the docs' results tables from the run reports in docs/*.json (or check them).
+    Report(cmd::report::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -49,6 +51,7 @@ fn main() -> std::process::ExitCode {
         Cmd::Safety(a) => cmd::safety::run(a),
         Cmd::Study(a) => cmd::study::run(a),
         Cmd::Bench(a) => cmd::bench::run(a),
+        Cmd::Report(a) => cmd::report::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -106,6 +106,26 @@ fn small_paper_run_matches_its_recorded_numbers() {
         j["frames"].as_u64().unwrap() as usize,
         r.test_episodes * 1001
     );
+    // Keys are identifiers a script can type, never display labels: lower-case snake_case.
+    for key in j.as_object().unwrap().keys() {
+        assert!(
+            !key.is_empty()
+                && key
+                    .chars()
+                    .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_'),
+            "key {key:?} is not snake_case"
+        );
+    }
+    assert_eq!(j["detector_chosen"], "residual");
+    // The chosen detector's frames: with an output plus without one are the frames with input.
+    assert_eq!(
+        j["nn_frames_with_output"].as_u64().unwrap() + j["nn_missed"].as_u64().unwrap(),
+        j["frames_with_input"].as_u64().unwrap()
+    );
+    assert_eq!(
+        j["nn_rmse_returns_6_plus"].as_f64().map(|x| x as f32),
+        Some(r.best.by_returns[5].rmse)
+    );
     // Recorded on 2026-12-22 with `cargo test --release --test paper -- --nocapture` (this
     // run, seed 3, on the paper's default kinematic arm, every estimator on the robot twin's
     // classes; the JSON is printed above the assertions). Every figure of the README's
@@ -125,11 +145,8 @@ fn small_paper_run_matches_its_recorded_numbers() {
         ("ray_pf_rmse_all", 0.1455),
         ("ray_pf_exact_rmse_all", 0.1127),
         ("detector_circle_fit_rmse", 0.1259),
-        ("detector_pushed_out_mean_rmse", 0.1250),
-        (
-            "detector_circle_fit_on_true_hit_points__simulation_oracle__rmse",
-            0.0575,
-        ),
+        ("detector_pushed_out_rmse", 0.1250),
+        ("detector_oracle_circle_fit_rmse", 0.0575),
         ("coverage", 0.9019),
     ] {
         let v = j[key].as_f64().unwrap_or(f64::NAN);

@@ -7,6 +7,7 @@ pub mod generate;
 pub mod paper;
 pub mod priors;
 pub mod progress;
+pub mod report;
 pub mod safety;
 pub mod study;
 pub mod train;

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use insideout::paper::metrics::FrameSet;
 use insideout::paper::{self, PaperConfig, PaperReport, TrackSplit};
+use insideout::provenance::Provenance;
 
 use super::progress::StageProgress;
 
@@ -66,14 +67,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.update(s, d, t)
     })?;
     bar.finish();
+    let mut json = report.to_json();
+    Provenance::of_this_process().stamp(&mut json);
     let json_path = args.out.join("report.json");
-    std::fs::write(
-        &json_path,
-        serde_json::to_string_pretty(&report.to_json())? + "\n",
-    )
-    .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", json_path.display()))?;
+    std::fs::write(&json_path, serde_json::to_string_pretty(&json)? + "\n")
+        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", json_path.display()))?;
     if args.json {
-        println!("{}", serde_json::to_string(&report.to_json())?);
+        println!("{}", serde_json::to_string(&json)?);
     } else {
         print_tables(&report);
     }

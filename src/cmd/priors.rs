@@ -9,6 +9,7 @@ use std::path::PathBuf;
 use insideout::paper::metrics::FrameSet;
 use insideout::paper::persons::persons;
 use insideout::paper::{self, PaperConfig};
+use insideout::provenance::Provenance;
 use serde_json::json;
 
 use super::progress::StageProgress;
@@ -83,8 +84,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "detector_rmse": s.detector.value(), "coverage": s.coverage(), "trackers": trackers}));
     }
     if args.json {
-        let out = json!({"seconds": started.elapsed().as_secs_f64(),
+        let mut out = json!({"seconds": started.elapsed().as_secs_f64(),
             "matched_priors": base.matched_priors || args.matched_priors, "rows": rows});
+        Provenance::of_this_process().stamp(&mut out);
         println!("{out}");
     } else {
         println!(

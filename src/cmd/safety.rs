@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use insideout::provenance::Provenance;
 use insideout::safety::{self, SafetyConfig, SafetyReport};
 
 use super::progress::StageProgress;
@@ -49,7 +50,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.update(s, d, t)
     })?;
     bar.finish();
-    let json = report.to_json();
+    let mut json = report.to_json();
+    Provenance::of_this_process().stamp(&mut json);
     let path = args.out.join("safety.json");
     std::fs::write(&path, serde_json::to_string_pretty(&json)? + "\n")
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;

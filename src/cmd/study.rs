@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use insideout::provenance::Provenance;
 use insideout::study::{self, StudyConfig, StudyReport};
 
 use super::progress::StageProgress;
@@ -50,14 +51,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.update(s, d, t)
     })?;
     bar.finish();
+    let mut json = report.to_json();
+    Provenance::of_this_process().stamp(&mut json);
     let json_path = args.out.join("study.json");
-    std::fs::write(
-        &json_path,
-        serde_json::to_string_pretty(&report.to_json())? + "\n",
-    )
-    .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", json_path.display()))?;
+    std::fs::write(&json_path, serde_json::to_string_pretty(&json)? + "\n")
+        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", json_path.display()))?;
     if args.json {
-        println!("{}", serde_json::to_string(&report.to_json())?);
+        println!("{}", serde_json::to_string(&json)?);
     } else {
         print_table(&report, &cfg);
     }

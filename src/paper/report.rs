@@ -23,7 +23,11 @@ pub struct StageSeconds {
 /// One row of the detector table.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DetectorRow {
-    /// Name.
+    /// Stable identifier: the detector's `--kind` name in snake_case (`residual`, `paper`,
+    /// `hit_points`, `circle_fit`, `pushed_out`, `oracle_circle_fit`), as in the JSON's
+    /// `detector_<id>_rmse` keys.
+    pub id: String,
+    /// Display name.
     pub name: String,
     /// RMSE on held-out frames with >= 1 human return (m).
     pub rmse: f32,
@@ -67,7 +71,13 @@ pub struct PaperReport {
 }
 
 impl PaperReport {
-    /// The flat JSON object of `insideout paper --json`.
+    /// The flat JSON object of `insideout paper --json`. Every key is a fixed snake_case
+    /// identifier a script can type: per tracker `<tracker>_rmse` (frames with input),
+    /// `_rmse_gap1s`, `_rmse_all`, `_cover95`; per detector `detector_<id>_rmse`,
+    /// `_val_rmse`, `_frames` ([`DetectorRow::id`]); the chosen detector by number of true
+    /// person returns `nn_rmse_returns_<k>` (the last `_<k>_plus`); the association
+    /// `assoc_*`; the run's `frames*`, `seconds*`. The CLI adds `command`, `commit` and
+    /// `machine` ([`crate::provenance::Provenance`]).
     pub fn to_json(&self) -> serde_json::Value {
         let s = &self.scores;
         let mut m = serde_json::Map::new();
@@ -104,16 +114,38 @@ impl PaperReport {
             m.insert(format!("{name}_cover95"), num(s.cover95(k)));
         }
         for d in &self.detectors {
+            m.insert(format!("detector_{}_rmse", d.id), num(d.rmse as f64));
             m.insert(
-                format!(
-                    "detector_{}_rmse",
-                    d.name.replace(['-', ' ', '(', ')', ','], "_")
-                ),
-                num(d.rmse as f64),
+                format!("detector_{}_val_rmse", d.id),
+                num(d.val_rmse as f64),
             );
+            m.insert(format!("detector_{}_frames", d.id), d.frames.into());
         }
+        if let Some(d) = self.detectors.iter().find(|d| d.chosen) {
+            m.insert("detector_chosen".into(), d.id.clone().into());
+        }
+        m.insert(
+            "nn_frames_with_output".into(),
+            self.best.overall.frames.into(),
+        );
+        m.insert("nn_missed".into(), self.best.missed.into());
+        let pooled = self.best.by_returns.len();
+        for (k, row) in self.best.by_returns.iter().enumerate() {
+            let key = if k + 1 == pooled {
+                format!("nn_rmse_returns_{}_plus", k + 1)
+            } else {
+                format!("nn_rmse_returns_{}", k + 1)
+            };
+            m.insert(key, num(row.rmse as f64));
+        }
+        m.insert("assoc_readings".into(), a.readings.into());
+        m.insert("assoc_person_truth".into(), a.person.truth.into());
         m.insert("coverage".into(), num(s.coverage()));
         m.insert("frames".into(), serde_json::json!(s.frames));
+        m.insert(
+            "frames_with_input".into(),
+            serde_json::json!(s.tracks[0][FrameSet::WithInput as usize].n),
+        );
         m.insert(
             "frames_gap1s".into(),
             serde_json::json!(s.tracks[0][FrameSet::Gap1s as usize].n),

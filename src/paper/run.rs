@@ -158,6 +158,7 @@ pub fn simulate_and_train(cfg: &PaperConfig, seed: u64, progress: Progress<'_>) 
         .iter()
         .enumerate()
         .map(|(i, (kind, _, val, test))| DetectorRow {
+            id: kind.to_string().replace('-', "_"),
             name: kind_name(*kind),
             rmse: test.overall.rmse,
             val_rmse: *val,
