@@ -1,11 +1,10 @@
 #!/usr/bin/env bash
-# Our physics + 48 rays per 2 ms step against the MuJoCo anchor's pure-C loop, in one run on
-# this machine, single thread: prints one JSON object with both figures and the ratios.
-# Usage: benches/vs_mujoco.sh [SECONDS_PER_FIGURE]   (run from the repository root)
-# The anchor is copied to a temporary folder and pip-installs mujoco into a venv on first use
-# ($TMPDIR/insideout-mujoco-venv), as ../shared/anchors/mujoco/README.md describes.
+# Our physics + 48 rays per 2 ms step, and the env's frames, against MuJoCo's pure-C loop on the
+# same scene, in one run on this machine, single thread: prints one JSON object with both sides'
+# figures and the ratios. benches/mujoco/README.md says what is compared and what it needs
+# (Python 3 and a C compiler; the first run pip-installs the pinned mujoco into target/).
+# Usage: benches/vs_mujoco.sh [SECONDS_PER_FIGURE]   (from anywhere in the repository)
 set -euo pipefail
-HERE="$(cd "$(dirname "$0")/.." && pwd)"
-cd "$HERE"
+cd "$(dirname "$0")/.."
 exec cargo run --release --quiet --bin insideout -- bench --json --vs-mujoco --no-detector \
-  --seconds "${1:-1.0}" --mujoco-dir "${MUJOCO_ANCHOR:-$HERE/../shared/anchors/mujoco}"
+  --seconds "${1:-1.0}"

@@ -1,9 +1,9 @@
 //! `insideout bench`: a short run (seconds) of every hot path, printed as a table or as one
 //! JSON object so that two builds or two machines compare with one command. `--vs-mujoco` also
-//! runs the MuJoCo anchor (`../shared/anchors/mujoco`, its pure-C loop) in the same invocation
-//! and prints our figures over its figures (best against best: the anchor's fastest repetition
-//! over the faster of our runs before and after it, the machine being shared). Single thread
-//! unless a name says otherwise.
+//! times the same jobs in MuJoCo in the same invocation (`benches/mujoco/`: its README says what
+//! is compared and how) and prints our figures over its figures (best against best: MuJoCo's
+//! fastest repetition over the faster of our runs before and after it, the machine being
+//! shared). Single thread unless a name says otherwise.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -14,6 +14,7 @@ use insideout::env::low_level::{self, bench_scene::mid_episode, bench_scene::per
 use insideout::env::prelude::*;
 use insideout::env::{ArmMode, CasterKind, Room};
 use insideout::learn::{CircleFitConfig, Classed, Dataset, Detector, DetectorKind, TrainConfig};
+use insideout::provenance::Provenance;
 use insideout::track::{FrameInput, ParticleFilter, PfConfig, Tracker};
 use serde_json::{Map, Value, json};
 
@@ -23,13 +24,14 @@ pub struct Args {
     /// Print one JSON object of figures instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Also run the MuJoCo anchor's pure-C loop (copied to a temporary folder; it pip-installs
-    /// mujoco into a venv on first use) and report our steps/s over its steps/s.
+    /// Also time the same jobs in MuJoCo (benches/mujoco: a pure C loop over MuJoCo's C API, on
+    /// a scene written from this env) and report our rates over its rates. Needs Python 3 and a
+    /// C compiler; the first run pip-installs the pinned mujoco into target/mujoco-venv.
     #[arg(long)]
     pub vs_mujoco: bool,
-    /// The MuJoCo anchor folder.
-    #[arg(long, default_value = "../shared/anchors/mujoco")]
-    pub mujoco_dir: PathBuf,
+    /// The MuJoCo comparison's folder [default: the repository's benches/mujoco].
+    #[arg(long, value_name = "DIR")]
+    pub mujoco_dir: Option<PathBuf>,
     /// Seconds of timing per figure.
     #[arg(long, default_value_t = 0.5)]
     pub seconds: f64,
@@ -44,6 +46,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("--seconds must be in (0, 60], got {}", args.seconds);
     }
     let secs = args.seconds;
+    // Before any timing: a missing prerequisite should not cost the user the whole run.
+    let runner = if args.vs_mujoco {
+        Some(mujoco_runner(args.mujoco_dir.as_deref())?)
+    } else {
+        None
+    };
     let mut f = Map::new();
     rays(&mut f, secs)?;
     env_steps(&mut f, secs)?;
@@ -52,11 +60,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if !args.no_detector {
         detector(&mut f, secs)?;
     }
-    if args.vs_mujoco {
-        mujoco(&mut f, &args.mujoco_dir, secs)?;
+    if let Some(runner) = &runner {
+        mujoco(&mut f, runner, secs)?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&Value::Object(f))?);
+        // Where the figures came from, as every JSON of the CLI records it (docs/bench.json is
+        // this output).
+        let mut json = Value::Object(f);
+        Provenance::of_this_process().stamp(&mut json);
+        println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
         for (k, v) in &f {
             println!("{k:<40} {v}");
@@ -348,93 +360,302 @@ fn detector(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Runs the anchor's quick pure-C loop from a temporary copy and records its figures and ours
-/// over them.
-fn mujoco(f: &mut Map<String, Value>, dir: &Path, secs: f64) -> anyhow::Result<()> {
-    let tmp = std::env::temp_dir().join(format!("insideout-mujoco-{}", std::process::id()));
-    let status = Command::new("cp")
-        .arg("-r")
-        .arg(dir)
-        .arg(&tmp)
-        .status()
-        .with_context(|| format!("copying {}", dir.display()))?;
-    if !status.success() {
-        bail!("cannot copy the MuJoCo anchor from {}", dir.display());
-    }
-    // One venv for every run, so that mujoco is installed once.
-    let venv = std::env::temp_dir().join("insideout-mujoco-venv");
-    let out = Command::new(tmp.join("run.sh"))
-        .args(["--quick", "--no-pybullet"])
-        .env("ANCHOR_VENV", &venv)
-        .output()
-        .context("running the MuJoCo anchor's run.sh")?;
-    if !out.status.success() {
+/// How to run the MuJoCo side: its `run.py` and the Python 3 to run it with.
+struct Runner {
+    script: PathBuf,
+    python: std::ffi::OsString,
+}
+
+/// Finds `run.py` in `dir` (default: the repository's `benches/mujoco`) and checks that Python 3
+/// runs; the errors say which flag or what to install.
+fn mujoco_runner(dir: Option<&Path>) -> anyhow::Result<Runner> {
+    let dir = dir.map_or_else(
+        || repo_root().join("benches").join("mujoco"),
+        Path::to_path_buf,
+    );
+    let script = dir.join("run.py");
+    if !script.is_file() {
         bail!(
-            "the MuJoCo anchor failed: {}",
-            String::from_utf8_lossy(&out.stderr)
+            "no MuJoCo comparison at {} (run.py missing): run from the insideout repository, or \
+             pass --mujoco-dir <the repository's benches/mujoco>",
+            dir.display()
         );
     }
-    let path = tmp.join("results_c_quick.json");
+    let python = std::env::var_os("PYTHON").unwrap_or_else(|| "python3".into());
+    let version = Command::new(&python)
+        .args(["-c", "import sys; assert sys.version_info >= (3, 9)"])
+        .output();
+    if !version.is_ok_and(|o| o.status.success()) {
+        bail!(
+            "--vs-mujoco needs Python 3.9 or newer and a C compiler: `{}` did not run as one \
+             (install Python 3, e.g. apt-get install python3 python3-venv gcc, or set PYTHON to \
+             its path)",
+            python.to_string_lossy()
+        );
+    }
+    Ok(Runner { script, python })
+}
+
+/// Runs the MuJoCo comparison (`benches/mujoco/run.py`: the same jobs in a pure C loop over
+/// MuJoCo's C API) on a scene and a workload written from our own env, and records its figures
+/// and ours over them.
+fn mujoco(f: &mut Map<String, Value>, runner: &Runner, secs: f64) -> anyhow::Result<()> {
+    let root = repo_root();
+    let target =
+        std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), PathBuf::from);
+    let work = target.join("mujoco-bench");
+    std::fs::create_dir_all(&work).with_context(|| format!("creating {}", work.display()))?;
+    let ours = write_mujoco_inputs(&work)?;
+    let path = work.join("results.json");
+    // A failed run must not leave an older run's figures to be read.
+    std::fs::remove_file(&path).ok();
+
+    // The runner's progress and errors (what to install) go straight to the user's terminal;
+    // stdout stays ours, so that `--json` prints one JSON object.
+    let status = Command::new(&runner.python)
+        .arg(&runner.script)
+        .arg("--work")
+        .arg(&work)
+        .arg("--venv")
+        .arg(target.join("mujoco-venv"))
+        .arg("--seconds")
+        .arg(secs.to_string())
+        .stdout(std::process::Stdio::null())
+        .status();
+    let status = status.with_context(|| format!("running {}", runner.script.display()))?;
+    if !status.success() {
+        bail!(
+            "the MuJoCo comparison failed ({status}); its message above says what is missing \
+             (Python 3 with venv, a C compiler, PyPI for the pinned mujoco wheel)"
+        );
+    }
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let rows: Vec<Value> = serde_json::from_str(&text)?;
+    let res: Value =
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
     let field = |name: &str, stat: &str| -> anyhow::Result<f64> {
-        rows.iter()
-            .find(|r| r["name"] == name)
-            .and_then(|r| r[stat].as_f64())
-            .with_context(|| format!("{name}.{stat} missing from {}", path.display()))
+        res["figures"][name][stat]
+            .as_f64()
+            .with_context(|| format!("figures.{name}.{stat} missing from {}", path.display()))
     };
-    // The machine is shared: compare best against best. The anchor's best repetition is its
-    // "max" steps/s; ours is the better of the runs before and after it.
-    for (ours_key, mj_name, mj_key) in [
-        (
-            "physics_rays_steps_per_s",
-            "C_steps_per_s_48_rangers",
-            "mujoco_physics_rays_steps_per_s",
-        ),
-        (
-            "physics_steps_per_s",
-            "C_steps_per_s_no_rangers",
-            "mujoco_physics_steps_per_s",
-        ),
-    ] {
-        let (median, best) = (field(mj_name, "median")?, field(mj_name, "max")?);
-        f.insert(mj_key.into(), json!(median));
-        f.insert(format!("{mj_key}_best"), json!(best));
-        let before = f.get(ours_key).and_then(Value::as_f64).unwrap_or(0.0);
-        let after = if ours_key == "physics_steps_per_s" {
-            physics_rate(secs)?
-        } else {
-            physics_rays_rate(CasterKind::Analytic, secs)?
+    // The figure names say 48 sensors of 1 or 9 rays: what the scene must hold.
+    let (sensors, rays) = (res["sensors"].as_u64(), res["rays_per_sensor"].as_u64());
+    if sensors != Some(48) || rays != Some(9) {
+        bail!(
+            "{} reports {sensors:?} sensors of {rays:?} rays, not the default 48 of 9",
+            path.display()
+        );
+    }
+    if let Some(v) = res["mujoco_version"].as_str() {
+        f.insert("mujoco_version".into(), json!(v));
+    }
+    // The machine is shared: compare best against best. MuJoCo's best repetition is its "max"
+    // rate; ours is the better of our runs before and after it.
+    let jobs = [
+        ("physics_rays_steps_per_s", Job::PhysicsRays),
+        ("physics_steps_per_s", Job::Physics),
+    ]
+    .into_iter()
+    .chain(FRAME_JOBS.map(|(key, mode, rays)| (key, Job::Frame(mode, rays))));
+    for (key, retime) in jobs {
+        let (median, best) = (field(key, "median")?, field(key, "max")?);
+        f.insert(format!("mujoco_{key}"), json!(median));
+        f.insert(format!("mujoco_{key}_best"), json!(best));
+        let before = f.get(key).and_then(Value::as_f64).unwrap_or(0.0);
+        let after = match retime {
+            Job::Physics => physics_rate(secs)?,
+            Job::PhysicsRays => physics_rays_rate(CasterKind::Analytic, secs)?,
+            Job::Frame(mode, rays) => frame_rate(mode, rays, secs)?,
         };
         let ours = before.max(after);
-        f.insert(format!("{ours_key}_best"), json!(ours));
-        let ratio = mj_key
-            .replace("mujoco_", "ratio_")
-            .replace("_steps_per_s", "_vs_mujoco");
-        f.insert(ratio, json!(ours / best));
-    }
-    // The env's own job, one sensor frame: ours over the anchor's, best against best.
-    for (key, mode, rays) in FRAME_JOBS {
-        let mj_name = format!(
-            "C_frame_{}_frames_per_s",
-            key.trim_start_matches("frames_per_s_")
-        );
-        let (median, best) = (field(&mj_name, "median")?, field(&mj_name, "max")?);
-        let mj_key = format!("mujoco_{key}");
-        f.insert(mj_key.clone(), json!(median));
-        f.insert(format!("{mj_key}_best"), json!(best));
-        let before = f.get(key).and_then(Value::as_f64).unwrap_or(0.0);
-        let ours = before.max(frame_rate(mode, rays, secs)?);
         f.insert(format!("{key}_best"), json!(ours));
-        f.insert(
-            format!(
-                "ratio_{}_vs_mujoco",
-                key.trim_start_matches("frames_per_s_")
-            ),
-            json!(ours / best),
-        );
+        let name = key
+            .trim_start_matches("frames_per_s_")
+            .trim_end_matches("_steps_per_s");
+        f.insert(format!("ratio_{name}_vs_mujoco"), json!(ours / best));
     }
-    std::fs::remove_dir_all(&tmp).ok();
+    // One ray, for reference only: ours is sensor 0's ray mid-episode, MuJoCo's the mean over
+    // the 48 centre rays at the start pose, so no ratio is claimed.
+    f.insert(
+        "mujoco_ray_single_ns".into(),
+        json!(field("ray_single_ns", "min")?),
+    );
+    // Both simulate the same scene: the returns of the 48 centre rays per physics step over the
+    // same trajectories, and how closely each arm tracks the commanded targets.
+    for (key, value) in ours {
+        f.insert(format!("scene_check_{key}"), json!(value));
+        let theirs = res["scene_check"][key.as_str()].as_f64();
+        f.insert(format!("scene_check_mujoco_{key}"), json!(theirs));
+    }
     Ok(())
+}
+
+/// Which of our figures to time again after MuJoCo's run.
+#[derive(Clone, Copy)]
+enum Job {
+    Physics,
+    PhysicsRays,
+    Frame(ArmMode, usize),
+}
+
+/// Physics steps of the MuJoCo workload: 30 s of the env's time, whole 30 ms frames, several
+/// joint-target periods (2-4 s) and a stretch of the person's walk. `run.py` repeats it until
+/// each figure has been timed for long enough.
+const WORKLOAD_STEPS: usize = 15_000;
+
+/// The repository: this crate's own folder when the binary runs where it was built (`cargo
+/// run`), else the current directory.
+fn repo_root() -> PathBuf {
+    let built = Path::new(env!("CARGO_MANIFEST_DIR"));
+    if built.join("benches").join("mujoco").is_dir() {
+        built.to_path_buf()
+    } else {
+        PathBuf::from(".")
+    }
+}
+
+/// Writes `work/facts.json` (our scene: the UR10's DH parameters, link capsules and masses,
+/// base, floor, servo gains, the rangers' mounts and cone pattern, the person, the start pose)
+/// and `work/workload.bin` (per physics step: commanded joint targets, servo set points, the
+/// person's capsule centre, as little-endian f64) from a run of our env in the configuration
+/// `physics_rays_steps_per_s` times. Returns our scene-check figures over that run.
+fn write_mujoco_inputs(work: &Path) -> anyhow::Result<Vec<(String, f64)>> {
+    use insideout::env::NUM_JOINTS;
+    use insideout::env::kinematics::{
+        LINK_NAMES, UR10_A, UR10_ALPHA, UR10_D, UR10_MASS, link_capsules,
+    };
+    use insideout::env::rapier3d::prelude::Vector;
+    let mut cfg = per_physics_step(CasterKind::Analytic);
+    let dt = cfg.physics.dt;
+    let robot = cfg.robot.clone();
+    let vec3 = |v: Vector| json!([v.x, v.y, v.z]);
+    let links: Vec<Value> = (1..=NUM_JOINTS)
+        .map(|i| {
+            let caps: Vec<Value> = link_capsules(i, robot.link_radius[i - 1])
+                .iter()
+                .map(|c| json!({"a": vec3(c.a), "b": vec3(c.b), "radius": c.radius}))
+                .collect();
+            json!({"name": LINK_NAMES[i], "mass": UR10_MASS[i - 1], "capsules": caps})
+        })
+        .collect();
+
+    // The rangers as our env places them, with the 9-ray cone of the default config: the
+    // single-ray jobs cast ray 0, the centre ray.
+    cfg.sensors.rays_per_sensor = EnvConfig::default().sensors.rays_per_sensor;
+    let env9 = Env::new(cfg.clone())?;
+    let sensors = low_level::sensors(&env9);
+    let frame = |s: &low_level::Sensor, r: Vector| {
+        let z = s.rays[0];
+        let y = z.cross(s.up);
+        [r.dot(s.up), r.dot(y), r.dot(z)]
+    };
+    let first = sensors
+        .first()
+        .context("the default config has no sensors")?;
+    let pattern: Vec<[f32; 3]> = first.rays.iter().map(|r| frame(first, *r)).collect();
+    // MuJoCo gets one pattern in the sensor frame; ours builds every sensor's rays the same way
+    // (sensor.rs, cone_directions), which this checks rather than assumes.
+    for (k, s) in sensors.iter().enumerate() {
+        for (r, want) in s.rays.iter().zip(&pattern) {
+            let got = frame(s, *r);
+            if (0..3).any(|i| (got[i] - want[i]).abs() > 1e-5) {
+                bail!("sensor {k}'s cone differs from sensor 0's in its own frame");
+            }
+        }
+    }
+    let mounts: Vec<Value> = sensors
+        .iter()
+        .map(|s| {
+            let (origin, dir, up) = (vec3(s.origin), vec3(s.rays[0]), vec3(s.up));
+            json!({"link": s.link, "origin": origin, "dir": dir, "up": up})
+        })
+        .collect();
+
+    // The workload: our env stepped as `physics_rays_steps_per_s` steps it.
+    cfg.sensors.rays_per_sensor = 1;
+    let mut env = Env::new(cfg.clone())?;
+    env.reset(Some(5));
+    let start_q = env.info().robot.joint_angles;
+    // The floor as the world holds it (world.rs): the one box on a fixed body.
+    let physics = &low_level::world(&env).physics;
+    let floor = physics
+        .colliders
+        .iter()
+        .filter(|(_, c)| c.parent().is_some_and(|b| physics.bodies[b].is_fixed()))
+        .find_map(|(_, c)| {
+            let slab = c.shape().as_cuboid()?;
+            let centre = vec3(c.position().translation);
+            Some(json!({"centre": centre, "half_extents": vec3(slab.half_extents)}))
+        })
+        .context("the world has no floor box")?;
+    let start_human = [env.info().human.x, env.info().human.y];
+    let body = cfg.human.body;
+    let centre_z = f64::from(body.height) / 2.0;
+    // Our servo's set point leads the target by rate · damping / stiffness (world.rs); MuJoCo's
+    // position actuator gets that set point.
+    let lead = f64::from(robot.damping / robot.stiffness);
+    let mut prev = env.info().robot.commanded;
+    let mut bytes = Vec::with_capacity(WORKLOAD_STEPS * (2 * NUM_JOINTS + 3) * 8);
+    let (mut returns, mut person, mut err) = (0usize, 0usize, 0.0f64);
+    let mut step = Step::default();
+    for _ in 0..WORKLOAD_STEPS {
+        env.step_into(&Action::Auto, &mut step)?;
+        let info = &step.info;
+        let q = info.robot.commanded;
+        let mut row = Vec::with_capacity(2 * NUM_JOINTS + 3);
+        row.extend(q.iter().map(|&v| f64::from(v)));
+        row.extend(
+            (0..NUM_JOINTS)
+                .map(|j| f64::from(q[j]) + lead * f64::from(q[j] - prev[j]) / f64::from(dt)),
+        );
+        row.extend([f64::from(info.human.x), f64::from(info.human.y), centre_z]);
+        for v in row {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        prev = q;
+        returns += info
+            .labels
+            .iter()
+            .filter(|l| **l != Label::NoReturn)
+            .count();
+        person += info.human_returns();
+        err += (0..NUM_JOINTS)
+            .map(|j| f64::from((info.robot.joint_angles[j] - q[j]).abs()))
+            .sum::<f64>();
+    }
+    let workload = "workload.bin";
+    std::fs::write(work.join(workload), &bytes)
+        .with_context(|| format!("writing {}", work.join(workload).display()))?;
+
+    let facts = json!({
+        "written_by": "insideout bench --vs-mujoco, from EnvConfig::default()",
+        "dt": dt,
+        "gravity": cfg.physics.gravity,
+        "dh": {"d": UR10_D, "a": UR10_A, "alpha": UR10_ALPHA},
+        "links": links,
+        "base": {"radius": robot.base_radius, "height": robot.base_height},
+        "floor": floor,
+        "servo": {"stiffness": robot.stiffness, "damping": robot.damping},
+        "start_q": start_q,
+        "human": {"radius": body.radius, "height": body.height, "start": start_human},
+        "sensors": {"max_range": cfg.sensors.max_range, "pattern": pattern, "mounts": mounts},
+        "workload": {
+            "file": workload,
+            "steps": WORKLOAD_STEPS,
+            "columns": "per physics step: commanded joint targets (6), servo set points (6), \
+                        the person's capsule centre x y z (3), as little-endian f64",
+        },
+    });
+    let path = work.join("facts.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&facts)?)
+        .with_context(|| format!("writing {}", path.display()))?;
+    let n = WORKLOAD_STEPS as f64;
+    Ok(vec![
+        ("returns_per_step".into(), returns as f64 / n),
+        ("person_returns_per_step".into(), person as f64 / n),
+        (
+            "mean_abs_tracking_error_rad".into(),
+            err / (n * NUM_JOINTS as f64),
+        ),
+    ])
 }
