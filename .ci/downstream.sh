@@ -30,6 +30,7 @@ start=$SECONDS
 echo "== downstream crate: built and ran in $((SECONDS - start)) s"
 start=$SECONDS
 mkdir "$scratch/ws"
-(cd "$repo" && git ls-files -z | xargs -0 cp --parents -t "$scratch/ws")
+# The committed tree (what a clean clone holds), not edits in progress.
+git -C "$repo" archive HEAD | tar -x -C "$scratch/ws"
 (cd "$scratch/ws" && cargo update --quiet && cargo check --quiet --workspace --all-targets)
 echo "== workspace against the newest compatible dependencies: checked in $((SECONDS - start)) s"
