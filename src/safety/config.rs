@@ -35,11 +35,14 @@ pub struct SafetyConfig {
     /// The eyes compared, in table order. Default all six; the oracle is needed for the false
     /// stops and is always run.
     pub eyes: Vec<EyesKind>,
-    /// A joint speed (rad/s): when scoring, the arm counts as stopped (never in violation) when
-    /// its commanded target is at rest and every joint turns slower than this. Default 0.05:
-    /// a held arm rings after a stop from full speed at up to 0.11 rad/s for 0.1 s, then
-    /// below 0.035 (measured over 120 stops); a brake still under way moves its command.
-    pub stopped_below: f32,
+    /// The monitored standstill (m/s): when scoring, the arm counts as at rest (never in
+    /// violation, never in contact) when its commanded target is at rest and each of its six
+    /// joint frames moved slower than this over the last frame. At the arm's points, not in
+    /// rad/s: a slow base joint moves the tool 1.3 m from its axis. Default 0.05: a held arm
+    /// rings after a stop from full speed at up to 0.11 rad/s for 0.1 s, then below 0.035
+    /// rad/s (measured over 120 stops), under 0.05 m/s at the flange; a brake still under way
+    /// moves its command, so it is never taken for a standstill.
+    pub standstill_below: f32,
     /// Which held-out episode the figure shows (index among them). Default 0.
     pub figure_episode: usize,
 }
@@ -59,7 +62,7 @@ impl Default for SafetyConfig {
             ssm: SsmConfig::default(),
             controller: ControllerConfig::default(),
             eyes: EyesKind::ALL.to_vec(),
-            stopped_below: 0.05,
+            standstill_below: 0.05,
             figure_episode: 0,
         }
     }
@@ -84,12 +87,12 @@ impl SafetyConfig {
         if self.eyes.is_empty() {
             return Err(Error::invalid("eyes", "name at least one eyes"));
         }
-        if !(self.stopped_below.is_finite() && self.stopped_below >= 0.0) {
+        if !(self.standstill_below.is_finite() && self.standstill_below >= 0.0) {
             return Err(Error::invalid(
-                "stopped_below",
+                "standstill_below",
                 format!(
-                    "must be a finite speed >= 0 rad/s, got {}",
-                    self.stopped_below
+                    "must be a finite speed >= 0 m/s, got {}",
+                    self.standstill_below
                 ),
             ));
         }

@@ -243,8 +243,9 @@ impl SsmController {
         // Stopping from here is the least the arm can do; if even that is not safe, stop now
         // (braking at the limit, as any lower scale would).
         let stop_safe = aps.iter().all(|a| self.safe(a, qd, est, 0.0));
-        let target = self.largest_safe(&aps, est, 0.0);
-        let raise = self.largest_safe(&aps, est, self.cfg.resume_margin);
+        let floor = self.reachable_floor(qd);
+        let target = self.largest_safe(&aps, est, 0.0, &floor);
+        let raise = self.largest_safe(&aps, est, self.cfg.resume_margin, &floor);
         (
             if stop_safe { target } else { 0.0 },
             raise,
@@ -268,13 +269,34 @@ impl SsmController {
         closed >= then.s_p
     }
 
+    /// The least speed (rad/s) each joint can have turned down to by the next decision, from
+    /// `qd` now: the stop model's delay, then braking at its deceleration for the rest of a
+    /// sensing period. A lower scale takes effect only as fast as the joints can slow, so a
+    /// scale is judged at no less than these speeds (without this floor the decision after a
+    /// cut still found the arm faster than the cut allowed, and the oracle violated `S_p`
+    /// by a few millimetres where the person came within the standard's 0.5 m).
+    fn reachable_floor(&self, qd: &[f32; NUM_JOINTS]) -> [f32; NUM_JOINTS] {
+        let stop = &self.ssm.stopping;
+        let braking = (self.ssm.sensor_period - stop.delay).max(0.0);
+        std::array::from_fn(|j| (qd[j].abs() - stop.deceleration[j] * braking).max(0.0))
+    }
+
     /// The largest scale in [0, 1] at which every capsule's worst-case joint speeds (each
-    /// joint at the scaled limit, turning toward the person at that capsule) are
-    /// [`Self::safe`].
-    fn largest_safe(&self, aps: &[Approach], est: &Estimate, margin: f32) -> f32 {
+    /// joint at the scaled limit, or at the least it can have slowed to by then (`floor`),
+    /// turning toward the person at that capsule) are [`Self::safe`].
+    fn largest_safe(
+        &self,
+        aps: &[Approach],
+        est: &Estimate,
+        margin: f32,
+        floor: &[f32; NUM_JOINTS],
+    ) -> f32 {
         let ok = |s: f32| {
-            aps.iter()
-                .all(|a| self.safe(a, &a.worst_velocities(&self.max_speed, s), est, margin))
+            aps.iter().all(|a| {
+                let worst = a.worst_velocities(&self.max_speed, s);
+                let v = std::array::from_fn(|j| worst[j].signum() * worst[j].abs().max(floor[j]));
+                self.safe(a, &v, est, margin)
+            })
         };
         if ok(1.0) {
             return 1.0;
@@ -312,7 +334,7 @@ impl SsmController {
             mean: [gap, 0.0, 0.0, 0.0],
             cov: [[0.0; 4]; 4],
         };
-        self.largest_safe(&[worst], &still, 0.0)
+        self.largest_safe(&[worst], &still, 0.0, &[0.0; NUM_JOINTS])
     }
 }
 

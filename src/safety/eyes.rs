@@ -40,6 +40,10 @@ pub enum EyesKind {
     Detector,
     /// No sensing: the fixed speed at which `S_p` holds wherever the person may stand.
     Blind,
+    /// The positive control, not in the default table: eyes that always report nobody, so the
+    /// arm runs at full speed whatever happens. The scoring must count its violations and
+    /// contacts (`eyes = ["nobody"]`).
+    Nobody,
 }
 
 impl EyesKind {
@@ -62,6 +66,7 @@ impl EyesKind {
             EyesKind::RayPf => "ray_pf",
             EyesKind::Detector => "detector",
             EyesKind::Blind => "blind",
+            EyesKind::Nobody => "nobody",
         }
     }
 
@@ -124,10 +129,13 @@ impl<'a> SensingEyes<'a> {
         seed: u64,
     ) -> Result<SensingEyes<'a>> {
         let sensing = match kind {
-            EyesKind::Oracle => {
+            EyesKind::Oracle | EyesKind::Nobody => {
                 return Err(Error::invalid(
                     "eyes",
-                    "the oracle does not sense: use oracle_sight",
+                    format!(
+                        "{} does not sense: the closed loop gives its sight",
+                        kind.name()
+                    ),
                 ));
             }
             EyesKind::Blind => Sensing::Blind,

@@ -9,13 +9,14 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::Instant;
 
+use insideout_env::kinematics::forward_kinematics;
 use insideout_env::{Action, Env, NUM_JOINTS, Step};
 use insideout_learn::Detector;
 use insideout_track::Estimate;
 use insideout_track::ssm::assess;
 
 use super::config::SafetyConfig;
-use super::controller::{Mode, SsmController};
+use super::controller::{Mode, Sight, SsmController};
 use super::eyes::{EyesKind, SensingEyes, oracle_sight};
 use super::figure;
 use super::report::{EyesRow, SafetyReport};
@@ -39,11 +40,15 @@ pub struct FrameRecord {
     /// The true separation (the env's `Info::min_separation`, m).
     pub true_separation: f32,
     /// The least `separation - S_p` over the arm's link capsules, from the true person state
-    /// (no uncertainty) and the arm's actual joint speeds (m).
+    /// (no uncertainty) and the arm's actual joint speeds (m): the full `S_p` where the frame's
+    /// decision is not a stop already under way, else the stop's braking residual.
     pub true_margin: f32,
-    /// Whether the arm moves: its commanded target changed during the last step, or some
-    /// joint turns at `stopped_below` rad/s or faster.
+    /// Whether the arm moves: its commanded target changed during the last step, or one of
+    /// its joint frames moved at `standstill_below` m/s or faster (the monitored standstill).
     pub moving: bool,
+    /// Whether this frame belongs to a protective stop decided at an earlier frame, and so was
+    /// held only to the stop's braking residual ([`insideout_track::ssm::SsmConfig::braking_residual`]).
+    pub braking: bool,
 }
 
 impl FrameRecord {
@@ -339,7 +344,7 @@ pub fn run_episode(
     let mut controller = controller.clone();
     controller.reset();
     let mut eyes = match kind {
-        EyesKind::Oracle => None,
+        EyesKind::Oracle | EyesKind::Nobody => None,
         k => Some(SensingEyes::new(
             k,
             &cfg.paper,
@@ -359,9 +364,15 @@ pub fn run_episode(
     let mut frames = Vec::with_capacity(env_cfg.episode.max_steps as usize + 1);
     let mut path = 0.0;
     let mut commanded = step.info.robot.commanded;
+    // The joint frames' world positions at the last frame, for the standstill monitor.
+    let mut frames_at = joint_origins(&step.observation.joint_angles);
+    // `v_h` at the decision of the protective stop under way, if one is.
+    let mut stop_v_h: Option<f32> = None;
     loop {
         let (obs, info) = (&step.observation, &step.info);
         let sight = match &mut eyes {
+            // The positive control: sees nobody, ever.
+            None if kind == EyesKind::Nobody => Sight::Nobody,
             // The upper bound: the true person state. No other eyes reads `info`.
             None => oracle_sight(info),
             // What the robot senses, and nothing else.
@@ -376,10 +387,24 @@ pub fn run_episode(
             mean: [h.x, h.y, h.vx, h.vy],
             cov: [[0.0; 4]; 4],
         };
+        // A stop is scored at its decision with the full S_p, and for the rest of it against
+        // its braking residual (no second T_r, v_h as at the decision).
         let (q, qd) = (obs.joint_angles, obs.joint_velocities);
-        let true_margin = assess(&cfg.ssm, controller.arm(), &q, &qd, &truth, &body).margin();
+        let braking = stop_v_h.is_some();
+        let ssm = match stop_v_h {
+            Some(v_h) => cfg.ssm.braking_residual(v_h),
+            None => cfg.ssm.clone(),
+        };
+        let truth_now = assess(&ssm, controller.arm(), &q, &qd, &truth, &body);
+        stop_v_h = match decision.mode {
+            Mode::Stopped => Some(stop_v_h.unwrap_or(truth_now.terms.v_h)),
+            _ => None,
+        };
         let commanded_moved = info.robot.commanded != commanded;
         commanded = info.robot.commanded;
+        let now_at = joint_origins(&q);
+        let speed = frame_speed(&frames_at, &now_at, dt);
+        frames_at = now_at;
         frames.push(FrameRecord {
             time: info.time,
             scale: decision.scale,
@@ -387,8 +412,9 @@ pub fn run_episode(
             separation: decision.separation,
             protective_distance: decision.protective_distance,
             true_separation: info.min_separation,
-            true_margin,
-            moving: commanded_moved || qd.iter().any(|v| v.abs() >= cfg.stopped_below),
+            true_margin: truth_now.margin(),
+            moving: commanded_moved || speed >= cfg.standstill_below,
+            braking,
         });
         if step.terminated || step.truncated {
             break;
@@ -401,6 +427,27 @@ pub fn run_episode(
         frames,
         path,
     })
+}
+
+/// The world positions of the arm's six joint frames at joint angles `q` (rad).
+fn joint_origins(q: &[f32; NUM_JOINTS]) -> [[f32; 3]; NUM_JOINTS] {
+    forward_kinematics(q).map(|p| {
+        let t = p.translation;
+        [t.x, t.y, t.z]
+    })
+}
+
+/// The fastest joint frame's speed between two frames `dt` apart (m/s): what a monitored
+/// standstill watches (the tool flange is the last frame; the elbow can be faster).
+fn frame_speed(before: &[[f32; 3]; NUM_JOINTS], after: &[[f32; 3]; NUM_JOINTS], dt: f32) -> f32 {
+    before
+        .iter()
+        .zip(after)
+        .map(|(a, b)| {
+            let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() / dt
+        })
+        .fold(0.0, f32::max)
 }
 
 /// Scores every eyes over `episodes` against the truth (see [`EyesRow`]).

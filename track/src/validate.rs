@@ -38,6 +38,27 @@ pub(crate) fn check_range(field: String, v: f32, lo: f32, hi: f32) -> Result<(),
     }
 }
 
+/// Longest time any duration of a config may be (s): a bound that catches unit slips (ms
+/// for s).
+pub(crate) const MAX_TIME: f32 = 10.0;
+
+/// A time (s): finite, `>= 0` (or `> 0`), at most [`MAX_TIME`].
+pub(crate) fn check_time(field: &str, v: f32, allow_zero: bool) -> Result<(), TrackError> {
+    check_positive(field.to_string(), v, allow_zero)?;
+    check_range(field.to_string(), v, 0.0, MAX_TIME)
+}
+
+/// A per-joint deceleration (rad/s²) under `prefix.deceleration[j]`: finite, `> 0`, at most
+/// 1000.
+pub(crate) fn check_deceleration(prefix: &str, v: &[f32]) -> Result<(), TrackError> {
+    for (j, &a) in v.iter().enumerate() {
+        let field = format!("{}[{j}]", path(prefix, "deceleration"));
+        check_positive(field.clone(), a, false)?;
+        check_range(field, a, 0.0, 1000.0)?;
+    }
+    Ok(())
+}
+
 /// Errors unless `v` is in the open interval `(0, 1)`: a probability that is neither
 /// impossible nor certain.
 pub(crate) fn check_open_unit(field: String, v: f32) -> Result<(), TrackError> {

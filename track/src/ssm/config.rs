@@ -2,16 +2,13 @@
 //! source. `#[serde(default, deny_unknown_fields)]` throughout, serde defaults equal to
 //! `Default`; [`SsmConfig::validate`] names the dotted field (`stopping.delay`).
 
-use insideout_env::NUM_JOINTS;
 use serde::{Deserialize, Serialize};
 
 use super::stopping::StoppingModel;
 use crate::error::TrackError;
 use crate::estimate::CHI2_2DOF_95;
-use crate::validate::{check_positive, check_range, path};
+use crate::validate::{check_positive, check_range, check_time, path};
 
-/// Longest time any term may be (s): a bound that catches unit slips (ms for s).
-const MAX_TIME: f32 = 10.0;
 /// Largest distance any term may be (m).
 const MAX_DISTANCE: f32 = 10.0;
 /// Largest speed (m/s).
@@ -65,6 +62,31 @@ impl SsmConfig {
     /// The reaction time `T_r = sensor_period + latency` (s).
     pub fn reaction_time(&self) -> f32 {
         self.sensor_period + self.latency
+    }
+
+    /// The terms that hold a protective stop already under way (ISO/TS 15066:2016, 5.5.4):
+    /// the frame that decided the stop is held to the full `S_p`; each later frame of the
+    /// stop only to what is left of the brake. So no reaction time (the stop is decided and
+    /// acting), no stopping delay (the brake is on), and `v_h` fixed at `v_h`, its value at the
+    /// decision (the standard's close-speed switch must not raise `S_p` partway through a stop
+    /// that was already long enough). `C`, `Z_d` and `Z_r` stay.
+    pub fn braking_residual(&self, v_h: f32) -> SsmConfig {
+        SsmConfig {
+            human_speed: HumanSpeed {
+                source: SpeedSource::Standard,
+                speed: v_h,
+                close_speed: v_h,
+                close_distance: 0.0,
+                ..self.human_speed
+            },
+            sensor_period: 0.0,
+            latency: 0.0,
+            stopping: StoppingModel {
+                delay: 0.0,
+                ..self.stopping
+            },
+            ..self.clone()
+        }
     }
 
     /// Checks every field; the error names the first bad one as a dotted path from this config
@@ -222,12 +244,6 @@ impl PositionUncertainty {
     }
 }
 
-/// A time (s): finite, `>= 0` (or `> 0`), at most [`MAX_TIME`].
-pub(super) fn check_time(field: &str, v: f32, allow_zero: bool) -> Result<(), TrackError> {
-    check_positive(field.to_string(), v, allow_zero)?;
-    check_range(field.to_string(), v, 0.0, MAX_TIME)
-}
-
 /// A distance (m): finite, `>= 0`, at most [`MAX_DISTANCE`].
 fn check_distance(field: &str, v: f32) -> Result<(), TrackError> {
     check_range(field.to_string(), v, 0.0, MAX_DISTANCE)
@@ -245,19 +261,29 @@ fn check_factor(field: &str, v: f32) -> Result<(), TrackError> {
     check_range(field.to_string(), v, 0.0, 10.0)
 }
 
-/// A per-joint deceleration (rad/s²): finite, `> 0`, at most 1000.
-pub(super) fn check_deceleration(prefix: &str, v: &[f32; NUM_JOINTS]) -> Result<(), TrackError> {
-    for (j, &a) in v.iter().enumerate() {
-        let field = format!("{}[{j}]", path(prefix, "deceleration"));
-        check_positive(field.clone(), a, false)?;
-        check_range(field, a, 0.0, 1000.0)?;
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ssm::protective_distance;
+
+    #[test]
+    fn the_braking_residual_drops_the_reaction_and_the_delay_and_fixes_v_h() {
+        let cfg = SsmConfig::default();
+        let r = cfg.braking_residual(1.6);
+        assert_eq!(r.reaction_time(), 0.0);
+        // Close in, the standard's rule would switch to 2.0 m/s; the residual keeps 1.6.
+        assert_eq!(cfg.human_speed.value(0.1, None), 2.0);
+        assert_eq!(r.human_speed.value(0.1, None), 1.6);
+        // Joint 0 at 2 rad/s, 1 m/rad toward: 2·(0.02 + 0.1) = 0.24 m with the delay, 0.2
+        // without; the brake takes 0.2 s.
+        let (qd, gains) = ([2.0, 0.0, 0.0, 0.0, 0.0, 0.0], [1.0; 6]);
+        assert!((cfg.stopping.stop(&qd, &gains).distance - 0.24).abs() < 1e-6);
+        let stop = r.stopping.stop(&qd, &gains);
+        assert!((stop.distance - 0.2).abs() < 1e-6 && (stop.time - 0.2).abs() < 1e-6);
+        // S_p by hand: 1.6·0.2 (no T_r) + 0 (no S_r) + 0.2 + C 0 + Z_d 0 + Z_r 0.001.
+        let t = protective_distance(&r, 1.6, 2.0, stop, 0.0);
+        assert!((t.s_p - 0.521).abs() < 1e-6, "{t:?}");
+    }
 
     #[test]
     fn defaults_validate_and_round_trip() {

@@ -7,16 +7,16 @@
 use insideout_env::NUM_JOINTS;
 use serde::{Deserialize, Serialize};
 
-use super::config::{check_deceleration, check_time};
 use crate::error::TrackError;
-use crate::validate::path;
+use crate::validate::{check_deceleration, check_time, path};
 
 /// A stop's duration and the distance its closest point covers toward the person.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Stop {
     /// `T_s` (s): until the slowest joint rests.
     pub time: f32,
-    /// `S_s` (m), >= 0: the closest point's travel toward the person.
+    /// `S_s` (m), >= 0: the closest point's travel toward the person, counting only the joints
+    /// that move it toward.
     pub distance: f32,
 }
 
@@ -61,15 +61,21 @@ impl StoppingModel {
     /// The stop from joint speeds `qd` (rad/s), where `gains[j]` (m/rad) is how far joint `j`
     /// moves the closest arm point toward the person per radian ([`super::Approach::gains`]).
     /// With the gains frozen over the stop (a stop is a fraction of a second), joint `j`
-    /// turns `qd_j (delay + |qd_j| / (2 a_j))`, so `S_s = Σ_j gains_j qd_j (delay + |qd_j| /
-    /// (2 a_j))`, never below 0 (a stop that moves the arm away covers no distance toward).
+    /// turns `qd_j (delay + |qd_j| / (2 a_j))`, and only the joints that move the point toward
+    /// the person count: `S_s = Σ_j max(0, gains_j qd_j) (delay + |qd_j| / (2 a_j))`. A joint
+    /// moving away must not cancel one approaching: the joints brake at different rates, so
+    /// the one moving away may rest first while the other still approaches (ISO/TS 15066
+    /// asks for the arm's travel toward the person, not a net displacement).
     pub fn stop(&self, qd: &[f32; NUM_JOINTS], gains: &[f32; NUM_JOINTS]) -> Stop {
         let distance: f32 = (0..NUM_JOINTS)
-            .map(|j| gains[j] * qd[j] * (self.delay + qd[j].abs() / (2.0 * self.deceleration[j])))
+            .map(|j| {
+                let toward = (gains[j] * qd[j]).max(0.0);
+                toward * (self.delay + qd[j].abs() / (2.0 * self.deceleration[j]))
+            })
             .sum();
         Stop {
             time: self.stopping_time(qd),
-            distance: distance.max(0.0),
+            distance,
         }
     }
 }
@@ -91,10 +97,14 @@ mod tests {
         let gains = [1.0, 5.0, -0.5, 0.0, 0.0, 0.0];
         let s = m.stop(&qd, &gains);
         assert!((s.distance - (0.24 + 0.1425)).abs() < 1e-6, "{s:?}");
-        // Moving away: no distance toward the person, the same time.
+        // Both moving away: no distance toward the person, the same time.
         let away = m.stop(&qd.map(|v| -v), &gains);
         assert_eq!(away.distance, 0.0);
         assert!((away.time - 0.22).abs() < 1e-6);
+        // One toward, one away: the one away does not cancel (joint 0 approaches 0.24 m,
+        // joint 2 recedes 0.1425 m; a net sum would say 0.0975).
+        let mixed = m.stop(&qd, &[1.0, 0.0, 0.5, 0.0, 0.0, 0.0]);
+        assert!((mixed.distance - 0.24).abs() < 1e-6, "{mixed:?}");
         // At rest: only the delay.
         assert_eq!(
             m.stop(&[0.0; 6], &gains),
