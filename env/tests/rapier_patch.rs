@@ -48,14 +48,22 @@ fn the_forks_shortcuts_change_no_bit_of_an_episode() {
     for mode in [ArmMode::Dynamic, ArmMode::Kinematic] {
         for rays in [1, 9] {
             let (patched, distinct) = run(mode, rays, 3_000);
-            switches.iter().for_each(|s| s.store(false, Ordering::SeqCst));
+            switches
+                .iter()
+                .for_each(|s| s.store(false, Ordering::SeqCst));
             let (original, _) = run(mode, rays, 3_000);
-            switches.iter().for_each(|s| s.store(true, Ordering::SeqCst));
+            switches
+                .iter()
+                .for_each(|s| s.store(true, Ordering::SeqCst));
             // The arm holds at some goals; most frames still see it at a new pose.
-            assert!(distinct > 1_500, "{mode:?}, {rays} rays: the arm moved ({distinct})");
+            assert!(
+                distinct > 1_500,
+                "{mode:?}, {rays} rays: the arm moved ({distinct})"
+            );
             let first = patched.iter().zip(&original).position(|(a, b)| a != b);
             assert_eq!(
-                first, None,
+                first,
+                None,
                 "{mode:?}, {rays} rays: the shortcuts changed value {first:?} of {}",
                 patched.len()
             );
