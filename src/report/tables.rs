@@ -735,7 +735,7 @@ fn bench(s: &Sources) -> Result<String, ReportError> {
     )?;
     vs(
         &mut md,
-        "one sensor frame, dynamic arm (15 physics steps + 48 × 9 rays)",
+        "one sensor frame, dynamic arm: 15 physics steps + 48 × 9 rays",
         "frames_per_s_dynamic_48x9",
         "ratio_dynamic_48x9_vs_mujoco",
         "",
@@ -759,7 +759,7 @@ fn bench(s: &Sources) -> Result<String, ReportError> {
     )?;
     vs(
         &mut md,
-        "physics step alone (2 ms)",
+        "physics step alone, 2 ms",
         "physics_steps_per_s",
         "ratio_physics_vs_mujoco",
         "",
@@ -853,8 +853,14 @@ fn bench(s: &Sources) -> Result<String, ReportError> {
         "—".into(),
     ]);
     md.row([
-        "particle filter, 1,000 particles, one update (`pf_1k_update_us`)".into(),
-        format!("{:.1} µs", b.num("pf_1k_update_us")?),
+        "the paper's particle filter, one step: 1,000 particles; a million particles \
+         (`pf_1k_update_us`, `pf_1m_updates_per_s`)"
+            .into(),
+        format!(
+            "{:.1} µs; {} particle updates/s",
+            b.num("pf_1k_update_us")?,
+            rate(b.num("pf_1m_updates_per_s")?)
+        ),
         "—".into(),
         "—".into(),
         "—".into(),
