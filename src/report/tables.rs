@@ -514,8 +514,8 @@ fn association_confusions(s: &Sources) -> Result<String, ReportError> {
     md.finish(&[p])
 }
 
-/// The eyes of a safety run, in table order, with what each is.
-const EYES: [(&str, &str); 6] = [
+/// What each eyes of a safety run is.
+const EYES: [(&str, &str); 7] = [
     ("oracle", "oracle (the true person state: the upper bound)"),
     ("pf", "`pf` on the detector"),
     ("kf", "`kf` on the detector"),
@@ -525,12 +525,16 @@ const EYES: [(&str, &str); 6] = [
         "the detector alone (no memory; no detection = blind speed)",
     ),
     ("blind", "blind (a fixed speed safe anywhere)"),
+    (
+        "nobody",
+        "nobody (eyes that never see the person: the scorer's positive control)",
+    ),
 ];
 
 /// Whether an eyes reads the association at all (the oracle reads the truth, the blind cell
 /// nothing), so that its `--oracle-labels` figures are the same run's and not shown twice.
 fn reads_classes(eyes: &str) -> bool {
-    !matches!(eyes, "oracle" | "blind")
+    !matches!(eyes, "oracle" | "blind" | "nobody")
 }
 
 fn safety_table(s: &Sources, seed: usize) -> Result<String, ReportError> {
@@ -545,8 +549,15 @@ fn safety_table(s: &Sources, seed: usize) -> Result<String, ReportError> {
         "of the oracle's",
         "stopped",
     ]);
-    for (eyes, about) in EYES {
-        let (a, b) = (t.row("rows", "eyes", eyes)?, l.row("rows", "eyes", eyes)?);
+    // The run's own rows, in its order: an eyes added to the experiment shows up here without
+    // a change to this table (with its name, until it has a description).
+    for a in t.rows("rows")? {
+        let eyes = a.str("eyes")?;
+        let about = EYES
+            .iter()
+            .find(|(e, _)| *e == eyes)
+            .map_or_else(|| format!("`{eyes}`"), |(_, about)| about.to_string());
+        let b = l.row("rows", "eyes", eyes)?;
         let both = |x: String, y: String| {
             if reads_classes(eyes) {
                 format!("{x} [{y}]")
@@ -555,7 +566,7 @@ fn safety_table(s: &Sources, seed: usize) -> Result<String, ReportError> {
             }
         };
         md.row([
-            about.into(),
+            about,
             both(
                 format!(
                     "{} ({})",
