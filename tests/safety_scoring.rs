@@ -24,8 +24,10 @@ fn frame(mode: Mode, moving: bool, true_separation: f32, true_margin: f32) -> Fr
 
 #[test]
 fn the_scorer_counts_violations_contacts_false_stops_and_productivity() {
-    let mut cfg = SafetyConfig::default();
-    cfg.eyes = vec![EyesKind::Oracle, EyesKind::Pf];
+    let cfg = SafetyConfig {
+        eyes: vec![EyesKind::Oracle, EyesKind::Pf],
+        ..SafetyConfig::default()
+    };
     let oracle = EyesRun {
         eyes: EyesKind::Oracle,
         frames: vec![

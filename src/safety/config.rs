@@ -87,12 +87,81 @@ impl SafetyConfig {
         if self.eyes.is_empty() {
             return Err(Error::invalid("eyes", "name at least one eyes"));
         }
+        self.check_against_env()?;
         if !(self.standstill_below.is_finite() && self.standstill_below >= 0.0) {
             return Err(Error::invalid(
                 "standstill_below",
                 format!(
                     "must be a finite speed >= 0 m/s, got {}",
                     self.standstill_below
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl SafetyConfig {
+    /// The terms of `S_p` that stand for facts of the cell must not promise more than the
+    /// simulated cell gives: each is copied from the env by default, and a copy that drifts
+    /// (a faster brake, a shorter sensing period, a smaller or faster person) makes `S_p` too
+    /// small without anything else showing it. The error names the `ssm` or `controller` field
+    /// and the env field it must agree with.
+    fn check_against_env(&self) -> Result<()> {
+        let env = &self.paper.env;
+        let (ssm, robot) = (&self.ssm, &env.robot);
+        if ssm.sensor_period < env.physics.sensor_period {
+            return Err(Error::invalid(
+                "ssm.sensor_period",
+                format!(
+                    "is {} s, shorter than the env's frame (paper.env.physics.sensor_period = {} s): \
+                     the eyes cannot react faster than the sensors report",
+                    ssm.sensor_period, env.physics.sensor_period
+                ),
+            ));
+        }
+        for (j, &a) in ssm.stopping.deceleration.iter().enumerate() {
+            if a > robot.max_accel {
+                return Err(Error::invalid(
+                    format!("ssm.stopping.deceleration[{j}]"),
+                    format!(
+                        "is {a} rad/s², faster than the arm brakes \
+                         (paper.env.robot.max_accel = {} rad/s²): S_s would be too short",
+                        robot.max_accel
+                    ),
+                ));
+            }
+        }
+        let lag = robot.damping / robot.stiffness;
+        if robot.mode == insideout_env::ArmMode::Dynamic && ssm.stopping.delay < lag {
+            return Err(Error::invalid(
+                "ssm.stopping.delay",
+                format!(
+                    "is {} s, shorter than the dynamic arm's servo lag (paper.env.robot.damping / \
+                     stiffness = {lag} s)",
+                    ssm.stopping.delay
+                ),
+            ));
+        }
+        let walk = &env.human.walk;
+        if ssm.human_speed.speed < walk.speed_max {
+            return Err(Error::invalid(
+                "ssm.human_speed.speed",
+                format!(
+                    "is {} m/s, slower than the simulated person walks \
+                     (paper.env.human.walk.speed_max = {} m/s)",
+                    ssm.human_speed.speed, walk.speed_max
+                ),
+            ));
+        }
+        let (assumed, body) = (&self.controller.person, &env.human.body);
+        if assumed.radius < body.radius || assumed.height < body.height {
+            return Err(Error::invalid(
+                "controller.person",
+                format!(
+                    "(radius {} m, height {} m) is smaller than the simulated person \
+                     (paper.env.human.body: radius {} m, height {} m)",
+                    assumed.radius, assumed.height, body.radius, body.height
                 ),
             ));
         }
@@ -135,6 +204,19 @@ mod tests {
                 "ssm.stopping.deceleration[5]",
             ),
             ("[controller]\nmin_scale = 1.5\n", "controller.min_scale"),
+            // Cross-checks against the env the terms describe.
+            ("[ssm]\nsensor_period = 0.02\n", "ssm.sensor_period"),
+            (
+                "[ssm.stopping]\ndeceleration = [10.0, 10.0, 12.0, 10.0, 10.0, 10.0]\n",
+                "ssm.stopping.deceleration[2]",
+            ),
+            ("[ssm.stopping]\ndelay = 0.01\n", "ssm.stopping.delay"),
+            ("[ssm.human_speed]\nspeed = 1.2\n", "ssm.human_speed.speed"),
+            ("[controller.person]\nradius = 0.15\n", "controller.person"),
+            (
+                "[paper.env.physics]\nsensor_period = 0.068\n",
+                "ssm.sensor_period",
+            ),
             ("[paper]\nepisodes = 2\n", "episodes"),
             ("eyes = [\"sonar\"]\n", "sonar"),
         ] {
