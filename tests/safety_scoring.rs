@@ -19,6 +19,7 @@ fn frame(mode: Mode, moving: bool, true_separation: f32, true_margin: f32) -> Fr
         true_margin,
         moving,
         braking: false,
+        fault: false,
     }
 }
 
@@ -47,8 +48,11 @@ fn the_scorer_counts_violations_contacts_false_stops_and_productivity() {
             frame(Mode::Reduced, true, -0.01, -0.6),
             // At rest with a negative margin: neither (the person walked into a still arm).
             frame(Mode::Stopped, false, -0.05, -0.7),
-            // Stopped while the oracle ran at full speed: a false stop.
-            frame(Mode::Stopped, false, 0.9, 0.4),
+            // Stopped while the oracle ran at full speed: a false stop (the eyes failed).
+            FrameRecord {
+                fault: true,
+                ..frame(Mode::Stopped, false, 0.9, 0.4)
+            },
         ],
         path: 1.0,
     };
@@ -62,7 +66,11 @@ fn the_scorer_counts_violations_contacts_false_stops_and_productivity() {
     assert_eq!((o.eyes.as_str(), p.eyes.as_str()), ("oracle", "pf"));
     assert_eq!((o.violations, o.contacts, o.false_stops), (0, 0, 0));
     assert_eq!((p.violations, p.violation_episodes, p.contacts), (2, 1, 1));
-    assert_eq!(p.false_stops, 1, "{p:?}");
+    assert_eq!(
+        (p.false_stops, p.fault_frames, o.fault_frames),
+        (1, 1, 0),
+        "{p:?}"
+    );
     assert_eq!(p.min_separation_moving, -0.01);
     assert_eq!(p.min_margin_moving, -0.6);
     assert!((o.productivity - 0.5).abs() < 1e-12 && (p.productivity - 0.25).abs() < 1e-12);

@@ -32,6 +32,10 @@ pub enum Sight {
     Nobody,
     /// No sensing at all: the blind cell's fixed speed.
     Unknown,
+    /// The eyes failed this frame: an error, or an estimate that is not finite. The safe
+    /// state is a protective stop, held until the eyes see again and the usual margin allows
+    /// a restart.
+    Fault,
 }
 
 /// The controller's settings beyond the SSM terms.
@@ -187,7 +191,9 @@ impl SsmController {
         let (mut target, mut raise, mut protective, mut separation, mut sp) = match sight {
             Sight::Nobody => (1.0, 1.0, false, None, None),
             Sight::Unknown => (self.blind_scale, self.blind_scale, false, None, None),
-            Sight::Person(est) => self.assess(q, qd, est),
+            Sight::Person(est) if est.is_finite() => self.assess(q, qd, est),
+            // A non-finite estimate is a fault, not a far-away person.
+            Sight::Person(_) | Sight::Fault => (0.0, 0.0, self.scale > 0.0, None, None),
         };
         for o in obstacles {
             let (t, r, p, sep, s) = self.assess(q, qd, o);
@@ -418,6 +424,34 @@ mod tests {
         // The blind cell of the default room cannot move: the person may stand within reach.
         assert_eq!(c.blind_scale(), 0.0);
         assert_eq!(c.decide(&at_rest, &Sight::Unknown).mode, Mode::Stopped);
+    }
+
+    #[test]
+    fn a_fault_or_a_non_finite_estimate_is_a_protective_stop() {
+        let q = [0.0, -1.6, 0.5, 0.0, 0.0, 0.0];
+        let at_rest = robot(q, [0.0; 6]);
+        let nan = Sight::Person(Estimate {
+            mean: [f32::NAN, 2.0, 0.0, 0.0],
+            cov: [[0.0; 4]; 4],
+        });
+        let inf_cov = match person(6.0, 0.0, 0.01) {
+            Sight::Person(mut e) => {
+                e.cov[0][0] = f32::INFINITY;
+                Sight::Person(e)
+            }
+            other => other,
+        };
+        for fault in [Sight::Fault, nan, inf_cov] {
+            let mut c = controller();
+            // Running at full speed with nobody around, then the fault.
+            assert_eq!(c.decide(&at_rest, &Sight::Nobody).mode, Mode::Full);
+            let d = c.decide(&at_rest, &fault);
+            assert_eq!((d.mode, d.scale), (Mode::Stopped, 0.0), "{fault:?}: {d:?}");
+            assert!(d.protective, "{fault:?}: a stop the fault forced");
+            // Held while the fault lasts; released once the eyes see nobody again.
+            assert_eq!(c.decide(&at_rest, &fault).mode, Mode::Stopped);
+            assert_eq!(c.decide(&at_rest, &Sight::Nobody).mode, Mode::Full);
+        }
     }
 
     #[test]

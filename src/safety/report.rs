@@ -29,6 +29,9 @@ pub struct EyesRow {
     /// Frames stopped while the oracle, at the same moment of the same episode, ran at full
     /// speed.
     pub false_stops: usize,
+    /// Frames whose eyes failed (an error, or an estimate that is not finite): each one a
+    /// protective stop.
+    pub fault_frames: usize,
     /// Joint-space path covered / the unsupervised arm's path over the same episodes.
     pub productivity: f64,
     /// `productivity` / the oracle's.
@@ -62,6 +65,7 @@ impl EyesRow {
             min_separation_moving: f32::INFINITY,
             min_margin_moving: f32::INFINITY,
             false_stops: 0,
+            fault_frames: 0,
             productivity: 0.0,
             productivity_vs_oracle: 0.0,
             stopped_fraction: 0.0,

@@ -49,6 +49,9 @@ pub struct FrameRecord {
     /// Whether this frame belongs to a protective stop decided at an earlier frame, and so was
     /// held only to the stop's braking residual ([`insideout_track::ssm::SsmConfig::braking_residual`]).
     pub braking: bool,
+    /// Whether the eyes failed this frame (an error, or an estimate that is not finite), so
+    /// that the controller saw [`Sight::Fault`] and stopped.
+    pub fault: bool,
 }
 
 impl FrameRecord {
@@ -377,7 +380,13 @@ pub fn run_episode(
             None => oracle_sight(info),
             // What the robot senses, and nothing else.
             // (`info.labels` is read only by the `oracle_labels` baseline's eyes.)
-            Some(e) => e.see(obs, &info.labels, dt)?,
+            // An eyes error is a fault to a safe state (a protective stop), not an abort.
+            Some(e) => e.see(obs, &info.labels, dt).unwrap_or(Sight::Fault),
+        };
+        let fault = match sight {
+            Sight::Fault => true,
+            Sight::Person(est) => !est.is_finite(),
+            _ => false,
         };
         let obstacles = eyes.as_ref().map_or(&[][..], |e| e.obstacles());
         let decision = controller.decide_with_obstacles(obs, &sight, obstacles);
@@ -415,6 +424,7 @@ pub fn run_episode(
             true_margin: truth_now.margin(),
             moving: commanded_moved || speed >= cfg.standstill_below,
             braking,
+            fault,
         });
         if step.terminated || step.truncated {
             break;
@@ -467,6 +477,7 @@ pub fn score(cfg: &SafetyConfig, episodes: &[EpisodeRuns]) -> Vec<EyesRow> {
                     violated = true;
                 }
                 row.contacts += f.contact() as usize;
+                row.fault_frames += f.fault as usize;
                 row.min_separation = row.min_separation.min(f.true_separation);
                 if f.moving {
                     row.min_separation_moving = row.min_separation_moving.min(f.true_separation);
