@@ -15,6 +15,7 @@ use insideout::env::prelude::*;
 use insideout::env::{ArmMode, CasterKind, Room};
 use insideout::learn::{CircleFitConfig, Classed, Dataset, Detector, DetectorKind, TrainConfig};
 use insideout::provenance::Provenance;
+use insideout::safety::{EyesKind, SafetyConfig, SensingEyes, SsmController};
 use insideout::track::{FrameInput, ParticleFilter, PfConfig, Tracker};
 use serde_json::{Map, Value, json};
 
@@ -356,6 +357,47 @@ fn detector(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
     f.insert(
         format!("detector_batch{}_us", val.data().len()),
         json!(1e6 / per_s),
+    );
+    safety_frame(f, &det)?;
+    Ok(())
+}
+
+/// One frame of the safety loop's compute, as `insideout safety` runs it for its best eyes
+/// (`ray_pf`): the sensor monitor, the twin's association, the detector (`det`), the ray
+/// filter and the controller's decision, on 2,000 recorded frames of the dynamic arm in turn.
+/// Each frame is timed on its own: p50, p99 and the maximum (µs), against the latency that
+/// `S_p`'s reaction time allows for it (`ssm.latency`: the compute must fit in it).
+fn safety_frame(f: &mut Map<String, Value>, det: &Detector) -> anyhow::Result<()> {
+    let cfg = SafetyConfig::default();
+    let env_cfg = &cfg.paper.env;
+    let mut env = Env::new(env_cfg.clone())?;
+    let layout = env.sensor_layout().clone();
+    let dt = env_cfg.physics.sensor_period;
+    env.reset(Some(8));
+    let frames: Vec<Step> = (0..2_000)
+        .map(|_| Ok(env.step(&Action::Auto)?))
+        .collect::<anyhow::Result<_>>()?;
+    let mut eyes = SensingEyes::new(EyesKind::RayPf, &cfg.paper, &layout, det, 0.1, 9)?;
+    eyes.reset(9);
+    let mut controller =
+        SsmController::new(&cfg.ssm, &cfg.controller, &env_cfg.robot, &env_cfg.room)?;
+    let mut us: Vec<f64> = Vec::with_capacity(frames.len());
+    for step in &frames {
+        let start = Instant::now();
+        // The labels are read only by eyes built with `oracle_labels`; these use the twin.
+        let sight = eyes.see(&step.observation, &step.info.labels, dt)?;
+        let d = controller.decide_with_obstacles(&step.observation, &sight, eyes.obstacles());
+        std::hint::black_box(d);
+        us.push(start.elapsed().as_secs_f64() * 1e6);
+    }
+    us.sort_by(f64::total_cmp);
+    let at = |q: f64| us[((us.len() - 1) as f64 * q).round() as usize];
+    f.insert("safety_frame_us_p50".into(), json!(at(0.5)));
+    f.insert("safety_frame_us_p99".into(), json!(at(0.99)));
+    f.insert("safety_frame_us_max".into(), json!(at(1.0)));
+    f.insert(
+        "safety_frame_budget_us".into(),
+        json!((cfg.ssm.latency as f64 * 1e6).round()),
     );
     Ok(())
 }
