@@ -17,7 +17,7 @@
 
 use insideout_env::{Body, NUM_JOINTS, Observation, RobotConfig, Room};
 use insideout_track::Estimate;
-use insideout_track::ssm::{Approach, ArmModel, SsmConfig};
+use insideout_track::ssm::{Approach, ArmModel, Levers, SsmConfig};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -335,6 +335,7 @@ impl SsmController {
             person_point: [gap, 0.0, 0.0],
             direction: [1.0, 0.0, 0.0],
             gains: [reach; NUM_JOINTS],
+            levers: Levers::uniform(reach),
         };
         let still = Estimate {
             mean: [gap, 0.0, 0.0, 0.0],

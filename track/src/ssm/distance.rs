@@ -143,7 +143,7 @@ impl SsmConfig {
         let v_h = cfg
             .human_speed
             .value(approach.separation, Some((toward, var.max(0.0).sqrt())));
-        let stop = cfg.stopping.stop(qd, &approach.gains);
+        let stop = cfg.stopping.stop(qd, &approach.levers);
         protective_distance(cfg, v_h, approach.robot_speed(qd), stop, z_d)
     }
 }
@@ -239,14 +239,19 @@ mod tests {
         let rest = cfg.terms(&tip, &[0.0; 6], &person);
         // At rest: v_h (T_r + delay) + Z_r = 1.6·0.06 + 0.001.
         assert!((rest.s_p - (1.6 * 0.06 + 0.001)).abs() < 1e-6, "{rest:?}");
-        // The base at 2 rad/s swings the tip sideways: v_r = 0 and S_s = 0, but T_s grows
-        // to 0.02 + 0.2 s.
+        // The base at 2 rad/s swings the tip sideways: v_r = 0, but the stop still carries
+        // the tip along its 0.24 rad arc of radius 1.1843 m (S_s, a path, whatever its
+        // direction), and T_s grows to 0.02 + 0.2 s.
         let swing = cfg.terms(&tip, &[2.0, 0.0, 0.0, 0.0, 0.0, 0.0], &person);
+        let arc = 0.24 * 1.1843;
         assert!(
-            swing.v_r.abs() < 1e-5 && swing.s_s.abs() < 1e-5,
+            swing.v_r.abs() < 1e-5 && (swing.s_s - arc).abs() < 1e-5,
             "{swing:?}"
         );
-        assert!((swing.s_p - (1.6 * 0.26 + 0.001)).abs() < 1e-5, "{swing:?}");
+        assert!(
+            (swing.s_p - (1.6 * 0.26 + arc + 0.001)).abs() < 1e-5,
+            "{swing:?}"
+        );
         // The shoulder at -2 rad/s lifts the tip toward the person's axis start: the gain is
         // -1.1843 dz / hypot(1, dz) m/rad, dz = 0.0727.
         let dz = 0.2f32 - 0.1273;
@@ -254,7 +259,8 @@ mod tests {
         let qd = [0.0, -2.0, 0.0, 0.0, 0.0, 0.0];
         let lift = cfg.terms(&tip, &qd, &person);
         let v_r = -2.0 * g;
-        let s_s = v_r * (0.02 + 2.0 / 20.0);
+        // S_s: the tip, 1.1843 m from the shoulder's axis, turns 2·(0.02 + 0.1) rad.
+        let s_s = 1.1843 * 2.0 * (0.02 + 2.0 / 20.0);
         let want = 1.6 * (0.04 + 0.22) + v_r * 0.04 + s_s + 0.001;
         assert!((lift.v_r - v_r).abs() < 1e-5, "{lift:?}");
         assert!((lift.s_p - want).abs() < 1e-5, "{lift:?} vs {want}");
@@ -269,7 +275,7 @@ mod tests {
         let arm = ArmModel::from_robot(&RobotConfig::default());
         let (cfg, body) = (SsmConfig::default(), Body::default());
         let person = known(-2.1843, 0.0, 0.0, 0.0);
-        let qd = [0.0, -2.0, 0.0, 0.0, 0.0, 0.0];
+        let qd = [0.0, -2.0, 0.0, 0.0, 3.0, 0.0];
         let a = assess(&cfg, &arm, &[0.0; 6], &qd, &person, &body);
         let all = arm.approaches(&[0.0; 6], person.position(), &body);
         assert_eq!(all.len(), arm.capsules().len());
@@ -284,8 +290,9 @@ mod tests {
             arm.closest_approach(&[0.0; 6], person.position(), &body)
                 .separation
         );
-        // The lifted wrist (link 6, hanging 0.12 m below the tip and swung fastest by the
-        // shoulder) binds, not the nearer forearm tip: its margin is the smaller.
+        // The lifted and turning wrist (link 6, 0.04 m further than the forearm tip, but
+        // turned by wrist 2 as well as by the shoulder, whose stop it also moves further from)
+        // binds, not the nearer forearm tip: its margin is the smaller.
         assert_eq!(a.approach.link, 6, "{a:?}");
         assert!(a.margin() < margins[2], "{margins:?}");
         assert!((a.required() - (a.separation - a.margin())).abs() < 1e-6);

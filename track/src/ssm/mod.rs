@@ -23,4 +23,4 @@ mod stopping;
 pub use config::{HumanSpeed, PositionUncertainty, SpeedSource, SsmConfig, UncertaintyRegion};
 pub use distance::{Assessment, SsmTerms, assess, protective_distance};
 pub use separation::{Approach, ArmModel};
-pub use stopping::{Stop, StoppingModel};
+pub use stopping::{Levers, Stop, StoppingModel};

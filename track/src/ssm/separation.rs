@@ -10,6 +10,8 @@ use insideout_env::rapier3d::prelude::{Pose, Vector};
 use insideout_env::{Body, NUM_JOINTS, RobotConfig};
 use serde::{Deserialize, Serialize};
 
+use super::stopping::Levers;
+
 /// The closest approach of the arm to a person, world frame.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Approach {
@@ -28,6 +30,10 @@ pub struct Approach {
     /// `j` turns about its axis `z_j` through `o_j`, so the gain is `direction · (z_j × (p -
     /// o_j))` for the joints before the link, 0 for those after it.
     pub gains: [f32; NUM_JOINTS],
+    /// How far this link capsule's points are from each joint's axis now, and how far they
+    /// can ever be from its origin: what `S_s` ([`super::StoppingModel::stop`]) needs, since
+    /// a stop's travel is a path, not the first-order projection `gains` give.
+    pub levers: Levers,
 }
 
 impl Approach {
@@ -125,7 +131,9 @@ impl ArmModel {
                 let (a, b) = (pose.transform_point(c.a), pose.transform_point(c.b));
                 let (pa, ph) = closest_points(a, b, hp, hq);
                 let separation = (pa - ph).length() - c.radius - body.radius;
-                approach(&frames, c.link, separation, pa, ph, person)
+                let mut ap = approach(&frames, c.link, separation, pa, ph, person);
+                ap.levers = levers(&frames, c.link, a, b);
+                ap
             })
             .collect()
     }
@@ -172,7 +180,41 @@ fn approach(
         person_point: ph.to_array(),
         direction: direction.to_array(),
         gains,
+        levers: Levers::default(),
     }
+}
+
+/// [`Approach::levers`] of the capsule `[a, b]` (world frame) on `link`. For joint `j` before
+/// the link, with `o_j` the origin of DH frame `j` (frame 0 the world's) and its axis `z_j`:
+/// `axis_j`, the farther end's distance from the axis (a segment's distance from a line is
+/// largest at an end), and `chain_j`, a bound on any capsule point's distance from `o_j` that
+/// holds whatever the joints do. For the link's own joint that is the farther end's distance
+/// from its origin now (the joint turns the capsule about a line through that origin); each
+/// earlier joint adds the fixed distance `|o_{j+1} - o_j|` between consecutive DH origins (the
+/// triangle inequality).
+fn levers(frames: &[Pose; NUM_JOINTS], link: usize, a: Vector, b: Vector) -> Levers {
+    let frame = |i: usize| {
+        if i == 0 {
+            Pose::IDENTITY
+        } else {
+            frames[i - 1]
+        }
+    };
+    let mut out = Levers::default();
+    let Some(own) = link.checked_sub(1).filter(|j| *j < NUM_JOINTS) else {
+        return out;
+    };
+    let o = frame(own).translation;
+    let mut chain = (a - o).length().max((b - o).length());
+    for j in (0..=own).rev() {
+        let (o, z) = (frame(j).translation, frame(j).rotation * Vector::Z);
+        if j < own {
+            chain += (frame(j + 1).translation - o).length();
+        }
+        out.chain[j] = chain;
+        out.axis[j] = z.cross(a - o).length().max(z.cross(b - o).length());
+    }
+    out
 }
 
 /// The closest points of segments `[p1, q1]` and `[p2, q2]` (Ericson, *Real-Time Collision
@@ -223,6 +265,69 @@ mod tests {
     use super::*;
 
     const Q: [f32; 6] = [0.3, -1.2, 0.9, -0.4, 0.8, 0.1];
+
+    #[test]
+    fn levers_of_the_stretched_forearm_by_hand() {
+        // All DH zero: the forearm (link 3) runs from the elbow (-0.612, 0, 0.1273) to the
+        // wrist (-1.1843, 0, 0.1273); the base axis is world z, the shoulder's and elbow's run
+        // along y at height 0.1273.
+        let arm = ArmModel::new(&RobotConfig::default().link_radius);
+        let all = arm.approaches(&[0.0; 6], [-2.1843, 0.0], &Body::default());
+        let fore = all.iter().find(|a| a.link == 3).unwrap();
+        let want = Levers {
+            axis: [1.1843, 1.1843, 0.5723, 0.0, 0.0, 0.0],
+            // The elbow's own reach, then + 0.612 (elbow to shoulder), + 0.1273 (to the base).
+            chain: [1.3116, 1.1843, 0.5723, 0.0, 0.0, 0.0],
+        };
+        for j in 0..NUM_JOINTS {
+            assert!(
+                (fore.levers.axis[j] - want.axis[j]).abs() < 1e-5,
+                "{:?}",
+                fore.levers
+            );
+            assert!(
+                (fore.levers.chain[j] - want.chain[j]).abs() < 1e-5,
+                "{:?}",
+                fore.levers
+            );
+        }
+    }
+
+    #[test]
+    fn no_joint_ever_moves_a_capsule_point_beyond_its_chain() {
+        // From random states, every capsule end stays within chain_j of o_j whatever the
+        // joints after j do (the bound S_s relies on for the stop's drift).
+        let frame =
+            |f: &[Pose; NUM_JOINTS], i: usize| if i == 0 { Pose::IDENTITY } else { f[i - 1] };
+        let body = Body::default();
+        let arm = ArmModel::new(&RobotConfig::default().link_radius);
+        let mut q = Q;
+        for step in 0..200 {
+            let ap = arm.approaches(&q, [1.0, 0.5], &body);
+            let mut q2 = q;
+            for (j, v) in q2.iter_mut().enumerate() {
+                *v += ((step * 7 + j * 13) % 17) as f32 * 0.37 - 3.0;
+            }
+            let f2 = forward_kinematics(&q2);
+            for (c, a) in arm.capsules().iter().zip(&ap) {
+                let pose = f2[c.link - 1];
+                for end in [c.a, c.b] {
+                    let p = pose.transform_point(end);
+                    for j in 0..c.link {
+                        // Joints before j move o_j and the point together: measure in frame j.
+                        let d = (p - frame(&f2, j).translation).length();
+                        assert!(
+                            d <= a.levers.chain[j] + 1e-4,
+                            "link {} joint {j}: {d} > {:?}",
+                            c.link,
+                            a.levers
+                        );
+                    }
+                }
+            }
+            q = q2;
+        }
+    }
 
     #[test]
     fn closest_points_give_the_env_segment_distance() {

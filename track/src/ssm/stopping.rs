@@ -1,5 +1,5 @@
 //! [`StoppingModel`]: how long the arm takes to stop from its current joint speeds (`T_s`) and
-//! how far its closest point travels toward the person meanwhile (`S_s`). A stop is not
+//! how far any point of an arm part can travel meanwhile (`S_s`). A stop is not
 //! instantaneous: each joint keeps its speed for `delay`, then brakes at its deceleration
 //! limit until it rests (ISO 10218-1:2011, Annex B asks the maker for these figures; a UR10's
 //! manual lists them per joint and payload).
@@ -15,9 +15,32 @@ use crate::validate::{check_deceleration, check_time, path};
 pub struct Stop {
     /// `T_s` (s): until the slowest joint rests.
     pub time: f32,
-    /// `S_s` (m), >= 0: the closest point's travel toward the person, counting only the joints
-    /// that move it toward.
+    /// `S_s` (m), >= 0: a bound on how far any point of the arm part travels while stopping.
     pub distance: f32,
+}
+
+/// What [`StoppingModel::stop`] needs of an arm part's geometry (world frame, m): how far its
+/// points are from each joint now, and how far they can ever be.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Levers {
+    /// For each joint, the farthest any point of the part is from the joint's axis now (m);
+    /// 0 for the joints after the part.
+    pub axis: [f32; NUM_JOINTS],
+    /// For each joint, a bound on any point of the part's distance from the joint's origin
+    /// that no motion of the joints can break (m): the rigid chain of link lengths from it to
+    /// the part's farther end; 0 for the joints after the part.
+    pub chain: [f32; NUM_JOINTS],
+}
+
+impl Levers {
+    /// Every joint `reach` (m) from every point, now and ever: the bound when the part is
+    /// not known.
+    pub fn uniform(reach: f32) -> Self {
+        Levers {
+            axis: [reach; NUM_JOINTS],
+            chain: [reach; NUM_JOINTS],
+        }
+    }
 }
 
 /// The arm's stop. `Default`: this simulator's UR10, whose speed override brakes every joint
@@ -58,19 +81,27 @@ impl StoppingModel {
         self.delay + brake
     }
 
-    /// The stop from joint speeds `qd` (rad/s), where `gains[j]` (m/rad) is how far joint `j`
-    /// moves the closest arm point toward the person per radian ([`super::Approach::gains`]).
-    /// With the gains frozen over the stop (a stop is a fraction of a second), joint `j`
-    /// turns `qd_j (delay + |qd_j| / (2 a_j))`, and only the joints that move the point toward
-    /// the person count: `S_s = Σ_j max(0, gains_j qd_j) (delay + |qd_j| / (2 a_j))`. A joint
-    /// moving away must not cancel one approaching: the joints brake at different rates, so
-    /// the one moving away may rest first while the other still approaches (ISO/TS 15066
-    /// asks for the arm's travel toward the person, not a net displacement).
-    pub fn stop(&self, qd: &[f32; NUM_JOINTS], gains: &[f32; NUM_JOINTS]) -> Stop {
+    /// The stop from joint speeds `qd` (rad/s) of the arm part whose geometry `levers` gives
+    /// ([`super::Approach::levers`]). Joint `j` turns `θ_j = |qd_j| (delay + |qd_j| / (2 a_j))`
+    /// while stopping. A point of the part moves at most `Σ_j |qd_j| r_j` (m/s), `r_j` its
+    /// distance from joint `j`'s axis, and `r_j` grows during the stop only by what the later
+    /// joints move the point, at most `Σ_{k>j} chain_k θ_k`. So no point of the part travels,
+    /// in any direction, further than
+    /// `S_s = Σ_j θ_j (axis_j + Σ_{k>j} chain_k θ_k)`:
+    /// ISO/TS 15066's `S_s`, the distance the robot travels while stopping. Neither the
+    /// direction a joint turns nor a joint moving away can lower it: the first-order projection
+    /// on the line to the person is not a bound (a joint turning a point tangentially still
+    /// brings it closer by the arc's sagitta, and the part's closest point slides along it;
+    /// `tests/stopping.rs`: from the env's own stops, the projection under-estimated the travel
+    /// toward a person by up to 0.17 m).
+    pub fn stop(&self, qd: &[f32; NUM_JOINTS], levers: &Levers) -> Stop {
+        let turn: [f32; NUM_JOINTS] = std::array::from_fn(|j| {
+            qd[j].abs() * (self.delay + qd[j].abs() / (2.0 * self.deceleration[j]))
+        });
         let distance: f32 = (0..NUM_JOINTS)
             .map(|j| {
-                let toward = (gains[j] * qd[j]).max(0.0);
-                toward * (self.delay + qd[j].abs() / (2.0 * self.deceleration[j]))
+                let drift: f32 = (j + 1..NUM_JOINTS).map(|k| levers.chain[k] * turn[k]).sum();
+                turn[j] * (levers.axis[j] + drift)
             })
             .sum();
         Stop {
@@ -93,21 +124,25 @@ mod tests {
         let qd = [2.0, 0.0, -3.0, 0.0, 0.0, 0.0];
         // Joint 0: 0.2 s; joint 2: 3 / 20 = 0.15 s; plus the delay.
         assert!((m.stopping_time(&qd) - 0.22).abs() < 1e-6);
-        // Joint 0 turns 2·(0.02 + 0.1) = 0.24 rad, joint 2 -3·(0.02 + 0.075) = -0.285 rad.
-        let gains = [1.0, 5.0, -0.5, 0.0, 0.0, 0.0];
-        let s = m.stop(&qd, &gains);
-        assert!((s.distance - (0.24 + 0.1425)).abs() < 1e-6, "{s:?}");
-        // Both moving away: no distance toward the person, the same time.
-        let away = m.stop(&qd.map(|v| -v), &gains);
-        assert_eq!(away.distance, 0.0);
-        assert!((away.time - 0.22).abs() < 1e-6);
-        // One toward, one away: the one away does not cancel (joint 0 approaches 0.24 m,
-        // joint 2 recedes 0.1425 m; a net sum would say 0.0975).
-        let mixed = m.stop(&qd, &[1.0, 0.0, 0.5, 0.0, 0.0, 0.0]);
-        assert!((mixed.distance - 0.24).abs() < 1e-6, "{mixed:?}");
+        // Joint 0 turns 2·(0.02 + 0.1) = 0.24 rad, joint 2 3·(0.02 + 0.075) = 0.285 rad. With
+        // axis distances 1 and 0.5 m, joint 0's radius may grow by joint 2's travel, 2 m ·
+        // 0.285: S_s = 0.24·(1 + 0.57) + 0.285·0.5, whichever way the joints turn (a joint
+        // moving away does not cancel one approaching).
+        let levers = Levers {
+            axis: [1.0, 5.0, 0.5, 0.0, 0.0, 0.0],
+            chain: [3.0, 2.5, 2.0, 0.0, 0.0, 0.0],
+        };
+        let s = m.stop(&qd, &levers);
+        assert!((s.distance - (0.24 * 1.57 + 0.1425)).abs() < 1e-6, "{s:?}");
+        let back = m.stop(&qd.map(|v| -v), &levers);
+        assert_eq!(back, s);
+        assert!((back.time - 0.22).abs() < 1e-6);
+        // Joint 2 alone: nothing after it to grow its radius.
+        let alone = m.stop(&[0.0, 0.0, -3.0, 0.0, 0.0, 0.0], &levers);
+        assert!((alone.distance - 0.1425).abs() < 1e-6, "{alone:?}");
         // At rest: only the delay.
         assert_eq!(
-            m.stop(&[0.0; 6], &gains),
+            m.stop(&[0.0; 6], &levers),
             Stop {
                 time: 0.02,
                 distance: 0.0
