@@ -104,3 +104,36 @@ fn eyes_that_see_nobody_score_violations_and_contacts_where_the_oracle_has_none(
     assert!(nobody.1 > 0, "and touches the person: {nobody:?}");
     assert_eq!((oracle.0, oracle.1), (0, 0), "{oracle:?}");
 }
+
+#[test]
+fn the_oracle_does_not_violate_where_its_servos_overshoot_the_cap() {
+    // Episodes outside those `controller.speed_overshoot` was measured on (reset seeds 0-39)
+    // where the oracle, judging scales at their caps alone, violated S_p while the dynamic
+    // arm's wrist overshot the cap; with the overshoot bound it must not.
+    let run = |overshoot: Option<[f32; 6]>| {
+        let mut cfg = SafetyConfig::default();
+        if let Some(o) = overshoot {
+            cfg.controller.speed_overshoot = o;
+        }
+        let env = &cfg.paper.env;
+        let controller =
+            SsmController::new(&cfg.ssm, &cfg.controller, &env.robot, &env.room).unwrap();
+        let detector = Detector::CircleFit(CircleFitConfig::default());
+        [89, 118, 126].map(|reset_seed| {
+            let r = safety::run_episode(
+                &cfg,
+                EyesKind::Oracle,
+                &controller,
+                &detector,
+                0.1,
+                reset_seed,
+                1,
+            )
+            .unwrap();
+            r.frames.iter().filter(|f| f.violation()).count()
+        })
+    };
+    assert_eq!(run(None), [0, 0, 0]);
+    let at_the_cap = run(Some([0.0; 6]));
+    assert!(at_the_cap.iter().all(|v| *v > 0), "{at_the_cap:?}");
+}

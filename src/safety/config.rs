@@ -204,6 +204,10 @@ mod tests {
                 "ssm.stopping.deceleration[5]",
             ),
             ("[controller]\nmin_scale = 1.5\n", "controller.min_scale"),
+            (
+                "[controller]\nspeed_overshoot = [0.2, 0.2, 0.4, -0.1, 0.3, 0.2]\n",
+                "controller.speed_overshoot[3]",
+            ),
             // Cross-checks against the env the terms describe.
             ("[ssm]\nsensor_period = 0.02\n", "ssm.sensor_period"),
             (

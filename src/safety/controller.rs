@@ -52,6 +52,14 @@ pub struct ControllerConfig {
     /// Smallest speed scale the arm moves at, in [0, 1): a safe scale below it is a stop.
     /// Default 0.05.
     pub min_scale: f32,
+    /// How far above the speed override's cap (`scale × max_speed`) each joint can be running
+    /// by the next decision (rad/s, >= 0, base to wrist 3): the servos' tracking error while
+    /// the arm speeds up. A scale is judged at its cap plus this. Default
+    /// `[0.25, 0.25, 0.45, 0.70, 0.30, 0.20]`: the worst excess the dynamic arm showed in 40
+    /// oracle episodes (reset seeds 0–39, none a held-out episode: 0.23, 0.20, 0.43, 0.69,
+    /// 0.29, 0.17 rad/s), rounded up. Without it the oracle violated `S_p` where the wrist
+    /// overshot its cap by up to 0.69 rad/s.
+    pub speed_overshoot: [f32; NUM_JOINTS],
 }
 
 impl Default for ControllerConfig {
@@ -63,6 +71,7 @@ impl Default for ControllerConfig {
             },
             resume_margin: 0.10,
             min_scale: 0.05,
+            speed_overshoot: [0.25, 0.25, 0.45, 0.70, 0.30, 0.20],
         }
     }
 }
@@ -82,6 +91,14 @@ impl ControllerConfig {
                 "controller.min_scale",
                 format!("must be in [0, 1), got {}", self.min_scale),
             ));
+        }
+        for (j, v) in self.speed_overshoot.iter().enumerate() {
+            if !(v.is_finite() && (0.0..=5.0).contains(v)) {
+                return Err(Error::invalid(
+                    format!("controller.speed_overshoot[{j}]"),
+                    format!("must be in [0, 5] rad/s, got {v}"),
+                ));
+            }
         }
         Ok(())
     }
@@ -288,7 +305,8 @@ impl SsmController {
     }
 
     /// The largest scale in [0, 1] at which every capsule's worst-case joint speeds (each
-    /// joint at the scaled limit, or at the least it can have slowed to by then (`floor`),
+    /// joint at the scaled limit plus the servos' overshoot ([`ControllerConfig::speed_overshoot`]),
+    /// or at the least it can have slowed to by then (`floor`),
     /// turning toward the person at that capsule) are [`Self::safe`].
     fn largest_safe(
         &self,
@@ -300,7 +318,10 @@ impl SsmController {
         let ok = |s: f32| {
             aps.iter().all(|a| {
                 let worst = a.worst_velocities(&self.max_speed, s);
-                let v = std::array::from_fn(|j| worst[j].signum() * worst[j].abs().max(floor[j]));
+                let over = &self.cfg.speed_overshoot;
+                let v = std::array::from_fn(|j| {
+                    worst[j].signum() * (worst[j].abs() + over[j]).max(floor[j])
+                });
                 self.safe(a, &v, est, margin)
             })
         };
