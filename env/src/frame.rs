@@ -10,8 +10,8 @@
 
 use rapier3d::prelude::{Pose, Vector};
 
-use crate::packet::{F, Packet};
 use crate::robot::NUM_JOINTS;
+use crate::simd::{F, Packet};
 
 /// A link's world pose: rotation matrix columns `c0`, `c1`, `c2` and translation `t`.
 #[derive(Clone, Copy, Debug)]

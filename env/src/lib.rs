@@ -23,14 +23,16 @@
 //! and solver), `robot.rs` (UR10 kinematics and joint targets), `body.rs`, `walk.rs`,
 //! `room.rs`, `human.rs` (the simulated walker), `sensor.rs` (sensor geometry and layout),
 //! `tof.rs` (the ranger model), `zones.rs` (multizone rangers: kinds, zone grid), `label.rs`,
-//! `status.rs`, `reading.rs`, `world.rs` (the rapier scene), `caster.rs` + `analytic.rs` +
-//! `packet.rs` (ray casting), `frame.rs` (link poses as matrices, for sensing),
+//! `status.rs`, `reading.rs`, `world.rs` (the rapier scene), `caster.rs` + `analytic/` (ray
+//! casting: the caster kinds, and the analytic caster one concern per file), `simd.rs` (the
+//! SIMD lanes rays are kept and cast in), `frame.rs` (link poses as matrices, for sensing),
 //! `observation.rs`, `cell.rs` (the cell's static surfaces, as the robot is told them),
 //! `twin.rs` (the background twin: association from the robot's own model), `info.rs`, `action.rs`, `env.rs` (the Gymnasium contract), `vec_env.rs`,
 //! `samples.rs`, `space.rs`, `monitor.rs` (the robot's check for stuck sensors), `capsule.rs`
-//! (capsule distances and ray casts), `render.rs` (top-down figures), `validate.rs` (the
-//! checks configs are built from), `low_level/` (the world, casters and benchmark hooks below
-//! the contract).
+//! (capsule distances and ray casts), `render.rs` (the env's frame drawn from above),
+//! `plot/` (figures in world metres as SVG or PNG, knowing nothing of the env: what the
+//! project's figures are drawn with), `validate.rs` (the checks configs are built from),
+//! `low_level/` (the world, casters and benchmark hooks below the contract).
 //!
 //! ```no_run
 //! use insideout_env::prelude::*;
@@ -62,14 +64,15 @@ mod label;
 pub mod low_level;
 mod monitor;
 mod observation;
-mod packet;
 mod physics;
+pub mod plot;
 mod reading;
 pub mod render;
 mod robot;
 mod room;
 mod samples;
 mod sensor;
+mod simd;
 mod space;
 mod status;
 mod tof;

@@ -12,8 +12,8 @@ use rapier3d::prelude::Vector;
 use serde::{Deserialize, Serialize};
 
 use crate::label::Label;
-use crate::packet::{F, LANES};
 use crate::robot::{NUM_JOINTS, link_axis};
+use crate::simd::{F, LANES};
 use crate::zones::ZoneCell;
 
 /// One sensor's field of view and range model: what a tracker needs to know to explain its

@@ -10,8 +10,9 @@
 //!
 //! Files: `env.rs` (`CoreEnv`), `vec_env.rs` (`CoreVecEnv`), `arrays.rs` (observation and
 //! info dicts: keys, dtypes, shapes), `spaces.rs` (observation bounds), `action.rs` (action
-//! modes), `config.rs` (file + overrides → `EnvConfig`), `twin.rs` (`CoreTwin`, the robot's
-//! own association of an observation dict), `dataset.rs` (`generate`), `render.rs`,
+//! modes), `config.rs` (file + overrides → `EnvConfig`), `twin.rs` (the robot's own
+//! association of an observation dict: the arrays in and out), `core_twin.rs` (`CoreTwin`, on
+//! a config or a live env), `dataset.rs` (`generate`), `render.rs`,
 //! `bench.rs`, `errors.rs`.
 //!
 //! Rust tests here call no Python (Cargo's test binary has no numpy to import); the binding is
@@ -21,6 +22,7 @@ mod action;
 mod arrays;
 mod bench;
 mod config;
+mod core_twin;
 mod dataset;
 mod env;
 mod errors;
@@ -54,7 +56,7 @@ fn guarded_panic() -> Result<(), errors::Panicked> {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::CoreEnv>()?;
     m.add_class::<vec_env::CoreVecEnv>()?;
-    m.add_class::<twin::CoreTwin>()?;
+    m.add_class::<core_twin::CoreTwin>()?;
     m.add_function(wrap_pyfunction!(dataset::generate, m)?)?;
     m.add_function(wrap_pyfunction!(bench::time_env_steps, m)?)?;
     m.add_function(wrap_pyfunction!(bench::time_vec_steps, m)?)?;

@@ -1,6 +1,6 @@
 //! `render()`: the env's top-down frame ([`render_frame`]) as an H×W×3 uint8 array.
 //!
-//! The figure is rasterised by its own PNG writer ([`insideout_env::render::Figure::to_png`],
+//! The figure is rasterised by its own PNG writer ([`insideout_env::plot::Figure::to_png`],
 //! so the array shows exactly what `insideout demo --render frame.png` writes, margins and
 //! text included) and decoded again; a few milliseconds at 512 px, far from the step loop.
 //! `px` is the side of the plot area; H and W are what the figure's layout makes of it (the

@@ -25,8 +25,6 @@
 //! Frames are copied into [`Observation`]s under the GIL, [`CHUNK`] at a time, and classified
 //! with the GIL released.
 
-use std::path::PathBuf;
-
 use insideout_env::{
     Association, EnvConfig, EnvError, NUM_JOINTS, Observation, Reading, Status, Twin, TwinConfig,
 };
@@ -36,9 +34,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::config;
-use crate::env::CoreEnv;
 use crate::errors::{ConfigError, InsideoutError, ObservationError, config_err, env_err, guarded};
-use crate::vec_env::CoreVecEnv;
 
 /// Frames classified per release of the GIL (bounds the copy held at once).
 const CHUNK: usize = 256;
@@ -78,7 +74,7 @@ fn shape_str(shape: &[usize]) -> String {
 }
 
 /// What `v` is, for an error message: `an array of float64 with shape (48,)` or `a list`.
-fn describe(v: &Bound<'_, PyAny>) -> String {
+pub(crate) fn describe(v: &Bound<'_, PyAny>) -> String {
     if let Ok(a) = v.cast::<numpy::PyUntypedArray>() {
         let dtype = a
             .dtype()
@@ -317,70 +313,4 @@ pub fn associate<'py>(
         classify(py, twin, &chunk, &mut labels, &mut background)?;
     }
     result(py, &lead, s, labels, background)
-}
-
-/// The background twin of an env config: the robot's own association of every reading from its
-/// arm model and cell map, behind `insideout.Twin`.
-#[pyclass(module = "insideout._core", frozen)]
-pub struct CoreTwin {
-    twin: Twin,
-    cfg: TwinConfig,
-}
-
-#[pymethods]
-impl CoreTwin {
-    /// The twin of the env config `path` + `overrides` (as `CoreEnv` resolves them), with the
-    /// twin settings `twin_config` (a dict of `TwinConfig` fields; `None`: the defaults).
-    #[new]
-    #[pyo3(signature = (path=None, overrides=None, twin_config=None))]
-    fn new(
-        path: Option<PathBuf>,
-        overrides: Option<&Bound<'_, PyDict>>,
-        twin_config: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<Self> {
-        let env = config::build(path, overrides)?;
-        let cfg = self::twin_config(twin_config)?;
-        Ok(CoreTwin {
-            twin: build(&env, &cfg)?,
-            cfg,
-        })
-    }
-
-    /// The twin of a live `CoreEnv`'s or `CoreVecEnv`'s config.
-    #[staticmethod]
-    #[pyo3(signature = (env, twin_config=None))]
-    fn of_env(env: &Bound<'_, PyAny>, twin_config: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let cfg = self::twin_config(twin_config)?;
-        let twin = if let Ok(e) = env.cast::<CoreEnv>() {
-            build(e.borrow().config(), &cfg)?
-        } else if let Ok(v) = env.cast::<CoreVecEnv>() {
-            build(v.borrow().config(), &cfg)?
-        } else {
-            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-                "Twin.of_env takes an InsideoutEnv or InsideoutVectorEnv, got {}",
-                describe(env)
-            )));
-        };
-        Ok(CoreTwin { twin, cfg })
-    }
-
-    /// `{"labels", "background"}` of the observation (or batch) `obs`; see the module docs.
-    fn associate<'py>(
-        &self,
-        py: Python<'py>,
-        obs: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        associate(py, &self.twin, obs)
-    }
-
-    /// The twin settings as JSON.
-    fn config_json(&self) -> PyResult<String> {
-        serde_json::to_string(&self.cfg).map_err(|e| InsideoutError::new_err(e.to_string()))
-    }
-
-    /// Readings per frame S.
-    #[getter]
-    fn num_sensors(&self) -> usize {
-        self.twin.len()
-    }
 }

@@ -1,7 +1,7 @@
 //! The paper's trajectory figure: ground truth, the network's outputs and the trackers' estimates
 //! over one held-out episode, seen from above with the robot at the origin.
 
-use insideout_env::render::{Figure, LegendEntry, Rgba, Shape, Swatch};
+use insideout_env::plot::{Figure, LegendEntry, Rgba, Shape, Swatch};
 
 use super::metrics::Frame;
 

@@ -2,10 +2,10 @@
 //! requires for the arm's actual speed, the separation the eyes believed, and the speed
 //! override — for the best honest tracker and the oracle, violations marked.
 
-use insideout_env::render::{Figure, LegendEntry, Rgba, Shape, Swatch};
+use insideout_env::plot::{Figure, LegendEntry, Rgba, Shape, Swatch};
 
 use super::eyes::EyesKind;
-use super::run::{EpisodeRuns, EyesRun};
+use super::record::{EpisodeRuns, EyesRun, FrameRecord};
 
 const SEPARATION: Rgba = Rgba::rgb(0, 0, 0);
 const REQUIRED: Rgba = Rgba::rgb(214, 39, 40);
@@ -59,26 +59,25 @@ pub fn safety_figure(ep: &EpisodeRuns, index: usize, seed: u64) -> Figure {
         width: 1.0,
     });
     let clip = |v: f32| v.clamp(-0.25, TOP);
-    let line =
-        |r: &EyesRun, f: &dyn Fn(&super::run::FrameRecord) -> Option<f32>| -> Vec<Vec<[f32; 2]>> {
-            // Broken where the value is missing.
-            let mut parts = vec![Vec::new()];
-            for fr in &r.frames {
-                match f(fr) {
-                    Some(v) => parts
-                        .last_mut()
-                        .map(|p| p.push([fr.time, clip(v)]))
-                        .unwrap_or(()),
-                    None => {
-                        if parts.last().is_some_and(|p| !p.is_empty()) {
-                            parts.push(Vec::new());
-                        }
+    let line = |r: &EyesRun, f: &dyn Fn(&FrameRecord) -> Option<f32>| -> Vec<Vec<[f32; 2]>> {
+        // Broken where the value is missing.
+        let mut parts = vec![Vec::new()];
+        for fr in &r.frames {
+            match f(fr) {
+                Some(v) => parts
+                    .last_mut()
+                    .map(|p| p.push([fr.time, clip(v)]))
+                    .unwrap_or(()),
+                None => {
+                    if parts.last().is_some_and(|p| !p.is_empty()) {
+                        parts.push(Vec::new());
                     }
                 }
             }
-            parts.retain(|p| p.len() > 1);
-            parts
-        };
+        }
+        parts.retain(|p| p.len() > 1);
+        parts
+    };
     let mut push = |parts: Vec<Vec<[f32; 2]>>, color: Rgba, width: f32| {
         for points in parts {
             fig.shapes.push(Shape::Polyline {

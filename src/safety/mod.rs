@@ -5,9 +5,10 @@
 //! Files: `config.rs` ([`SafetyConfig`]), `controller.rs` (the controller: it sees the robot's
 //! own [`Observation`](insideout_env::Observation) and a [`Sight`], never the truth),
 //! `eyes.rs` (the oracle's sight, the one reader of the truth, and the [`SensingEyes`]: the
-//! paper's trackers on its detector, the detector alone, the blind cell), `run.rs` (the
-//! experiment: [`run`], [`closed_loop`], [`score`]), `report.rs` ([`SafetyReport`] and its
-//! JSON), `figure.rs`.
+//! paper's trackers on its detector, the detector alone, the blind cell), `record.rs` (what a
+//! run records: [`FrameRecord`], [`EyesRun`], [`EpisodeRuns`]), `run.rs` (the experiment:
+//! [`run`], [`closed_loop`], [`score`]), `report.rs` ([`SafetyReport`] and its JSON),
+//! `figure.rs` (drawn from the records).
 //!
 //! Seeds: `seed` as in [`crate::paper`] for the data and the detector (the held-out episodes
 //! are re-run closed loop with their own reset seeds, so the person walks the same paths);
@@ -17,11 +18,13 @@ mod config;
 mod controller;
 mod eyes;
 pub mod figure;
+mod record;
 mod report;
 mod run;
 
 pub use config::{DEFAULT_EPISODES, SafetyConfig};
 pub use controller::{ControllerConfig, Decision, Mode, Sight, SsmController};
 pub use eyes::{EyesKind, SensingEyes, oracle_sight};
+pub use record::{EpisodeRuns, EyesRun, FrameRecord};
 pub use report::{EyesRow, SafetyReport};
-pub use run::{EpisodeRuns, EyesRun, FrameRecord, closed_loop, run, run_episode, score};
+pub use run::{closed_loop, run, run_episode, score};

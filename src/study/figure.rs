@@ -2,7 +2,7 @@
 //! detection against the number of sensors on the arm, one line per sensor kind, with the
 //! paper's particle filter (0.1061 m) for reference.
 
-use insideout_env::render::{Figure, LegendEntry, Rgba, Shape, Swatch};
+use insideout_env::plot::{Figure, LegendEntry, Rgba, Shape, Swatch};
 
 use super::report::LayoutRow;
 

@@ -419,3 +419,116 @@ mod tests {
         assert!(total < 0.9 * 1000.0 * max, "{total} {max}");
     }
 }
+
+/// The SIR core's restart, probed through a scripted model on the paper's config: here rather
+/// than in `sir.rs`, which this file imports, so that the test does not import it back.
+#[cfg(test)]
+mod sir_restart {
+    use std::collections::VecDeque;
+
+    use insideout_env::Room;
+
+    use super::{PfConfig, PositionLikelihood};
+    use crate::error::TrackError;
+    use crate::likelihood::{Likelihood, ParticleView};
+    use crate::sir::{Evidence, MeasurementModel, SirFilter, Weigh};
+    use crate::tracker::{FrameInput, Tracker};
+    use crate::update::Update;
+
+    /// What the probe model says next.
+    #[derive(Clone, Copy, Debug)]
+    enum Say {
+        /// A detection: the paper's Gaussian, anchored at it.
+        Detect([f32; 2]),
+        /// Nothing: predict only.
+        Nothing,
+        /// Anchorless evidence that rules out every particle (log-weight −∞).
+        RuleOutAll,
+    }
+
+    /// A likelihood that is either the paper's Gaussian or −∞ everywhere.
+    #[derive(Clone, Copy, Debug)]
+    struct ProbeLikelihood(Option<PositionLikelihood>);
+
+    impl Likelihood for ProbeLikelihood {
+        fn add(&self, p: ParticleView<'_>, logw: &mut [f32]) -> f32 {
+            match &self.0 {
+                Some(l) => l.add(p, logw),
+                None => {
+                    logw.fill(f32::NEG_INFINITY);
+                    f32::NEG_INFINITY
+                }
+            }
+        }
+    }
+
+    /// A measurement model that reads its evidence from a script, one entry per step.
+    #[derive(Clone, Debug)]
+    struct Probe {
+        cfg: PfConfig,
+        script: VecDeque<Say>,
+    }
+
+    impl MeasurementModel for Probe {
+        type Config = PfConfig;
+        type Likelihood = ProbeLikelihood;
+
+        fn config(&self) -> &PfConfig {
+            &self.cfg
+        }
+
+        fn evidence(
+            &mut self,
+            _: &FrameInput<'_>,
+            _: &Room,
+        ) -> Result<Evidence<ProbeLikelihood>, TrackError> {
+            let weigh = |likelihood, anchor| {
+                Evidence::Weigh(Weigh {
+                    likelihood: ProbeLikelihood(likelihood),
+                    anchor,
+                    gate_floor: None,
+                    refine_anchor: false,
+                })
+            };
+            Ok(match self.script.pop_front().unwrap_or(Say::Nothing) {
+                Say::Detect(z) => weigh(
+                    Some(PositionLikelihood::around(z, self.cfg.meas_sigma)),
+                    Some(z),
+                ),
+                Say::Nothing => Evidence::Nothing,
+                Say::RuleOutAll => weigh(None, None),
+            })
+        }
+    }
+
+    #[test]
+    fn an_anchorless_restart_spreads_the_cloud_as_wide_as_the_last_estimate() {
+        // Lock at (1, 1) with a 0.15 m spread, predict for 0.3 s (the spread grows to
+        // 0.29 m, measured), then evidence that explains no particle and names no place: the cloud
+        // restarts around the last estimate with that estimate's spread, not the init's.
+        let mut cfg = PfConfig::default();
+        cfg.cloud.num_particles = 2000;
+        let mut script = VecDeque::from([Say::Detect([1.0, 1.0])]);
+        script.extend([Say::Nothing; 10]);
+        script.push_back(Say::RuleOutAll);
+        let model = Probe { cfg, script };
+        let mut f = SirFilter::with_model(model, Room::default(), 7).unwrap();
+        let frame = FrameInput::detection(0.03, None);
+        for _ in 0..11 {
+            f.step(&frame).unwrap();
+        }
+        let before = f.estimate();
+        let var = before.cov[0][0].max(before.cov[1][1]);
+        assert!(var > 2.0 * 0.15 * 0.15, "{before:?}");
+        assert_eq!(f.step(&frame).unwrap(), Update::Reinitialised);
+        let after = f.estimate();
+        for a in 0..2 {
+            assert!((after.mean[a] - before.mean[a]).abs() < 0.05, "{after:?}");
+            assert!(
+                (after.cov[a][a] / var - 1.0).abs() < 0.12,
+                "{a}: {after:?} {var}"
+            );
+        }
+        assert!(f.is_locked());
+    }
+}

@@ -163,6 +163,25 @@ mod tests {
     }
 
     #[test]
+    fn the_braking_residual_drops_the_reaction_and_the_delay_and_fixes_v_h() {
+        let cfg = SsmConfig::default();
+        let r = cfg.braking_residual(1.6);
+        assert_eq!(r.reaction_time(), 0.0);
+        // Close in, the standard's rule would switch to 2.0 m/s; the residual keeps 1.6.
+        assert_eq!(cfg.human_speed.value(0.1, None), 2.0);
+        assert_eq!(r.human_speed.value(0.1, None), 1.6);
+        // Joint 0 at 2 rad/s, 1 m/rad toward: 2·(0.02 + 0.1) = 0.24 m with the delay, 0.2
+        // without; the brake takes 0.2 s.
+        let (qd, gains) = ([2.0, 0.0, 0.0, 0.0, 0.0, 0.0], [1.0; 6]);
+        assert!((cfg.stopping.stop(&qd, &gains).distance - 0.24).abs() < 1e-6);
+        let stop = r.stopping.stop(&qd, &gains);
+        assert!((stop.distance - 0.2).abs() < 1e-6 && (stop.time - 0.2).abs() < 1e-6);
+        // S_p by hand: 1.6·0.2 (no T_r) + 0 (no S_r) + 0.2 + C 0 + Z_d 0 + Z_r 0.001.
+        let t = protective_distance(&r, 1.6, 2.0, stop, 0.0);
+        assert!((t.s_p - 0.521).abs() < 1e-6, "{t:?}");
+    }
+
+    #[test]
     fn the_formula_by_hand() {
         let cfg = SsmConfig::default();
         // T_r = 0.04 s. v_h 1.6, v_r 2, T_s 0.3, S_s 0.25, Z_d 0.1, C 0, Z_r 0.001:

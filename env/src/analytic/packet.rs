@@ -6,21 +6,13 @@
 //! ([`CapsuleFrom`], [`CylinderFrom`], [`CuboidFrom`]), and only the direction-dependent part
 //! runs per packet. The origins are lanes too: the rays of a sensor's cone share one (splatted,
 //! and the set-up then serves every packet of the cone), while single-ray sensors go four to a
-//! packet, each lane with its own. Every branch of the scalar ray tests in `analytic.rs`
+//! packet, each lane with its own. Every branch of the scalar ray tests (`scalar.rs`)
 //! becomes a lane select, so a packet returns, lane by lane, exactly what the scalar test
 //! returns for that ray (the tests below check it), and the casters' agreement with rapier
 //! carries over.
 
-use rapier3d::prelude::Vector;
-use wide::f32x4;
-
-use crate::analytic::{Capsule, Cuboid, Cylinder};
-
-/// One SIMD register of four `f32` lanes.
-pub(crate) type F = f32x4;
-
-/// Rays per packet.
-pub(crate) const LANES: usize = 4;
+use super::shapes::{Capsule, Cuboid, Cylinder};
+use crate::simd::{F, Packet, splat3};
 
 const INF: F = F::splat(f32::INFINITY);
 const ZERO: F = F::splat(0.0);
@@ -29,50 +21,6 @@ const ZERO: F = F::splat(0.0);
 #[inline(always)]
 fn sel(m: F, a: F, b: F) -> F {
     m.bitselect(a, b)
-}
-
-/// Four directions (world frame; unit to about 1e-6, as rotated), structure of arrays.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Packet {
-    pub x: F,
-    pub y: F,
-    pub z: F,
-}
-
-impl Packet {
-    /// `lanes` (x, y and z lanes of four directions) rotated by the matrix whose columns are
-    /// `c0`, `c1`, `c2`.
-    #[inline(always)]
-    pub fn rotated(lanes: &[F; 3], c0: Vector, c1: Vector, c2: Vector) -> Packet {
-        let [lx, ly, lz] = *lanes;
-        let s = F::splat;
-        Packet {
-            x: lx * s(c0.x) + ly * s(c1.x) + lz * s(c2.x),
-            y: lx * s(c0.y) + ly * s(c1.y) + lz * s(c2.y),
-            z: lx * s(c0.z) + ly * s(c1.z) + lz * s(c2.z),
-        }
-    }
-
-    #[inline(always)]
-    fn dot(&self, v: &[F; 3]) -> F {
-        self.x * v[0] + self.y * v[1] + self.z * v[2]
-    }
-}
-
-/// Splats a vector into three lanes-wide registers.
-#[inline(always)]
-pub(crate) fn splat3(v: Vector) -> [F; 3] {
-    [F::splat(v.x), F::splat(v.y), F::splat(v.z)]
-}
-
-/// One vector per lane, as x, y and z registers.
-#[inline(always)]
-pub(crate) fn lanes3(v: &[Vector; LANES]) -> [F; 3] {
-    [
-        F::from(v.map(|p| p.x)),
-        F::from(v.map(|p| p.y)),
-        F::from(v.map(|p| p.z)),
-    ]
 }
 
 /// `a − b`, lane by lane.
@@ -104,7 +52,7 @@ fn sub_scaled3(a: &[F; 3], b: &[F; 3], s: F) -> [F; 3] {
 }
 
 /// A capsule (segment start `a`, axis `ba`, squared radius `rr`) seen from the lanes' origins:
-/// the origin-only terms of `analytic::ray_capsule`.
+/// the origin-only terms of `scalar::ray_capsule`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct CapsuleFrom {
     /// Lane mask: the origin is inside the capsule.
@@ -175,7 +123,7 @@ impl CapsuleFrom {
         let oad = d.dot(&self.oa);
         let b = sel(use_a, oad, oad - bard);
         let c = sel(use_a, self.c_a, self.c_b);
-        // As `analytic::ray_sphere`, without taking `d·d` as 1.
+        // As `scalar::ray_sphere`, without taking `d·d` as 1.
         let dd = d.x * d.x + d.y * d.y + d.z * d.z;
         let hs = b * b - dd * c;
         let ts = (-b - hs.fast_max(ZERO).sqrt()) / dd;
@@ -185,7 +133,7 @@ impl CapsuleFrom {
 }
 
 /// A finite cylinder seen from the lanes' origins: the origin-only terms of
-/// `analytic::ray_cylinder`.
+/// `scalar::ray_cylinder`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct CylinderFrom {
     /// Lane mask: the origin is inside the cylinder.
@@ -254,7 +202,7 @@ impl CylinderFrom {
     }
 }
 
-/// An oriented box seen from the lanes' origins: the origin-only terms of `analytic::ray_cuboid`.
+/// An oriented box seen from the lanes' origins: the origin-only terms of `scalar::ray_cuboid`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct CuboidFrom {
     rows: [[F; 3]; 3],
@@ -308,9 +256,10 @@ impl CuboidFrom {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analytic::{ray_capsule, ray_cuboid, ray_cylinder};
+    use crate::analytic::scalar::{ray_capsule, ray_cuboid, ray_cylinder};
+    use crate::simd::lanes3;
     use rand::{RngExt, SeedableRng, rngs::StdRng};
-    use rapier3d::prelude::Rotation;
+    use rapier3d::prelude::{Rotation, Vector};
 
     fn unit(rng: &mut StdRng) -> Vector {
         loop {

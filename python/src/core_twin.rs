@@ -1,0 +1,82 @@
+//! `insideout.Twin` in Rust: [`CoreTwin`], the background twin of an env config or of a live
+//! env, over the array conversions of `twin.rs`. In a file of its own because it reads the
+//! envs (`CoreTwin.of_env`) while the envs (`env.rs`, `vec_env.rs`) use `twin.rs`: kept
+//! together, the twin and the envs would import each other.
+
+use std::path::PathBuf;
+
+use insideout_env::{Twin, TwinConfig};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::config;
+use crate::env::CoreEnv;
+use crate::errors::InsideoutError;
+use crate::twin;
+use crate::vec_env::CoreVecEnv;
+
+/// The background twin of an env config: the robot's own association of every reading from its
+/// arm model and cell map, behind `insideout.Twin`.
+#[pyclass(module = "insideout._core", frozen)]
+pub struct CoreTwin {
+    twin: Twin,
+    cfg: TwinConfig,
+}
+
+#[pymethods]
+impl CoreTwin {
+    /// The twin of the env config `path` + `overrides` (as `CoreEnv` resolves them), with the
+    /// twin settings `twin_config` (a dict of `TwinConfig` fields; `None`: the defaults).
+    #[new]
+    #[pyo3(signature = (path=None, overrides=None, twin_config=None))]
+    fn new(
+        path: Option<PathBuf>,
+        overrides: Option<&Bound<'_, PyDict>>,
+        twin_config: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let env = config::build(path, overrides)?;
+        let cfg = twin::twin_config(twin_config)?;
+        Ok(CoreTwin {
+            twin: twin::build(&env, &cfg)?,
+            cfg,
+        })
+    }
+
+    /// The twin of a live `CoreEnv`'s or `CoreVecEnv`'s config.
+    #[staticmethod]
+    #[pyo3(signature = (env, twin_config=None))]
+    fn of_env(env: &Bound<'_, PyAny>, twin_config: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let cfg = twin::twin_config(twin_config)?;
+        let twin = if let Ok(e) = env.cast::<CoreEnv>() {
+            twin::build(e.borrow().config(), &cfg)?
+        } else if let Ok(v) = env.cast::<CoreVecEnv>() {
+            twin::build(v.borrow().config(), &cfg)?
+        } else {
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "Twin.of_env takes an InsideoutEnv or InsideoutVectorEnv, got {}",
+                twin::describe(env)
+            )));
+        };
+        Ok(CoreTwin { twin, cfg })
+    }
+
+    /// `{"labels", "background"}` of the observation (or batch) `obs`; see the module docs.
+    fn associate<'py>(
+        &self,
+        py: Python<'py>,
+        obs: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        twin::associate(py, &self.twin, obs)
+    }
+
+    /// The twin settings as JSON.
+    fn config_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.cfg).map_err(|e| InsideoutError::new_err(e.to_string()))
+    }
+
+    /// Readings per frame S.
+    #[getter]
+    fn num_sensors(&self) -> usize {
+        self.twin.len()
+    }
+}
