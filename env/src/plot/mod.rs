@@ -13,10 +13,10 @@
 //! region filling it; each of those adds a margin around that plot area, which keeps its size
 //! and scale.
 //!
-//! One concept per file, each importing only those before it: `figure.rs` (what a figure
-//! holds, and its builders), `ticks.rs` (where ticks fall, how they read), `font.rs` (the
-//! bundled face), `layout.rs` (the figure in output pixels), `svg.rs` and `png.rs` (the two
-//! writers of that layout).
+//! One concept per file, each importing only those before it: `ticks.rs` (where ticks fall,
+//! how they read), `figure.rs` (what a figure holds, and its builders), `font.rs` (the bundled
+//! face), `layout.rs` (the figure in output pixels), `svg.rs` and `png.rs` (the two writers of
+//! that layout); this file re-exports the figure and saves it in either format.
 
 mod figure;
 mod font;
