@@ -121,7 +121,7 @@ fn small() -> SafetyConfig {
 
 #[test]
 fn a_small_closed_loop_run_keeps_its_safety_record() {
-    let r = safety::run(&small(), 5, None, &mut |_, _, _| {}).unwrap();
+    let r = safety::run(&small(), 5, None, None, &mut |_, _, _| {}).unwrap();
     println!("{}", r.to_json());
     let row = |name: &str| r.row(name).unwrap_or_else(|| panic!("no {name} row"));
     let oracle = row("oracle");

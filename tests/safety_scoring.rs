@@ -5,8 +5,9 @@
 
 use insideout::learn::{CircleFitConfig, Detector};
 use insideout::safety::{
-    self, EpisodeRuns, EyesKind, EyesRun, FrameRecord, Mode, SafetyConfig, SsmController,
+    self, EpisodeRuns, EyesKind, EyesRun, FrameRecord, Mode, Reason, SafetyConfig, SsmController,
 };
+use insideout::track::ssm::SsmTerms;
 
 fn frame(mode: Mode, moving: bool, true_separation: f32, true_margin: f32) -> FrameRecord {
     FrameRecord {
@@ -20,6 +21,11 @@ fn frame(mode: Mode, moving: bool, true_separation: f32, true_margin: f32) -> Fr
         moving,
         braking: false,
         fault: false,
+        reason: Reason::Clear,
+        terms: None,
+        link: None,
+        true_terms: SsmTerms::default(),
+        true_link: 3,
     }
 }
 

@@ -58,7 +58,10 @@ pub struct RobotConfig {
     /// 120°/s for base and shoulder, 180°/s for elbow and wrists.
     pub max_speed: [f32; NUM_JOINTS],
     /// Maximum joint acceleration of the commanded target (rad/s²): it speeds up and brakes at
-    /// this rate, so the servos never overshoot the speed limits. Default 10.
+    /// this rate, and its rate never exceeds the (scaled) speed limits. The dynamic arm's joints
+    /// follow it with a lag and can overshoot those limits while catching up (up to 0.69 rad/s
+    /// at wrist 1 in the safety loop; `controller.speed_overshoot` in the safety docs).
+    /// Default 10.
     pub max_accel: f32,
     /// Shortest time between two random targets (s). Default 2.0.
     pub target_period_min: f32,

@@ -33,6 +33,11 @@ pub struct Args {
     /// shows what the twin's errors cost.
     #[arg(long)]
     pub oracle_labels: bool,
+    /// Write the per-frame log into this directory: one CSV per held-out episode and eyes
+    /// (every frame's scale, mode, reason, every S_p term at the binding capsule as the eyes
+    /// and as the truth see it, and the scores) and index.csv.
+    #[arg(long)]
+    pub log: Option<PathBuf>,
 }
 
 /// Runs the command.
@@ -46,9 +51,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     cfg.paper.oracle_labels |= args.oracle_labels;
     let mut bar = StageProgress::new();
-    let report = safety::run(&cfg, args.seed, Some(&args.out), &mut |s, d, t| {
-        bar.update(s, d, t)
-    })?;
+    let report = safety::run(
+        &cfg,
+        args.seed,
+        Some(&args.out),
+        args.log.as_deref(),
+        &mut |s, d, t| bar.update(s, d, t),
+    )?;
     bar.finish();
     let mut json = report.to_json();
     Provenance::of_this_process().stamp(&mut json);

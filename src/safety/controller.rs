@@ -17,7 +17,7 @@
 
 use insideout_env::{Body, NUM_JOINTS, Observation, RobotConfig, Room};
 use insideout_track::Estimate;
-use insideout_track::ssm::{Approach, ArmModel, Levers, SsmConfig};
+use insideout_track::ssm::{Approach, ArmModel, Levers, SsmConfig, SsmTerms};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -116,6 +116,39 @@ pub enum Mode {
     Stopped,
 }
 
+/// Why the controller chose this frame's scale, for the per-frame log.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reason {
+    /// Full speed is safe (or the eyes see nobody).
+    Clear,
+    /// A reduced speed: the largest scale that keeps every capsule clear of `S_p`.
+    Slowed,
+    /// No sensing: the blind cell's fixed speed.
+    Blind,
+    /// A protective stop: stopping from the arm's current speed was no longer safe.
+    ProtectiveStop,
+    /// Stopped or held: no scale above `min_scale` is safe (with the resume margin, for a
+    /// restart).
+    NoSafeScale,
+    /// The eyes failed (an error, or a non-finite estimate): the safe state.
+    Fault,
+}
+
+impl Reason {
+    /// The reason's name in logs and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Reason::Clear => "clear",
+            Reason::Slowed => "slowed",
+            Reason::Blind => "blind",
+            Reason::ProtectiveStop => "protective_stop",
+            Reason::NoSafeScale => "no_safe_scale",
+            Reason::Fault => "fault",
+        }
+    }
+}
+
 /// One frame's decision and what it was based on (the eyes' view, not the truth).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Decision {
@@ -131,6 +164,39 @@ pub struct Decision {
     /// The protective distance the eyes imply for the arm's current joint speeds, carried over
     /// to the nearest capsule (`separation` minus the least margin over the capsules; m).
     pub protective_distance: Option<f32>,
+    /// Why this scale.
+    pub reason: Reason,
+    /// Every `S_p` term at the binding capsule (the least margin) for the arm's current joint
+    /// speeds, as the eyes see the person (`None` without an estimate).
+    pub terms: Option<SsmTerms>,
+    /// The binding capsule's link (1..=6; `None` without an estimate).
+    pub link: Option<usize>,
+}
+
+/// What [`SsmController::assess`] finds for one person or obstacle estimate.
+struct Assessed {
+    target: f32,
+    raise: f32,
+    protective: bool,
+    separation: Option<f32>,
+    protective_distance: Option<f32>,
+    terms: Option<SsmTerms>,
+    link: Option<usize>,
+}
+
+impl Assessed {
+    /// No estimate: the scales given, nothing to measure.
+    fn without_estimate(target: f32, protective: bool) -> Self {
+        Assessed {
+            target,
+            raise: target,
+            protective,
+            separation: None,
+            protective_distance: None,
+            terms: None,
+            link: None,
+        }
+    }
 }
 
 /// The speed-and-separation controller of one arm. See the module docs for the rule.
@@ -205,23 +271,32 @@ impl SsmController {
         obstacles: &[Estimate],
     ) -> Decision {
         let (q, qd) = (&robot.joint_angles, &robot.joint_velocities);
-        let (mut target, mut raise, mut protective, mut separation, mut sp) = match sight {
-            Sight::Nobody => (1.0, 1.0, false, None, None),
-            Sight::Unknown => (self.blind_scale, self.blind_scale, false, None, None),
-            Sight::Person(est) if est.is_finite() => self.assess(q, qd, est),
-            // A non-finite estimate is a fault, not a far-away person.
-            Sight::Person(_) | Sight::Fault => (0.0, 0.0, self.scale > 0.0, None, None),
+        let fault = match sight {
+            Sight::Fault => true,
+            Sight::Person(est) => !est.is_finite(),
+            _ => false,
+        };
+        let mut a = match sight {
+            _ if fault => Assessed::without_estimate(0.0, self.scale > 0.0),
+            Sight::Nobody => Assessed::without_estimate(1.0, false),
+            Sight::Unknown => Assessed::without_estimate(self.blind_scale, false),
+            Sight::Person(est) => self.assess(q, qd, est),
+            // `fault` covers it.
+            Sight::Fault => Assessed::without_estimate(0.0, self.scale > 0.0),
         };
         for o in obstacles {
-            let (t, r, p, sep, s) = self.assess(q, qd, o);
-            target = f32::min(target, t);
-            raise = f32::min(raise, r);
-            protective |= p;
-            if sep < separation.or(Some(f32::INFINITY)) {
-                separation = sep;
-                sp = s;
+            let b = self.assess(q, qd, o);
+            a.target = f32::min(a.target, b.target);
+            a.raise = f32::min(a.raise, b.raise);
+            a.protective |= b.protective;
+            if b.separation < a.separation.or(Some(f32::INFINITY)) {
+                a.separation = b.separation;
+                a.protective_distance = b.protective_distance;
+                a.terms = b.terms;
+                a.link = b.link;
             }
         }
+        let (target, raise, protective) = (a.target, a.raise, a.protective);
         // Lower at once; raise (or resume) only with the margin to spare.
         let mut scale = if target < self.scale {
             target
@@ -239,44 +314,63 @@ impl SsmController {
         } else {
             Mode::Stopped
         };
+        let reason = if fault {
+            Reason::Fault
+        } else if scale >= 1.0 {
+            Reason::Clear
+        } else if matches!(sight, Sight::Unknown) && obstacles.is_empty() {
+            Reason::Blind
+        } else if scale > 0.0 {
+            Reason::Slowed
+        } else if protective {
+            Reason::ProtectiveStop
+        } else {
+            Reason::NoSafeScale
+        };
         Decision {
             scale,
             mode,
             protective,
-            separation,
-            protective_distance: sp,
+            separation: a.separation,
+            protective_distance: a.protective_distance,
+            reason,
+            terms: a.terms,
+            link: a.link,
         }
     }
 
     /// The target and raise scales, whether a protective stop is forced, the separation and
     /// the protective distance implied, for a person (or an obstacle) estimated as `est`.
-    fn assess(
-        &self,
-        q: &[f32; NUM_JOINTS],
-        qd: &[f32; NUM_JOINTS],
-        est: &Estimate,
-    ) -> (f32, f32, bool, Option<f32>, Option<f32>) {
+    fn assess(&self, q: &[f32; NUM_JOINTS], qd: &[f32; NUM_JOINTS], est: &Estimate) -> Assessed {
         let aps = self.arm.approaches(q, est.position(), &self.cfg.person);
-        let binding = aps
+        let separation = aps
             .iter()
-            .map(|a| (a.separation, a.separation - self.ssm.terms(a, qd, est).s_p))
-            .fold((f32::INFINITY, f32::INFINITY), |(s, m), (a, b)| {
-                (s.min(a), m.min(b))
-            });
+            .map(|a| a.separation)
+            .fold(f32::INFINITY, f32::min);
+        let (margin, terms, link) = aps
+            .iter()
+            .map(|a| {
+                let t = self.ssm.terms(a, qd, est);
+                (a.separation - t.s_p, t, a.link)
+            })
+            .min_by(|x, y| x.0.total_cmp(&y.0))
+            .expect("the UR10 has link capsules");
         // Stopping from here is the least the arm can do; if even that is not safe, stop now
         // (braking at the limit, as any lower scale would).
         let stop_safe = aps.iter().all(|a| self.safe(a, qd, est, 0.0));
         let floor = self.reachable_floor(qd);
         let target = self.largest_safe(&aps, est, 0.0, &floor);
         let raise = self.largest_safe(&aps, est, self.cfg.resume_margin, &floor);
-        (
-            if stop_safe { target } else { 0.0 },
+        Assessed {
+            target: if stop_safe { target } else { 0.0 },
             raise,
             // A stop the arm's own motion forced (a resting arm is merely held).
-            !stop_safe && self.scale > 0.0,
-            Some(binding.0),
-            Some(binding.0 - binding.1),
-        )
+            protective: !stop_safe && self.scale > 0.0,
+            separation: Some(separation),
+            protective_distance: Some(separation - margin),
+            terms: Some(terms),
+            link: Some(link),
+        }
     }
 
     /// Whether joint speeds `qd` are safe at `ap` with `margin` metres to spare: after one

@@ -8,7 +8,8 @@
 //! paper's trackers on its detector, the detector alone, the blind cell), `record.rs` (what a
 //! run records: [`FrameRecord`], [`EyesRun`], [`EpisodeRuns`]), `run.rs` (the experiment:
 //! [`run`], [`closed_loop`], [`score`]), `report.rs` ([`SafetyReport`] and its JSON),
-//! `figure.rs` (drawn from the records).
+//! `figure.rs` (drawn from the records), `log.rs` (the records as per-frame CSV files:
+//! [`write_log`]).
 //!
 //! Seeds: `seed` as in [`crate::paper`] for the data and the detector (the held-out episodes
 //! are re-run closed loop with their own reset seeds, so the person walks the same paths);
@@ -18,13 +19,15 @@ mod config;
 mod controller;
 mod eyes;
 pub mod figure;
+mod log;
 mod record;
 mod report;
 mod run;
 
 pub use config::{DEFAULT_EPISODES, SafetyConfig};
-pub use controller::{ControllerConfig, Decision, Mode, Sight, SsmController};
+pub use controller::{ControllerConfig, Decision, Mode, Reason, Sight, SsmController};
 pub use eyes::{EyesKind, SensingEyes, oracle_sight};
+pub use log::{LOG_COLUMNS, write_log};
 pub use record::{EpisodeRuns, EyesRun, FrameRecord};
 pub use report::{EyesRow, SafetyReport};
 pub use run::{closed_loop, run, run_episode, score};

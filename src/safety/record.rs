@@ -3,7 +3,9 @@
 //! ([`EpisodeRuns`]). Plain data, below both the run that fills it (`run.rs`) and the figure
 //! that draws it (`figure.rs`), so that neither of those imports the other's types.
 
-use super::controller::Mode;
+use insideout_track::ssm::SsmTerms;
+
+use super::controller::{Mode, Reason};
 use super::eyes::EyesKind;
 
 /// One frame of a closed-loop run: what the controller decided from its eyes, and the truth
@@ -35,6 +37,16 @@ pub struct FrameRecord {
     /// Whether the eyes failed this frame (an error, or an estimate that is not finite), so
     /// that the controller saw [`Sight::Fault`](crate::safety::Sight::Fault) and stopped.
     pub fault: bool,
+    /// Why the controller chose `scale`.
+    pub reason: Reason,
+    /// The eyes' `S_p` terms at their binding capsule ([`crate::safety::Decision::terms`]).
+    pub terms: Option<SsmTerms>,
+    /// The link (1..=6) of the eyes' binding capsule.
+    pub link: Option<usize>,
+    /// The truth's `S_p` terms at its binding capsule, those `true_margin` comes from.
+    pub true_terms: SsmTerms,
+    /// The link (1..=6) of the truth's binding capsule.
+    pub true_link: usize,
 }
 
 impl FrameRecord {

@@ -35,11 +35,13 @@ fn eyes_order(cfg: &SafetyConfig) -> Vec<EyesKind> {
     v
 }
 
-/// Runs the experiment; writes the figure (PNG and SVG) into `out` when given.
+/// Runs the experiment; writes the figure (PNG and SVG) into `out` when given, and the
+/// per-frame log of every run ([`super::write_log`]) into `log` when given.
 pub fn run(
     cfg: &SafetyConfig,
     seed: u64,
     out: Option<&Path>,
+    log: Option<&Path>,
     progress: Progress<'_>,
 ) -> Result<SafetyReport> {
     cfg.validate()?;
@@ -61,6 +63,9 @@ pub fn run(
         &mut |d, t| progress("closed loop", d, t),
     )?;
     let rows = score(cfg, &episodes);
+    if let Some(dir) = log {
+        super::write_log(dir, &episodes)?;
+    }
     let controller = SsmController::new(
         &cfg.ssm,
         &cfg.controller,
@@ -355,6 +360,11 @@ pub fn run_episode(
             moving: commanded_moved || speed >= cfg.standstill_below,
             braking,
             fault,
+            reason: decision.reason,
+            terms: decision.terms,
+            link: decision.link,
+            true_terms: truth_now.terms,
+            true_link: truth_now.approach.link,
         });
         if step.terminated || step.truncated {
             break;
