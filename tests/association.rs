@@ -291,6 +291,66 @@ fn the_safety_eyes_never_read_the_truth_labels() {
 }
 
 #[test]
+fn a_dark_sensor_cannot_clear_its_cone_where_its_axis_meets_the_floor() {
+    // Sensor 8 goes dark (always "no target") from frame 50: wherever its axis meets the floor
+    // well within its range, the eyes must hand the trackers a dropout, not "nothing there";
+    // the honest eyes, on the same frames, never turn a "no target" into a dropout.
+    // Ring 0's sensor 8 faces the floor on about half of this episode's frames.
+    const DEAD: usize = 8;
+    let mut paper = PaperConfig::default();
+    paper.env.episode.max_steps = 600;
+    let env_cfg = paper.env.clone();
+    let det = circle_fit(&env_cfg, 2, 43);
+    let layout = env_cfg.sensors.layout();
+    let mut dark = SensingEyes::new(EyesKind::RayPf, &paper, &layout, &det, 0.1, 3).unwrap();
+    let mut honest = SensingEyes::new(EyesKind::RayPf, &paper, &layout, &det, 0.1, 3).unwrap();
+    let mut env = Env::new(env_cfg.clone()).unwrap();
+    env.reset(Some(8));
+    let dt = env_cfg.physics.sensor_period;
+    let max_range = layout.sensors[DEAD].cone.max_range;
+    let (mut facing, mut silent_honest) = (0, 0);
+    for t in 0..600 {
+        let s = env.step(&Action::Auto).unwrap();
+        honest.see(&s.observation, &s.info.labels, dt).unwrap();
+        for (l, r) in honest.labels().iter().zip(&s.observation.readings) {
+            if r.status == Status::NoTarget {
+                assert_eq!(
+                    *l,
+                    Label::NoReturn,
+                    "frame {t}: an honest silence was discounted"
+                );
+                silent_honest += 1;
+            }
+        }
+        let mut obs = s.observation.clone();
+        if t >= 50 {
+            obs.readings[DEAD].status = Status::NoTarget;
+        }
+        dark.see(&obs, &s.info.labels, dt).unwrap();
+        // The floor along the sensor's axis, from its pose (what the robot knows).
+        let r = &obs.readings[DEAD];
+        let floor = if r.direction[2] < 0.0 {
+            -r.origin[2] / r.direction[2]
+        } else {
+            f32::INFINITY
+        };
+        if t >= 50 && floor < max_range - 0.2 {
+            facing += 1;
+            assert_eq!(
+                dark.labels()[DEAD],
+                Label::Dropout,
+                "frame {t}: the dead sensor cleared its cone"
+            );
+        }
+    }
+    assert!(
+        facing >= 50,
+        "the dead sensor faced the floor on {facing} frames only"
+    );
+    assert!(silent_honest > 1000, "{silent_honest}");
+}
+
+#[test]
 fn a_foreground_return_no_track_accounts_for_is_an_obstacle() {
     let mut paper = PaperConfig::default();
     paper.env.episode.max_steps = 400;

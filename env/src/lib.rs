@@ -93,7 +93,7 @@ pub use error::{ConfigError, EnvError};
 pub use human::{HumanConfig, HumanPose};
 pub use info::{Info, RobotState};
 pub use label::Label;
-pub use monitor::SensorMonitor;
+pub use monitor::{DARK_FRAMES, SensorMonitor};
 pub use observation::Observation;
 pub use physics::PhysicsConfig;
 /// The physics engine, re-exported so that users can name its types ([`rapier3d::prelude::Vector`]

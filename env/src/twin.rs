@@ -93,6 +93,12 @@ pub struct Association {
     /// the sensor's range. (The arm's parts are checked only against a reading's own range,
     /// where they can explain it.)
     pub background: Vec<f32>,
+    /// For each "no target" reading, the nearest static surface along the sensor's axis (m):
+    /// where a working sensor must range something, since its axis is where it is most
+    /// sensitive (the cone's edge may graze a surface a working sensor still misses).
+    /// Infinite for every other reading and where the axis meets nothing. What
+    /// [`crate::SensorMonitor::check_dark`] tests a silent sensor against.
+    pub axis_background: Vec<f32>,
 }
 
 impl Association {
@@ -214,6 +220,7 @@ impl Twin {
         }
         out.labels.clear();
         out.background.clear();
+        out.axis_background.clear();
         // A non-finite joint angle poses nothing: the arm is then no background.
         let q_ok = obs.joint_angles.iter().all(|q| q.is_finite());
         let poses = forward_kinematics(&obs.joint_angles);
@@ -245,6 +252,16 @@ impl Twin {
             let (label, bg) = self.classify(r, link, &cone, half, &caps[..m]);
             out.labels.push(label);
             out.background.push(bg);
+            let silent = r.status == Status::NoTarget;
+            let posed = r.origin.iter().chain(&r.direction).all(|v| v.is_finite());
+            out.axis_background.push(if silent && posed {
+                let axis = Field::new(r.origin, r.direction, [1.0, 0.0]);
+                (self.cell.shapes.iter())
+                    .map(|s| axis.shape_range(s))
+                    .fold(f32::INFINITY, f32::min)
+            } else {
+                f32::INFINITY
+            });
         }
         Ok(())
     }

@@ -13,7 +13,9 @@
 //! its uncertainty, the body and the cone's width allow — is an obstacle at its point
 //! ([`SensingEyes::obstacles`]), kept clear of as a person would be.
 
-use insideout_env::{Association, Info, Label, Observation, SensorLayout, SensorMonitor, Twin};
+use insideout_env::{
+    Association, Info, Label, Observation, SensorLayout, SensorMonitor, Status, Twin,
+};
 use insideout_learn::Detector;
 use insideout_track::{Estimate, FrameInput, Tracker};
 use serde::{Deserialize, Serialize};
@@ -178,6 +180,13 @@ impl<'a> SensingEyes<'a> {
         &self.obstacles
     }
 
+    /// The last frame's class of each reading, as the trackers were handed it: the twin's
+    /// (or with `oracle_labels` the truth's), with the readings of stuck and dark sensors as
+    /// [`Label::Dropout`].
+    pub fn labels(&self) -> &[Label] {
+        &self.assoc.labels
+    }
+
     /// Fills `obstacles` with the readings classed as the person that lie farther from `est`
     /// (the tracked or detected person; none: every such reading) than three of its standard
     /// deviations, the broadest body (0.25 m) and the cone's half-width at the reading's range.
@@ -231,11 +240,27 @@ impl<'a> SensingEyes<'a> {
             self.obstacles.clear();
             return Ok(Sight::Unknown);
         }
-        // Stuck sensors become dropouts before anything estimates from them.
+        // Stuck sensors become dropouts before anything estimates from them, and so do dark
+        // ones once the twin has said where their axes point.
         self.obs.copy_from(obs);
         self.monitor.check(&mut self.obs);
         match &self.twin {
-            Some(twin) => twin.associate(&self.obs, &mut self.assoc)?,
+            Some(twin) => {
+                twin.associate(&self.obs, &mut self.assoc)?;
+                // A sensor that is silent where its axis must meet a surface is dark: its
+                // "no target" is no evidence, so it cannot clear its cone.
+                if self
+                    .monitor
+                    .check_dark(&mut self.obs, &self.assoc.axis_background)
+                    > 0
+                {
+                    for (l, r) in self.assoc.labels.iter_mut().zip(&self.obs.readings) {
+                        if *l == Label::NoReturn && r.status == Status::Dropout {
+                            *l = Label::Dropout;
+                        }
+                    }
+                }
+            }
             None => {
                 self.assoc.labels.clear();
                 let truth = truth_labels.iter().zip(&self.obs.readings);
