@@ -125,7 +125,7 @@ fn the_oracle_does_not_violate_where_its_servos_overshoot_the_cap() {
         let controller =
             SsmController::new(&cfg.ssm, &cfg.controller, &env.robot, &env.room).unwrap();
         let detector = Detector::CircleFit(CircleFitConfig::default());
-        [89, 118, 126].map(|reset_seed| {
+        [89, 118, 147].map(|reset_seed| {
             let r = safety::run_episode(
                 &cfg,
                 EyesKind::Oracle,

@@ -12,7 +12,12 @@ use rand::{RngExt, SeedableRng};
 fn no_stop_of_the_env_travels_further_toward_a_person_than_s_s() {
     let cfg = EnvConfig::default();
     let arm = ArmModel::new(&cfg.robot.link_radius);
-    let model = StoppingModel::default();
+    // The stop starts when the override reaches the arm: S_s is counted from the command, so
+    // the override's way there is part of the delay here (in S_p it is part of T_r).
+    let model = StoppingModel {
+        delay: StoppingModel::default().delay + cfg.robot.override_delay,
+        ..StoppingModel::default()
+    };
     let body = Body::default();
     let mut rng = rand::rngs::StdRng::seed_from_u64(77);
     let mut env = Env::new(cfg.clone()).unwrap();

@@ -74,6 +74,16 @@ impl EnvConfig {
             ));
         }
         self.sensors.validate()?;
+        if self.robot.override_delay >= self.physics.sensor_period {
+            return Err(ConfigError::invalid(
+                "robot.override_delay",
+                self.robot.override_delay,
+                format!(
+                    "must be shorter than physics.sensor_period = {} s (an override waits at most one robot cycle within the frame)",
+                    self.physics.sensor_period
+                ),
+            ));
+        }
         // Every sensor reports once per step: the step cannot be shorter than a frame.
         if let Some((field, frame)) = self.sensors.slowest_frame()
             && self.physics.sensor_period < frame * (1.0 - 1e-4)

@@ -114,6 +114,9 @@ pub struct Env {
     walk_step: WalkStep,
     targets: TargetGenerator,
     automatic: bool,
+    /// A speed override on its way to the arm ([`crate::RobotConfig::override_delay`]) and the
+    /// physics step of the frame it arrives at (none on an episode's first step).
+    pending_scale: Option<(f32, usize)>,
     seed_rng: StdRng,
     seeded: bool,
     robot_rng: StdRng,
@@ -163,6 +166,7 @@ impl Env {
             walk_step: cfg.human.walk.step(cfg.physics.dt),
             targets,
             automatic: true,
+            pending_scale: None,
             seed_rng: StdRng::seed_from_u64(0),
             seeded: false,
             robot_rng: StdRng::seed_from_u64(0),
@@ -237,6 +241,7 @@ impl Env {
             std::array::from_fn(|j| uniform(&mut self.robot_rng, r.joint_low[j], r.joint_high[j]));
         self.targets = TargetGenerator::new(r, q0, &mut self.robot_rng);
         self.automatic = true;
+        self.pending_scale = None;
         self.walker = Walker::start(&self.cfg.human.walk, &self.cfg.room, &mut self.human_rng);
         // A fresh world: no broad-phase, island or warm-start state carries over between episodes.
         self.world = World::new(
@@ -393,7 +398,16 @@ impl Env {
             self.automatic = true;
             self.targets.draw(&self.cfg.robot, &mut self.robot_rng);
         }
-        self.targets.speed_scale = scale;
+        let delay = (self.cfg.robot.override_delay / self.cfg.physics.dt).round() as usize;
+        // The first step of an episode: no override was in flight, the first one holds from
+        // the start (the arm rests at reset).
+        let first = self.info.step == 0;
+        if matches!(action, Action::JointTargets(_)) || delay == 0 || first {
+            self.targets.speed_scale = scale;
+            self.pending_scale = None;
+        } else {
+            self.pending_scale = Some((scale, delay));
+        }
         Ok(())
     }
 
@@ -404,7 +418,13 @@ impl Env {
     pub(crate) fn advance_physics(&mut self) {
         let dt = self.cfg.physics.dt;
         let dynamic = self.cfg.robot.mode == ArmMode::Dynamic;
-        for _ in 0..self.cfg.physics.substeps() {
+        for i in 0..self.cfg.physics.substeps() {
+            if let Some((scale, at)) = self.pending_scale
+                && i >= at
+            {
+                self.targets.speed_scale = scale;
+                self.pending_scale = None;
+            }
             self.targets
                 .advance(&self.cfg.robot, dt, self.automatic, &mut self.robot_rng);
             if dynamic {

@@ -63,6 +63,11 @@ pub struct RobotConfig {
     /// at wrist 1 in the safety loop; `controller.speed_overshoot` in the safety docs).
     /// Default 10.
     pub max_accel: f32,
+    /// Time from an [`crate::Action`]'s speed override to the arm (s), >= 0 and shorter than a
+    /// sensor period: the robot controller's cycle that a new override waits for (a UR's is
+    /// 8 ms). Until then the previous override holds. Rounded to whole physics steps. Default
+    /// 0.008.
+    pub override_delay: f32,
     /// Shortest time between two random targets (s). Default 2.0.
     pub target_period_min: f32,
     /// Longest time between two random targets (s); each period is uniform in [min, max]. Default 4.0.
@@ -115,6 +120,7 @@ impl Default for RobotConfig {
                 180.0 * deg,
             ],
             max_accel: 10.0,
+            override_delay: 0.008,
             target_period_min: 2.0,
             target_period_max: 4.0,
             stiffness: 1.0e4,
@@ -162,6 +168,13 @@ impl RobotConfig {
                 0.0,
                 0.3,
             )?;
+        }
+        if !(self.override_delay.is_finite() && (0.0..=1.0).contains(&self.override_delay)) {
+            return Err(ConfigError::invalid(
+                "robot.override_delay",
+                self.override_delay,
+                "must be in [0, 1] s (and shorter than physics.sensor_period)",
+            ));
         }
         check_positive("robot.max_accel", self.max_accel)?;
         check_range("robot.max_accel", self.max_accel, 0.0, 1000.0)?;

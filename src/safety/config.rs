@@ -143,6 +143,16 @@ impl SafetyConfig {
                 ),
             ));
         }
+        if ssm.latency < robot.override_delay {
+            return Err(Error::invalid(
+                "ssm.latency",
+                format!(
+                    "is {} s, shorter than the time an override takes to reach the arm \
+                     (paper.env.robot.override_delay = {} s): T_r must cover it",
+                    ssm.latency, robot.override_delay
+                ),
+            ));
+        }
         let walk = &env.human.walk;
         if ssm.human_speed.speed < walk.speed_max {
             return Err(Error::invalid(
@@ -215,6 +225,7 @@ mod tests {
                 "ssm.stopping.deceleration[2]",
             ),
             ("[ssm.stopping]\ndelay = 0.01\n", "ssm.stopping.delay"),
+            ("[ssm]\nlatency = 0.005\n", "ssm.latency"),
             ("[ssm.human_speed]\nspeed = 1.2\n", "ssm.human_speed.speed"),
             ("[controller.person]\nradius = 0.15\n", "controller.person"),
             (

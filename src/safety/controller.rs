@@ -54,11 +54,12 @@ pub struct ControllerConfig {
     pub min_scale: f32,
     /// How far above the speed override's cap (`scale × max_speed`) each joint can be running
     /// by the next decision (rad/s, >= 0, base to wrist 3): the servos' tracking error while
-    /// the arm speeds up. A scale is judged at its cap plus this. Default
-    /// `[0.25, 0.25, 0.45, 0.70, 0.30, 0.20]`: the worst excess the dynamic arm showed in 40
-    /// oracle episodes (reset seeds 0–39, none a held-out episode: 0.23, 0.20, 0.43, 0.69,
-    /// 0.29, 0.17 rad/s), rounded up. Without it the oracle violated `S_p` where the wrist
-    /// overshot its cap by up to 0.69 rad/s.
+    /// the arm speeds up, and the old override's last moments before a new one arrives. A
+    /// scale is judged at its cap plus this. Default `[0.40, 0.25, 0.50, 0.70, 0.30, 0.20]`:
+    /// the worst excess the dynamic arm showed in 40 oracle episodes (reset seeds 0–39, none
+    /// a held-out episode), with the 8 ms override delay (0.35, 0.16, 0.45, 0.60, 0.24, 0.14
+    /// rad/s) and without it (0.23, 0.20, 0.43, 0.69, 0.29, 0.17), rounded up. Without it the
+    /// oracle violated `S_p` where the wrist overshot its cap by up to 0.69 rad/s.
     pub speed_overshoot: [f32; NUM_JOINTS],
 }
 
@@ -71,7 +72,7 @@ impl Default for ControllerConfig {
             },
             resume_margin: 0.10,
             min_scale: 0.05,
-            speed_overshoot: [0.25, 0.25, 0.45, 0.70, 0.30, 0.20],
+            speed_overshoot: [0.40, 0.25, 0.50, 0.70, 0.30, 0.20],
         }
     }
 }
@@ -206,6 +207,8 @@ pub struct SsmController {
     cfg: ControllerConfig,
     arm: ArmModel,
     max_speed: [f32; NUM_JOINTS],
+    /// The arm's `override_delay` (s): a new scale waits this long before the joints slow.
+    override_delay: f32,
     blind_scale: f32,
     scale: f32,
 }
@@ -231,6 +234,7 @@ impl SsmController {
             cfg: *cfg,
             arm: ArmModel::from_robot(robot),
             max_speed: robot.max_speed,
+            override_delay: robot.override_delay,
             blind_scale: 0.0,
             scale: 0.0,
         };
@@ -387,14 +391,14 @@ impl SsmController {
     }
 
     /// The least speed (rad/s) each joint can have turned down to by the next decision, from
-    /// `qd` now: the stop model's delay, then braking at its deceleration for the rest of a
-    /// sensing period. A lower scale takes effect only as fast as the joints can slow, so a
+    /// `qd` now: the override's way to the arm and the stop model's delay, then braking at its
+    /// deceleration for the rest of a sensing period. A lower scale takes effect only as fast as the joints can slow, so a
     /// scale is judged at no less than these speeds (without this floor the decision after a
     /// cut still found the arm faster than the cut allowed, and the oracle violated `S_p`
     /// by a few millimetres where the person came within the standard's 0.5 m).
     fn reachable_floor(&self, qd: &[f32; NUM_JOINTS]) -> [f32; NUM_JOINTS] {
         let stop = &self.ssm.stopping;
-        let braking = (self.ssm.sensor_period - stop.delay).max(0.0);
+        let braking = (self.ssm.sensor_period - self.override_delay - stop.delay).max(0.0);
         std::array::from_fn(|j| (qd[j].abs() - stop.deceleration[j] * braking).max(0.0))
     }
 
