@@ -38,6 +38,11 @@ pub struct Args {
     /// and as the truth see it, and the scores) and index.csv.
     #[arg(long)]
     pub log: Option<PathBuf>,
+    /// Also inject every fault (a dark ranger and ring, a stuck ranger, a frozen frame, frozen
+    /// joint states, an eyes error, a NaN estimate) into `ray_pf` mid-episode, each on every
+    /// held-out episode, and report per fault (the config's `[faults]` changes the plan).
+    #[arg(long)]
+    pub faults: bool,
 }
 
 /// Runs the command.
@@ -50,6 +55,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         cfg.paper.episodes = e;
     }
     cfg.paper.oracle_labels |= args.oracle_labels;
+    if args.faults && cfg.faults.is_none() {
+        cfg.faults = Some(Default::default());
+        cfg.validate()?;
+    }
     let mut bar = StageProgress::new();
     let report = safety::run(
         &cfg,
@@ -127,6 +136,52 @@ fn print_table(r: &SafetyReport) {
          separation (m), any frame / while the arm moved; false stops: stopped while the oracle \
          ran at full speed; productivity: joint-space path / the unsupervised arm's"
     );
+    if !r.faults.is_empty() {
+        println!();
+        println!(
+            "  {:<14} {:>10} {:>8} {:>8} {:>9} {:>14} {:>6} {:>9} {:>12} {:>8}",
+            "fault",
+            "violations",
+            "(epis.)",
+            "contacts",
+            "moving",
+            "to safe (s)",
+            "never",
+            "evidence",
+            "vs no fault",
+            "stopped"
+        );
+        let secs = |v: Option<f32>| v.map_or("-".into(), |v| format!("{v:.2}"));
+        for f in &r.faults {
+            println!(
+                "  {:<14} {:>10} {:>8} {:>8} {:>9} {:>14} {:>6} {:>9} {:>11.1}% {:>7.1}%",
+                f.fault,
+                f.violations,
+                f.violation_episodes,
+                f.contacts,
+                m(f.min_separation_moving),
+                format!(
+                    "{} / {}",
+                    secs(f.time_to_safe_median),
+                    secs(f.time_to_safe_max)
+                ),
+                f.never_safe,
+                f.evidence_share
+                    .map_or("-".into(), |e| format!("{:.1}%", 100.0 * e)),
+                100.0 * f.productivity_vs_clean,
+                100.0 * f.stopped_during_fault,
+            );
+        }
+        println!();
+        println!(
+            "faults into {} from {} s for {} s of every held-out episode; to safe: median / max \
+             time from the onset to the safe state (a monitored standstill, or every faulted \
+             reading a dropout); never: episodes that did not reach it; evidence: faulted readings \
+             the eyes still believed; vs no fault: path / the same eyes' fault-free path; \
+             stopped: share of the fault's frames",
+            r.faults[0].eyes, r.faults[0].onset, r.faults[0].duration
+        );
+    }
     for p in &r.figures {
         println!("wrote {}", p.display());
     }

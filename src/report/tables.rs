@@ -74,6 +74,11 @@ pub const TABLES: &[Table] = &[
         render: safety_seed2,
     },
     Table {
+        name: "safety_faults",
+        about: "safety --faults: each injected fault on seeds 1 and 2, reaction and score",
+        render: safety_faults,
+    },
+    Table {
         name: "safety_targets",
         about: "the safety issue's targets against both seeds",
         render: safety_targets,
@@ -604,6 +609,57 @@ fn safety_seed2(s: &Sources) -> Result<String, ReportError> {
     safety_table(s, 1)
 }
 
+/// A time in seconds to two decimals: `0.28`.
+fn s2(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.2}")
+    } else {
+        "—".into()
+    }
+}
+
+fn safety_faults(s: &Sources) -> Result<String, ReportError> {
+    let (a, b) = (s.get(SAFETY[0])?, s.get(SAFETY[1])?);
+    let mut md = Md::new(&[
+        "fault (seed 1; seed 2)",
+        "reaction",
+        "violating frames / contacts",
+        "to the safe state, median / max (s)",
+        "episodes that never reach it",
+        "faulted readings still believed",
+        "path, of the fault-free run's",
+    ]);
+    for x in a.rows("faults")? {
+        let name = x.str("fault")?;
+        let y = b.row("faults", "fault", name)?;
+        let both = |f: &dyn Fn(&Report<'_>) -> Result<String, ReportError>| {
+            Ok::<_, ReportError>(format!("{}; {}", f(&x)?, f(&y)?))
+        };
+        md.row([
+            format!("`{name}`"),
+            x.str("reaction")?.to_string(),
+            both(&|r| Ok(format!("{} / {}", r.int("violations")?, r.int("contacts")?)))?,
+            both(&|r| {
+                Ok(format!(
+                    "{} / {}",
+                    s2(r.num("time_to_safe_median")?),
+                    s2(r.num("time_to_safe_max")?)
+                ))
+            })?,
+            both(&|r| {
+                Ok(format!(
+                    "{} of {}",
+                    r.int("never_safe")?,
+                    r.int("episodes")?
+                ))
+            })?,
+            both(&|r| Ok(pct(r.num("evidence_share")?)))?,
+            both(&|r| Ok(pct(r.num("productivity_vs_clean")?)))?,
+        ]);
+    }
+    md.finish(&[a, b])
+}
+
 fn safety_targets(s: &Sources) -> Result<String, ReportError> {
     let mut md = Md::new(&[
         "target (the best honest tracker, `ray_pf`)",
@@ -652,10 +708,28 @@ fn safety_targets(s: &Sources) -> Result<String, ReportError> {
         shares[1].clone(),
         verdict(lowest >= 0.90).into(),
     ]);
+    let mut fault_cells = Vec::new();
+    let mut faults_safe = true;
+    for r in &reports[..2] {
+        let rows = r.rows("faults")?;
+        let (mut v, mut c) = (0, 0);
+        for f in &rows {
+            v += f.int("violations")?;
+            c += f.int("contacts")?;
+        }
+        faults_safe &= !rows.is_empty() && v + c == 0;
+        fault_cells.push(format!("{v} / {c} ({} faults)", rows.len()));
+    }
+    md.row([
+        "`--faults`: zero violating frames and zero contacts under every fault".into(),
+        fault_cells[0].clone(),
+        fault_cells[1].clone(),
+        verdict(faults_safe).into(),
+    ]);
     let (a, b) = (reports[0].num("seconds")?, reports[1].num("seconds")?);
     md.row([
         format!(
-            "`insideout safety` under 5 minutes ({})",
+            "`insideout safety --faults` under 5 minutes ({})",
             reports[0].str("machine")?
         ),
         secs(a),

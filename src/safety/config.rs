@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::controller::ControllerConfig;
 use super::eyes::EyesKind;
+use super::fault::FaultsConfig;
 use crate::config_file::read_onto_default;
 use crate::error::{Error, Result};
 use crate::paper::PaperConfig;
@@ -45,6 +46,9 @@ pub struct SafetyConfig {
     pub standstill_below: f32,
     /// Which held-out episode the figure shows (index among them). Default 0.
     pub figure_episode: usize,
+    /// Faults to inject, each on every held-out episode (`[faults]`, or `--faults` for the
+    /// defaults). Default none.
+    pub faults: Option<FaultsConfig>,
 }
 
 impl Default for SafetyConfig {
@@ -64,6 +68,7 @@ impl Default for SafetyConfig {
             eyes: EyesKind::ALL.to_vec(),
             standstill_below: 0.05,
             figure_episode: 0,
+            faults: None,
         }
     }
 }
@@ -88,6 +93,20 @@ impl SafetyConfig {
             return Err(Error::invalid("eyes", "name at least one eyes"));
         }
         self.check_against_env()?;
+        if let Some(f) = &self.faults {
+            let env = &self.paper.env;
+            let episode_s = env.episode.max_steps as f32 * env.physics.sensor_period;
+            f.validate(&env.sensors.layout(), episode_s)?;
+            if !self.eyes.contains(&f.eyes) && f.eyes != EyesKind::Oracle {
+                return Err(Error::invalid(
+                    "faults.eyes",
+                    format!(
+                        "{} is not among `eyes`: its fault-free run is the reference",
+                        f.eyes.name()
+                    ),
+                ));
+            }
+        }
         if !(self.standstill_below.is_finite() && self.standstill_below >= 0.0) {
             return Err(Error::invalid(
                 "standstill_below",

@@ -9,7 +9,9 @@
 //! run records: [`FrameRecord`], [`EyesRun`], [`EpisodeRuns`]), `run.rs` (the experiment:
 //! [`run`], [`closed_loop`], [`score`]), `report.rs` ([`SafetyReport`] and its JSON),
 //! `figure.rs` (drawn from the records), `log.rs` (the records as per-frame CSV files:
-//! [`write_log`]).
+//! [`write_log`]), `watchdog.rs` (the [`Watchdog`] over the robot's streams: stale frames,
+//! frozen joint states), `fault.rs` (the faults `--faults` injects: [`FaultKind`],
+//! [`Injector`], [`FaultRow`]).
 //!
 //! Seeds: `seed` as in [`crate::paper`] for the data and the detector (the held-out episodes
 //! are re-run closed loop with their own reset seeds, so the person walks the same paths);
@@ -18,16 +20,22 @@
 mod config;
 mod controller;
 mod eyes;
+mod fault;
 pub mod figure;
 mod log;
 mod record;
 mod report;
 mod run;
+mod watchdog;
 
 pub use config::{DEFAULT_EPISODES, SafetyConfig};
 pub use controller::{ControllerConfig, Decision, Mode, Reason, Sight, SsmController};
 pub use eyes::{EyesKind, SensingEyes, oracle_sight};
+pub use fault::{FaultKind, FaultRow, FaultsConfig, Injector};
 pub use log::{LOG_COLUMNS, write_log};
 pub use record::{EpisodeRuns, EyesRun, FrameRecord};
 pub use report::{EyesRow, SafetyReport};
-pub use run::{closed_loop, run, run_episode, score};
+pub use run::{
+    FaultTrace, closed_loop, fault_runs, run, run_episode, run_faulted, score, score_fault,
+};
+pub use watchdog::{StreamFault, Watchdog};

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
+use super::fault::FaultRow;
 use crate::paper::StageSeconds;
 
 /// One eyes' scores over every held-out episode, against the ground truth.
@@ -113,6 +114,8 @@ pub struct SafetyReport {
     pub blind_scale: f32,
     /// One row per eyes, the oracle first.
     pub rows: Vec<EyesRow>,
+    /// One row per injected fault (`insideout safety --faults`; empty without).
+    pub faults: Vec<FaultRow>,
     /// The figure files written.
     pub figures: Vec<PathBuf>,
 }

@@ -10,7 +10,7 @@ use std::sync::mpsc;
 use std::time::Instant;
 
 use insideout_env::kinematics::forward_kinematics;
-use insideout_env::{Action, Env, NUM_JOINTS, Step};
+use insideout_env::{Action, Env, Label, NUM_JOINTS, Observation, Step};
 use insideout_learn::Detector;
 use insideout_track::Estimate;
 use insideout_track::ssm::assess;
@@ -18,9 +18,11 @@ use insideout_track::ssm::assess;
 use super::config::SafetyConfig;
 use super::controller::{Mode, Sight, SsmController};
 use super::eyes::{EyesKind, SensingEyes, oracle_sight};
+use super::fault::{FaultKind, FaultRow, FaultsConfig, Injector};
 use super::figure;
 use super::record::{EpisodeRuns, EyesRun, FrameRecord};
 use super::report::{EyesRow, SafetyReport};
+use super::watchdog::Watchdog;
 use crate::error::{Error, Result};
 use crate::paper::{Progress, StageSeconds, kind_name, simulate_and_train};
 
@@ -63,6 +65,19 @@ pub fn run(
         &mut |d, t| progress("closed loop", d, t),
     )?;
     let rows = score(cfg, &episodes);
+    let faults = match &cfg.faults {
+        Some(f) => fault_runs(
+            cfg,
+            f,
+            &trained.best,
+            trained.best_val_rmse,
+            &reset_seeds,
+            seed.wrapping_add(2),
+            &episodes,
+            &mut |d, t| progress("faults", d, t),
+        )?,
+        None => Vec::new(),
+    };
     if let Some(dir) = log {
         super::write_log(dir, &episodes)?;
     }
@@ -105,8 +120,137 @@ pub fn run(
         detector_val_rmse: trained.best_val_rmse,
         blind_scale: controller.blind_scale(),
         rows,
+        faults,
         figures,
     })
+}
+
+/// Runs every fault of `faults` on every held-out episode (reset with `reset_seeds`) with
+/// `faults.eyes`, seeded as that eyes' fault-free run in `clean` was (so each faulted run
+/// matches it up to the onset), and scores them ([`score_fault`]).
+#[allow(clippy::too_many_arguments)]
+pub fn fault_runs(
+    cfg: &SafetyConfig,
+    faults: &FaultsConfig,
+    detector: &Detector,
+    detector_rmse: f32,
+    reset_seeds: &[u64],
+    seed: u64,
+    clean: &[EpisodeRuns],
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Vec<FaultRow>> {
+    let k = eyes_order(cfg)
+        .iter()
+        .position(|&e| e == faults.eyes)
+        .ok_or_else(|| {
+            Error::invalid(
+                "faults.eyes",
+                format!(
+                    "{} is not among the eyes run (`eyes`): its fault-free run is the reference",
+                    faults.eyes.name()
+                ),
+            )
+        })?;
+    let env = &cfg.paper.env;
+    let controller = SsmController::new(&cfg.ssm, &cfg.controller, &env.robot, &env.room)?;
+    let layout = env.sensors.layout();
+    let jobs: Vec<(FaultKind, usize)> = (faults.kinds.iter())
+        .flat_map(|&kind| (0..reset_seeds.len()).map(move |e| (kind, e)))
+        .collect();
+    let runs = par_map(cfg, &jobs, progress, |&(kind, e)| {
+        let (run, trace) = run_faulted(
+            cfg,
+            faults.eyes,
+            &controller,
+            detector,
+            detector_rmse,
+            reset_seeds[e],
+            tracker_seed(seed, e, k),
+            Some(Injector::new(kind, faults, &layout)),
+        )?;
+        Ok((run, trace.unwrap_or_default()))
+    })?;
+    let clean_path: f64 = (clean.iter())
+        .filter_map(|ep| ep.runs.iter().find(|r| r.eyes == faults.eyes))
+        .map(|r| r.path)
+        .sum();
+    Ok(faults
+        .kinds
+        .iter()
+        .map(|&kind| {
+            let of_kind: Vec<_> = (jobs.iter().zip(&runs))
+                .filter(|((j, _), _)| *j == kind)
+                .map(|(_, r)| r.clone())
+                .collect();
+            score_fault(kind, faults, &of_kind, clean_path)
+        })
+        .collect())
+}
+
+/// Scores the runs of one fault (each with its trace) against the truth, and their path
+/// against `clean_path` (rad), the same eyes' fault-free path over the same episodes.
+pub fn score_fault(
+    kind: FaultKind,
+    faults: &FaultsConfig,
+    runs: &[(EyesRun, FaultTrace)],
+    clean_path: f64,
+) -> FaultRow {
+    let mut row = FaultRow {
+        fault: kind.name().into(),
+        eyes: faults.eyes.name().into(),
+        reaction: kind.reaction().into(),
+        episodes: runs.len(),
+        onset: faults.onset,
+        duration: faults.duration,
+        violations: 0,
+        violation_episodes: 0,
+        contacts: 0,
+        min_separation_moving: f32::INFINITY,
+        time_to_safe_max: None,
+        time_to_safe_median: None,
+        never_safe: 0,
+        evidence_share: None,
+        productivity_vs_clean: 0.0,
+        stopped_during_fault: 0.0,
+    };
+    let (mut times, mut path) = (Vec::new(), 0.0);
+    let (mut readings, mut evidence, mut active_frames, mut stopped) = (0, 0, 0, 0);
+    for (run, trace) in runs {
+        path += run.path;
+        let violations = run.frames.iter().filter(|f| f.violation()).count();
+        row.violations += violations;
+        row.violation_episodes += (violations > 0) as usize;
+        row.contacts += run.frames.iter().filter(|f| f.contact()).count();
+        for f in run.frames.iter().filter(|f| f.moving) {
+            row.min_separation_moving = row.min_separation_moving.min(f.true_separation);
+        }
+        let during = || (run.frames.iter().zip(&trace.active)).filter(|(_, a)| **a);
+        active_frames += during().count();
+        stopped += during().filter(|(f, _)| f.mode == Mode::Stopped).count();
+        let first_safe = (run.frames.iter().zip(trace.active.iter().zip(&trace.safe)))
+            .find(|(_, (a, s))| **a && **s)
+            .map(|(f, _)| f.time - faults.onset);
+        match first_safe {
+            Some(t) => times.push(t.max(0.0)),
+            None if trace.active.iter().any(|a| *a) => row.never_safe += 1,
+            None => {}
+        }
+        readings += trace.faulted_readings;
+        evidence += trace.evidence;
+    }
+    times.sort_by(f32::total_cmp);
+    row.time_to_safe_max = times.last().copied();
+    row.time_to_safe_median = times.get(times.len() / 2).copied();
+    if !kind.stops() && readings > 0 {
+        row.evidence_share = Some(evidence as f64 / readings as f64);
+    }
+    row.productivity_vs_clean = if clean_path > 0.0 {
+        path / clean_path
+    } else {
+        0.0
+    };
+    row.stopped_during_fault = stopped as f64 / active_frames.max(1) as f64;
+    row
 }
 
 /// What one job of the closed loop computes.
@@ -147,43 +291,85 @@ pub fn closed_loop(
         jobs.push((e, usize::MAX, Job::Free));
     }
     jobs.sort_by_key(|(e, _, j)| (!matches!(j, Job::Eyes(EyesKind::RayPf)), *e));
+    let outcomes = par_map(cfg, &jobs, progress, |(e, k, job)| {
+        let reset_seed = reset_seeds[*e];
+        match job {
+            Job::Free => free_path(cfg, reset_seed).map(Outcome::Free),
+            Job::Eyes(kind) => run_episode(
+                cfg,
+                *kind,
+                &controller,
+                detector,
+                detector_rmse,
+                reset_seed,
+                tracker_seed(seed, *e, *k),
+            )
+            .map(Outcome::Run),
+        }
+    })?;
+    let mut episodes: Vec<EpisodeRuns> = reset_seeds
+        .iter()
+        .map(|&reset_seed| EpisodeRuns {
+            reset_seed,
+            free_path: 0.0,
+            runs: Vec::with_capacity(eyes.len()),
+        })
+        .collect();
+    let mut runs: Vec<Vec<Option<EyesRun>>> =
+        vec![(0..eyes.len()).map(|_| None).collect(); reset_seeds.len()];
+    for ((e, k, _), o) in jobs.iter().zip(outcomes) {
+        match o {
+            Outcome::Free(p) => episodes[*e].free_path = p,
+            Outcome::Run(r) => runs[*e][*k] = Some(r),
+        }
+    }
+    for (ep, r) in episodes.iter_mut().zip(runs) {
+        ep.runs = r.into_iter().flatten().collect();
+    }
+    Ok(episodes)
+}
+
+enum Outcome {
+    Free(f64),
+    Run(EyesRun),
+}
+
+/// The trackers' seed of the `k`th eyes (in table order) on the `e`th held-out episode: a
+/// faulted run of the same eyes gets the same one, so that it differs from the fault-free
+/// run only from the fault's onset.
+fn tracker_seed(seed: u64, e: usize, k: usize) -> u64 {
+    seed.wrapping_add(1000 * e as u64 + k as u64)
+}
+
+/// `f` over `jobs` on `cfg.paper.threads` threads (0 = one per core), results in job order
+/// (they do not depend on the thread count); `progress(done, total)` per finished job. The
+/// first error stops the remaining jobs and is returned.
+fn par_map<J: Sync, R: Send>(
+    cfg: &SafetyConfig,
+    jobs: &[J],
+    progress: &mut dyn FnMut(usize, usize),
+    f: impl Fn(&J) -> Result<R> + Sync,
+) -> Result<Vec<R>> {
     let threads = match cfg.paper.threads {
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
         n => n,
     }
     .clamp(1, jobs.len().max(1));
     let next = AtomicUsize::new(0);
-    let (tx, rx) = mpsc::channel::<(usize, Result<Outcome>)>();
-    let mut outcomes: Vec<Option<Outcome>> = (0..jobs.len()).map(|_| None).collect();
+    let (tx, rx) = mpsc::channel::<(usize, Result<R>)>();
+    let mut outcomes: Vec<Option<R>> = (0..jobs.len()).map(|_| None).collect();
     let mut first_error = None;
     std::thread::scope(|s| {
         for _ in 0..threads {
             let tx = tx.clone();
-            let (jobs, next, controller) = (&jobs, &next, &controller);
+            let (next, f) = (&next, &f);
             s.spawn(move || {
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some((e, k, job)) = jobs.get(i) else {
+                    let Some(job) = jobs.get(i) else {
                         break;
                     };
-                    let reset_seed = reset_seeds[*e];
-                    let r = match job {
-                        Job::Free => free_path(cfg, reset_seed).map(Outcome::Free),
-                        Job::Eyes(kind) => {
-                            let tseed = seed.wrapping_add(1000 * *e as u64 + *k as u64);
-                            run_episode(
-                                cfg,
-                                *kind,
-                                controller,
-                                detector,
-                                detector_rmse,
-                                reset_seed,
-                                tseed,
-                            )
-                            .map(Outcome::Run)
-                        }
-                    };
-                    if tx.send((i, r)).is_err() {
+                    if tx.send((i, f(job))).is_err() {
                         break;
                     }
                 }
@@ -208,32 +394,7 @@ pub fn closed_loop(
     if let Some(e) = first_error {
         return Err(e);
     }
-    let mut episodes: Vec<EpisodeRuns> = reset_seeds
-        .iter()
-        .map(|&reset_seed| EpisodeRuns {
-            reset_seed,
-            free_path: 0.0,
-            runs: Vec::with_capacity(eyes.len()),
-        })
-        .collect();
-    let mut runs: Vec<Vec<Option<EyesRun>>> =
-        vec![(0..eyes.len()).map(|_| None).collect(); reset_seeds.len()];
-    for ((e, k, _), o) in jobs.iter().zip(outcomes) {
-        match o {
-            Some(Outcome::Free(p)) => episodes[*e].free_path = p,
-            Some(Outcome::Run(r)) => runs[*e][*k] = Some(r),
-            None => {}
-        }
-    }
-    for (ep, r) in episodes.iter_mut().zip(runs) {
-        ep.runs = r.into_iter().flatten().collect();
-    }
-    Ok(episodes)
-}
-
-enum Outcome {
-    Free(f64),
-    Run(EyesRun),
+    Ok(outcomes.into_iter().flatten().collect())
 }
 
 /// The joint-space path of one step (rad): the Euclidean length of the joint-angle change.
@@ -274,6 +435,48 @@ pub fn run_episode(
     reset_seed: u64,
     tracker_seed: u64,
 ) -> Result<EyesRun> {
+    let run = run_faulted(
+        cfg,
+        kind,
+        controller,
+        detector,
+        detector_rmse,
+        reset_seed,
+        tracker_seed,
+        None,
+    )?;
+    Ok(run.0)
+}
+
+/// What a faulted run recorded of its fault, one entry per frame of its [`EyesRun`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FaultTrace {
+    /// Whether the fault was under way.
+    pub active: Vec<bool>,
+    /// Whether the fault's safe state held: the arm at a monitored standstill for a stopping
+    /// fault, every faulted reading handed on as a dropout for a sensor fault.
+    pub safe: Vec<bool>,
+    /// Faulted readings during the fault, and how many of them the eyes took as evidence.
+    pub faulted_readings: usize,
+    /// See `faulted_readings`.
+    pub evidence: usize,
+}
+
+/// [`run_episode`] with `fault` injected into what the robot's software reads (the truth the
+/// run is scored on is untouched); returns its [`FaultTrace`] beside the run when faulted.
+/// Every run, faulted or not, passes each frame through the [`Watchdog`] before the eyes and
+/// the controller read it.
+#[allow(clippy::too_many_arguments)]
+pub fn run_faulted(
+    cfg: &SafetyConfig,
+    kind: EyesKind,
+    controller: &SsmController,
+    detector: &Detector,
+    detector_rmse: f32,
+    reset_seed: u64,
+    tracker_seed: u64,
+    mut fault: Option<Injector>,
+) -> Result<(EyesRun, Option<FaultTrace>)> {
     let env_cfg = &cfg.paper.env;
     let mut env = Env::new(env_cfg.clone())?;
     let layout = env.sensor_layout().clone();
@@ -300,6 +503,10 @@ pub fn run_episode(
     step.observation.copy_from(env.observation());
     step.info.copy_from(env.info());
     let mut frames = Vec::with_capacity(env_cfg.episode.max_steps as usize + 1);
+    let mut trace = fault.as_ref().map(|_| FaultTrace::default());
+    let mut watchdog = Watchdog::new();
+    // What the robot's software reads this frame, when a fault is injected.
+    let mut seen_buf = Observation::default();
     let mut path = 0.0;
     let mut commanded = step.info.robot.commanded;
     // The joint frames' world positions at the last frame, for the standstill monitor.
@@ -308,7 +515,18 @@ pub fn run_episode(
     let mut stop_v_h: Option<f32> = None;
     loop {
         let (obs, info) = (&step.observation, &step.info);
+        let seen = match &mut fault {
+            Some(f) => {
+                f.corrupt(obs, &layout, &mut seen_buf);
+                &seen_buf
+            }
+            None => obs,
+        };
+        let stream_fault = watchdog.check(seen, dt);
         let sight = match &mut eyes {
+            // A frame not fit to decide from is a fault to a safe state; the eyes do not see
+            // it (a stale frame is no new evidence).
+            _ if stream_fault.is_some() => Sight::Fault,
             // The positive control: sees nobody, ever.
             None if kind == EyesKind::Nobody => Sight::Nobody,
             // The upper bound: the true person state. No other eyes reads `info`.
@@ -316,15 +534,22 @@ pub fn run_episode(
             // What the robot senses, and nothing else.
             // (`info.labels` is read only by the `oracle_labels` baseline's eyes.)
             // An eyes error is a fault to a safe state (a protective stop), not an abort.
-            Some(e) => e.see(obs, &info.labels, dt).unwrap_or(Sight::Fault),
+            Some(e) => {
+                let sight = e.see(seen, &info.labels, dt);
+                match &fault {
+                    Some(f) => f.corrupt_sight(info.time, sight),
+                    None => sight,
+                }
+                .unwrap_or(Sight::Fault)
+            }
         };
-        let fault = match sight {
+        let faulted = match sight {
             Sight::Fault => true,
             Sight::Person(est) => !est.is_finite(),
             _ => false,
         };
         let obstacles = eyes.as_ref().map_or(&[][..], |e| e.obstacles());
-        let decision = controller.decide_with_obstacles(obs, &sight, obstacles);
+        let decision = controller.decide_with_obstacles(seen, &sight, obstacles);
         // Scoring: the truth's S_p for the arm's actual joint speeds.
         let h = &info.human;
         let truth = Estimate {
@@ -349,6 +574,27 @@ pub fn run_episode(
         let now_at = joint_origins(&q);
         let speed = frame_speed(&frames_at, &now_at, dt);
         frames_at = now_at;
+        let moving = commanded_moved || speed >= cfg.standstill_below;
+        if let (Some(t), Some(f)) = (&mut trace, &fault) {
+            let active = f.active(info.time);
+            let safe = if f.kind().stops() {
+                !moving
+            } else {
+                let labels = eyes.as_ref().map_or(&[][..], |e| e.labels());
+                let mut all = true;
+                for &i in f.sensors() {
+                    let dropout = labels.get(i) == Some(&Label::Dropout);
+                    all &= dropout;
+                    if active {
+                        t.faulted_readings += 1;
+                        t.evidence += !dropout as usize;
+                    }
+                }
+                all
+            };
+            t.active.push(active);
+            t.safe.push(safe);
+        }
         frames.push(FrameRecord {
             time: info.time,
             scale: decision.scale,
@@ -357,9 +603,9 @@ pub fn run_episode(
             protective_distance: decision.protective_distance,
             true_separation: info.min_separation,
             true_margin: truth_now.margin(),
-            moving: commanded_moved || speed >= cfg.standstill_below,
+            moving,
             braking,
-            fault,
+            fault: faulted,
             reason: decision.reason,
             terms: decision.terms,
             link: decision.link,
@@ -372,11 +618,12 @@ pub fn run_episode(
         env.step_into(&Action::AutoScaled(decision.scale), &mut step)?;
         path += step_path(&q, &step.observation.joint_angles);
     }
-    Ok(EyesRun {
+    let run = EyesRun {
         eyes: kind,
         frames,
         path,
-    })
+    };
+    Ok((run, trace))
 }
 
 /// The world positions of the arm's six joint frames at joint angles `q` (rad).
