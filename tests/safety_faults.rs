@@ -100,17 +100,9 @@ fn every_stopping_fault_stops_the_arm_within_its_braking_time() {
         // A stop from full speed: the servo lag, then at most 3.8 rad/s braked at 7.5 rad/s².
         let max = row.time_to_safe_max.unwrap();
         assert!(max <= 0.6, "{kind:?}: {max} s to a standstill");
-        // Stopped through the fault; a frozen joint stream is only seen while it reports
-        // motion, and one frozen at a standstill lets the arm resume unseen.
-        let floor = if kind == FaultKind::FrozenJoints {
-            0.5
-        } else {
-            0.97
-        };
-        assert!(row.stopped_during_fault >= floor, "{row:?}");
-        if kind != FaultKind::FrozenJoints {
-            assert!(row.productivity_vs_clean < 0.9, "{row:?}");
-        }
+        // Stopped through the fault.
+        assert!(row.stopped_during_fault >= 0.97, "{row:?}");
+        assert!(row.productivity_vs_clean < 0.9, "{row:?}");
         // Where the fault-free arm moved at the onset, the faulted one braked to a standstill.
         let mut braked = 0;
         for ((f, t), (c, _)) in faulted.iter().zip(&clean) {

@@ -487,6 +487,7 @@ impl Env {
         self.obs.joint_angles = self.world.joint_angles();
         self.obs.joint_velocities = self.world.joint_velocities();
         self.obs.time = self.info.time;
+        self.obs.joints_time = self.info.time;
         self.info.human = self.walker.pose;
         self.info.robot = RobotState {
             joint_angles: self.obs.joint_angles,

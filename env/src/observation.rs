@@ -16,8 +16,15 @@ pub struct Observation {
     pub joint_angles: [f32; NUM_JOINTS],
     /// Joint velocities (rad/s).
     pub joint_velocities: [f32; NUM_JOINTS],
-    /// Episode time (s).
+    /// Episode time (s): the readings' time stamp.
     pub time: f32,
+    /// The joint-state sample's time stamp (s): when `joint_angles` and `joint_velocities`
+    /// were measured. The env samples them with the readings, so it equals `time`; a real arm
+    /// stamps its joint-state stream on its own (a UR's RTDE `timestamp`), and a stamp that
+    /// stops advancing is a frozen stream, which the joint angles alone cannot show while the
+    /// arm stands still.
+    #[serde(default)]
+    pub joints_time: f32,
 }
 
 impl Observation {
@@ -27,6 +34,7 @@ impl Observation {
         self.joint_angles = other.joint_angles;
         self.joint_velocities = other.joint_velocities;
         self.time = other.time;
+        self.joints_time = other.joints_time;
     }
 
     /// Appends the flat vector of [`crate::Env::observation_space`] to `out`.

@@ -197,6 +197,7 @@ impl Frames<'_> {
         out.joint_velocities = joints(&self.joint_velocities.view(), k);
         // Not in the observation dict; the twin does not read it.
         out.time = 0.0;
+        out.joints_time = 0.0;
     }
 }
 

@@ -30,8 +30,8 @@ pub enum FaultKind {
     /// The whole frame repeats, readings, joint states and time stamp: the interface stopped
     /// updating.
     FrozenFrame,
-    /// The joint-state stream repeats the angles and speeds of the onset while the rangers
-    /// report fresh ranges (which the robot places with the frozen angles).
+    /// The joint-state stream repeats its sample of the onset (angles, speeds and time stamp)
+    /// while the rangers report fresh ranges (which the robot places with the frozen angles).
     FrozenJoints,
     /// The eyes fail every frame (an error instead of a sight).
     EyesError,
@@ -75,7 +75,7 @@ impl FaultKind {
             }
             FaultKind::FrozenFrame => "the watchdog sees the time stamp stall: protective stop",
             FaultKind::FrozenJoints => {
-                "the watchdog sees the joint angles stand still at a reported speed: protective stop"
+                "the watchdog sees the joint-state stamp stall: protective stop"
             }
             FaultKind::EyesError | FaultKind::NanEstimate => {
                 "the controller takes the failed sight as a fault: protective stop"
@@ -272,6 +272,7 @@ impl Injector {
             FaultKind::FrozenJoints => {
                 seen.joint_angles = held.joint_angles;
                 seen.joint_velocities = held.joint_velocities;
+                seen.joints_time = held.joints_time;
                 // The robot places each range on the pose its joint states give.
                 for (r, h) in seen.readings.iter_mut().zip(&held.readings) {
                     r.origin = h.origin;

@@ -1,13 +1,12 @@
 //! [`Watchdog`]: the robot's check that the streams it decides from are alive, before the eyes
-//! or the controller read a frame. A frame whose time stamp does not advance is stale (the
-//! interface stopped updating: deciding from it would move the arm on a picture of the past),
-//! and joint angles that stand still to the last bit while the same frame reports the joints
-//! moving are a frozen joint-state stream (integrating a reported speed always moves a
-//! floating-point angle). Either is a fault: the controller's safe state is a protective stop.
-//!
-//! What it cannot see: a joint-state stream frozen while the arm stood still reports a
-//! consistent standstill; only a sequence counter or time stamp per stream (which the env's
-//! single [`Observation::time`] does not model) would show it.
+//! or the controller read a frame. A frame whose readings' time stamp does not advance is
+//! stale (the interface stopped updating: deciding from it would move the arm on a picture of
+//! the past). A joint-state sample whose own stamp does not advance is a frozen joint-state
+//! stream — the only way to see one frozen while the arm stood still, since its angles then
+//! report a consistent standstill while the arm resumes unseen — and joint angles that stand
+//! still to the last bit while the same sample reports the joints moving are a frozen
+//! register behind a live stamp (integrating a reported speed always moves a floating-point
+//! angle). Each is a fault: the controller's safe state is a protective stop.
 
 use std::cmp::Ordering;
 
@@ -20,16 +19,18 @@ const MOVED: f32 = 1e-4;
 /// Why a frame is not fit to decide from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StreamFault {
-    /// The frame's time stamp is not later than the last frame's.
+    /// The readings' time stamp is not later than the last frame's.
     Stale,
-    /// The joint angles equal the last frame's although its speeds say a joint moved.
+    /// The joint-state stamp is not later than the last frame's, or the joint angles equal
+    /// the last frame's although its speeds say a joint moved.
     FrozenJoints,
 }
 
 /// Watches one robot's stream of observations. [`Watchdog::reset`] between episodes.
 #[derive(Clone, Debug, Default)]
 pub struct Watchdog {
-    last: Option<(f32, [f32; NUM_JOINTS])>,
+    /// The last frame's readings stamp, joint-state stamp and joint angles.
+    last: Option<(f32, f32, [f32; NUM_JOINTS])>,
 }
 
 impl Watchdog {
@@ -45,12 +46,12 @@ impl Watchdog {
 
     /// Checks `obs`, `dt` seconds of sensing after the last frame, and remembers it.
     pub fn check(&mut self, obs: &Observation, dt: f32) -> Option<StreamFault> {
+        // A NaN stamp is no later than anything.
+        let later = |now: f32, then: f32| now.partial_cmp(&then) == Some(Ordering::Greater);
         let fault = match self.last {
-            // A NaN stamp is no later than anything.
-            Some((t, _)) if obs.time.partial_cmp(&t) != Some(Ordering::Greater) => {
-                Some(StreamFault::Stale)
-            }
-            Some((_, q))
+            Some((t, _, _)) if !later(obs.time, t) => Some(StreamFault::Stale),
+            Some((_, tj, _)) if !later(obs.joints_time, tj) => Some(StreamFault::FrozenJoints),
+            Some((_, _, q))
                 if q == obs.joint_angles
                     && obs.joint_velocities.iter().any(|v| v.abs() * dt > MOVED) =>
             {
@@ -58,7 +59,7 @@ impl Watchdog {
             }
             _ => None,
         };
-        self.last = Some((obs.time, obs.joint_angles));
+        self.last = Some((obs.time, obs.joints_time, obs.joint_angles));
         fault
     }
 }
@@ -70,6 +71,7 @@ mod tests {
     fn frame(time: f32, q0: f32, qd0: f32) -> Observation {
         let mut o = Observation {
             time,
+            joints_time: time,
             ..Observation::default()
         };
         o.joint_angles[0] = q0;
@@ -98,6 +100,10 @@ mod tests {
         );
         // A speed too small to move an angle by MOVED in a frame is not evidence.
         assert_eq!(w.check(&frame(0.18, 0.025, 0.001), 0.03), None);
+        // Fresh readings beside a joint-state sample whose stamp stalled, at a standstill.
+        let mut stalled = frame(0.21, 0.025, 0.0);
+        stalled.joints_time = 0.18;
+        assert_eq!(w.check(&stalled, 0.03), Some(StreamFault::FrozenJoints));
         // After a reset the first frame has nothing to be compared with.
         w.reset();
         assert_eq!(w.check(&frame(0.0, 0.02, 0.5), 0.03), None);

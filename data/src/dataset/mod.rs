@@ -368,6 +368,7 @@ impl Dataset {
         obs.joint_velocities
             .copy_from_slice(&self.joint_velocities[i * NUM_JOINTS..(i + 1) * NUM_JOINTS]);
         obs.time = self.times[i];
+        obs.joints_time = self.times[i];
     }
 
     /// Frame `i`'s observation, exactly as the env produced it.
