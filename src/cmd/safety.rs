@@ -91,6 +91,23 @@ fn print_table(r: &SafetyReport) {
         "detector: {} (held-out RMSE {:.4} m, validation {:.4} m); blind speed scale {:.3}",
         r.detector, r.detector_rmse, r.detector_val_rmse, r.blind_scale
     );
+    if !r.calibration.is_empty() {
+        let ks: Vec<String> = (r.calibration.iter())
+            .map(|c| {
+                format!(
+                    "{} {:.2} ({} frames, {:.2}% within 3 sigma)",
+                    c.eyes,
+                    c.k,
+                    c.frames,
+                    100.0 * c.covered_at_3
+                )
+            })
+            .collect();
+        println!(
+            "Z_d = k sigma along the line, k on the validation episodes: {}",
+            ks.join("; ")
+        );
+    }
     println!();
     println!(
         "  {:<9} {:>10} {:>8} {:>8} {:>9} {:>9} {:>11} {:>12} {:>13} {:>8} {:>6}",

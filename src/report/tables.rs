@@ -74,6 +74,11 @@ pub const TABLES: &[Table] = &[
         render: safety_seed2,
     },
     Table {
+        name: "safety_calibration",
+        about: "Z_d's multiplier per eyes, calibrated on the validation episodes, seeds 1 and 2",
+        render: safety_calibration,
+    },
+    Table {
         name: "safety_faults",
         about: "safety --faults: each injected fault on seeds 1 and 2, reaction and score",
         render: safety_faults,
@@ -616,6 +621,33 @@ fn s2(x: f64) -> String {
     } else {
         "—".into()
     }
+}
+
+fn safety_calibration(s: &Sources) -> Result<String, ReportError> {
+    let (a, b) = (s.get(SAFETY[0])?, s.get(SAFETY[1])?);
+    let mut md = Md::new(&[
+        "eyes",
+        "k, seed 1",
+        "k, seed 2",
+        "validation frames scored (seed 1; 2)",
+        "scores within the uncalibrated 3 σ (seed 1; 2)",
+    ]);
+    for x in a.rows("calibration")? {
+        let eyes = x.str("eyes")?;
+        let y = b.row("calibration", "eyes", eyes)?;
+        md.row([
+            format!("`{eyes}`"),
+            format!("{:.2}", x.num("k")?),
+            format!("{:.2}", y.num("k")?),
+            format!("{}; {}", count(x.int("frames")?), count(y.int("frames")?)),
+            format!(
+                "{}; {}",
+                pct(x.num("covered_at_3")?),
+                pct(y.num("covered_at_3")?)
+            ),
+        ]);
+    }
+    md.finish(&[a, b])
 }
 
 fn safety_faults(s: &Sources) -> Result<String, ReportError> {

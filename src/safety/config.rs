@@ -8,6 +8,7 @@ use insideout_env::ArmMode;
 use insideout_track::ssm::SsmConfig;
 use serde::{Deserialize, Serialize};
 
+use super::calibration::CalibrationConfig;
 use super::controller::ControllerConfig;
 use super::eyes::EyesKind;
 use super::fault::FaultsConfig;
@@ -49,6 +50,8 @@ pub struct SafetyConfig {
     /// Faults to inject, each on every held-out episode (`[faults]`, or `--faults` for the
     /// defaults). Default none.
     pub faults: Option<FaultsConfig>,
+    /// Z_d's multiplier calibrated per eyes on the validation episodes.
+    pub calibration: CalibrationConfig,
 }
 
 impl Default for SafetyConfig {
@@ -69,6 +72,7 @@ impl Default for SafetyConfig {
             standstill_below: 0.05,
             figure_episode: 0,
             faults: None,
+            calibration: CalibrationConfig::default(),
         }
     }
 }
@@ -93,6 +97,8 @@ impl SafetyConfig {
             return Err(Error::invalid("eyes", "name at least one eyes"));
         }
         self.check_against_env()?;
+        self.calibration
+            .validate(self.ssm.position_uncertainty.region)?;
         if let Some(f) = &self.faults {
             let env = &self.paper.env;
             let episode_s = env.episode.max_steps as f32 * env.physics.sensor_period;

@@ -17,6 +17,7 @@
 //! are re-run closed loop with their own reset seeds, so the person walks the same paths);
 //! `seed + 2` seeds the trackers.
 
+mod calibration;
 mod config;
 mod controller;
 mod eyes;
@@ -28,6 +29,10 @@ mod report;
 mod run;
 mod watchdog;
 
+pub use calibration::{
+    Calibration, CalibrationConfig, DEFAULT_COVERAGE, along_line_score, calibrate,
+    conformal_quantile,
+};
 pub use config::{DEFAULT_EPISODES, SafetyConfig};
 pub use controller::{ControllerConfig, Decision, Mode, Reason, Sight, SsmController};
 pub use eyes::{EyesKind, SensingEyes, oracle_sight};
@@ -36,6 +41,7 @@ pub use log::{LOG_COLUMNS, write_log};
 pub use record::{EpisodeRuns, EyesRun, FrameRecord};
 pub use report::{EyesRow, SafetyReport};
 pub use run::{
-    FaultTrace, closed_loop, fault_runs, run, run_episode, run_faulted, score, score_fault,
+    FaultTrace, calibrate_eyes, closed_loop, fault_runs, run, run_episode, run_faulted, score,
+    score_fault,
 };
 pub use watchdog::{StreamFault, Watchdog};

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
+use super::calibration::Calibration;
 use super::fault::FaultRow;
 use crate::paper::StageSeconds;
 
@@ -114,6 +115,9 @@ pub struct SafetyReport {
     pub blind_scale: f32,
     /// One row per eyes, the oracle first.
     pub rows: Vec<EyesRow>,
+    /// Z_d's multiplier of each sensing eyes, calibrated on the validation episodes (empty
+    /// with `calibration.enabled = false`: every eyes used `ssm.position_uncertainty.k`).
+    pub calibration: Vec<Calibration>,
     /// One row per injected fault (`insideout safety --faults`; empty without).
     pub faults: Vec<FaultRow>,
     /// The figure files written.

@@ -9,12 +9,14 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::Instant;
 
+use insideout_data::Dataset;
 use insideout_env::kinematics::forward_kinematics;
 use insideout_env::{Action, Env, Label, NUM_JOINTS, Observation, Step};
 use insideout_learn::Detector;
 use insideout_track::Estimate;
 use insideout_track::ssm::assess;
 
+use super::calibration::{Calibration, calibrate};
 use super::config::SafetyConfig;
 use super::controller::{Mode, Sight, SsmController};
 use super::eyes::{EyesKind, SensingEyes, oracle_sight};
@@ -56,8 +58,21 @@ pub fn run(
         .map(|d| d.name.clone())
         .unwrap_or_else(|| kind_name(trained.best.kind()));
     let reset_seeds = trained.splits.test.meta.reset_seeds.clone();
+    let calibration = if cfg.calibration.enabled {
+        calibrate_eyes(
+            cfg,
+            &trained.best,
+            trained.best_val_rmse,
+            &trained.splits.val,
+            seed.wrapping_add(2),
+            &mut |d, t| progress("calibrate", d, t),
+        )?
+    } else {
+        Vec::new()
+    };
     let episodes = closed_loop(
         cfg,
+        &calibration,
         &trained.best,
         trained.best_val_rmse,
         &reset_seeds,
@@ -69,6 +84,7 @@ pub fn run(
         Some(f) => fault_runs(
             cfg,
             f,
+            &calibration,
             &trained.best,
             trained.best_val_rmse,
             &reset_seeds,
@@ -120,9 +136,56 @@ pub fn run(
         detector_val_rmse: trained.best_val_rmse,
         blind_scale: controller.blind_scale(),
         rows,
+        calibration,
         faults,
         figures,
     })
+}
+
+/// Calibrates Z_d's multiplier of every sensing eyes of `cfg` but the blind cell on the
+/// validation episodes `val` ([`calibrate`]), one job per eyes.
+pub fn calibrate_eyes(
+    cfg: &SafetyConfig,
+    detector: &Detector,
+    detector_rmse: f32,
+    val: &Dataset,
+    seed: u64,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Vec<Calibration>> {
+    let env = &cfg.paper.env;
+    let controller = SsmController::new(&cfg.ssm, &cfg.controller, &env.robot, &env.room)?;
+    let kinds: Vec<(usize, EyesKind)> = (eyes_order(cfg).into_iter().enumerate())
+        .filter(|(_, k)| !matches!(k, EyesKind::Oracle | EyesKind::Nobody | EyesKind::Blind))
+        .collect();
+    par_map(cfg, &kinds, progress, |&(i, kind)| {
+        calibrate(
+            cfg,
+            kind,
+            &controller,
+            detector,
+            detector_rmse,
+            val,
+            tracker_seed(seed, CALIBRATION_EPISODE, i),
+        )
+    })
+}
+
+/// The episode index the calibration's tracker seeds are drawn for: past any held-out one.
+const CALIBRATION_EPISODE: usize = 999;
+
+/// The controller of `kind`: `cfg`'s, with Z_d's multiplier from `calibration` where it holds
+/// one for `kind`.
+fn controller_for(
+    cfg: &SafetyConfig,
+    kind: EyesKind,
+    calibration: &[Calibration],
+) -> Result<SsmController> {
+    let mut ssm = cfg.ssm.clone();
+    if let Some(c) = calibration.iter().find(|c| c.eyes == kind.name()) {
+        ssm.position_uncertainty.k = c.k;
+    }
+    let env = &cfg.paper.env;
+    SsmController::new(&ssm, &cfg.controller, &env.robot, &env.room)
 }
 
 /// Runs every fault of `faults` on every held-out episode (reset with `reset_seeds`) with
@@ -132,6 +195,7 @@ pub fn run(
 pub fn fault_runs(
     cfg: &SafetyConfig,
     faults: &FaultsConfig,
+    calibration: &[Calibration],
     detector: &Detector,
     detector_rmse: f32,
     reset_seeds: &[u64],
@@ -152,7 +216,7 @@ pub fn fault_runs(
             )
         })?;
     let env = &cfg.paper.env;
-    let controller = SsmController::new(&cfg.ssm, &cfg.controller, &env.robot, &env.room)?;
+    let controller = controller_for(cfg, faults.eyes, calibration)?;
     let layout = env.sensors.layout();
     let jobs: Vec<(FaultKind, usize)> = (faults.kinds.iter())
         .flat_map(|&kind| (0..reset_seeds.len()).map(move |e| (kind, e)))
@@ -268,6 +332,7 @@ enum Job {
 /// does. `progress(done, total)` per finished run.
 pub fn closed_loop(
     cfg: &SafetyConfig,
+    calibration: &[Calibration],
     detector: &Detector,
     detector_rmse: f32,
     reset_seeds: &[u64],
@@ -276,12 +341,9 @@ pub fn closed_loop(
 ) -> Result<Vec<EpisodeRuns>> {
     cfg.validate()?;
     let eyes = eyes_order(cfg);
-    let controller = SsmController::new(
-        &cfg.ssm,
-        &cfg.controller,
-        &cfg.paper.env.robot,
-        &cfg.paper.env.room,
-    )?;
+    let controllers: Vec<SsmController> = (eyes.iter())
+        .map(|&k| controller_for(cfg, k, calibration))
+        .collect::<Result<_>>()?;
     // The slowest runs first (the ray filter's), so the threads finish together.
     let mut jobs: Vec<(usize, usize, Job)> = Vec::new();
     for (e, _) in reset_seeds.iter().enumerate() {
@@ -298,7 +360,7 @@ pub fn closed_loop(
             Job::Eyes(kind) => run_episode(
                 cfg,
                 *kind,
-                &controller,
+                &controllers[*k],
                 detector,
                 detector_rmse,
                 reset_seed,
