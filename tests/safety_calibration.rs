@@ -73,7 +73,18 @@ fn twice_the_reported_spread_halves_the_multiplier() {
     // The detector alone reports its given RMSE as its spread; its detections do not change.
     let detector = Detector::CircleFit(CircleFitConfig::default());
     let at = |rmse: f32| {
-        safety::calibrate(&cfg, EyesKind::Detector, &c, &detector, rmse, &val, 1).unwrap()
+        let coverage = cfg.calibration.coverage;
+        safety::calibrate(
+            &cfg.paper,
+            coverage,
+            EyesKind::Detector,
+            &c,
+            &detector,
+            rmse,
+            &val,
+            1,
+        )
+        .unwrap()
     };
     let (narrow, wide) = (at(0.1), at(0.2));
     println!("{narrow:?}\n{wide:?}");

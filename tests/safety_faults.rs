@@ -144,6 +144,13 @@ fn a_dark_or_stuck_ranger_becomes_a_dropout() {
         assert!(row.never_safe <= 4, "{row:?}");
         let evidence = row.evidence_share.unwrap();
         assert!(evidence < 0.6, "{kind:?}: {evidence}");
+        // A register frozen on a return is caught after the monitor's window of 10 flat
+        // returns (0.27 s), wherever it froze.
+        if kind == FaultKind::StuckRanger {
+            let max = row.time_to_safe_max.unwrap();
+            assert!(max <= 0.3, "{row:?}");
+            assert!(evidence < 0.1, "{row:?}");
+        }
         // The monitor does not stop the arm for one sensor.
         assert!(row.stopped_during_fault < 0.6, "{row:?}");
     }

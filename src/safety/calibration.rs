@@ -16,10 +16,10 @@ use insideout_learn::Detector;
 use insideout_track::ssm::UncertaintyRegion;
 use serde::Serialize;
 
-use super::config::SafetyConfig;
 use super::controller::{Sight, SsmController};
 use super::eyes::{EyesKind, SensingEyes};
 use crate::error::{Error, Result};
+use crate::paper::PaperConfig;
 
 /// The one-sided coverage of a Gaussian within 3 σ: what `k = 3` promises.
 pub const DEFAULT_COVERAGE: f64 = 0.998_650_1;
@@ -118,10 +118,13 @@ pub fn along_line_score(
     (sigma > 0.0 && sigma.is_finite() && toward.is_finite()).then(|| toward / sigma)
 }
 
-/// Calibrates `kind` (a sensing eyes) on the episodes of `val` with `detector` (validation
-/// RMSE `detector_rmse`, m), its tracker seeded from `seed` and reset per episode.
+/// Calibrates `kind` (a sensing eyes, built from `paper` as the closed loop builds it) on the
+/// episodes of `val` at `coverage` ([`CalibrationConfig::coverage`]) with `detector`
+/// (validation RMSE `detector_rmse`, m), its tracker seeded from `seed` and reset per episode.
+#[allow(clippy::too_many_arguments)]
 pub fn calibrate(
-    cfg: &SafetyConfig,
+    paper: &PaperConfig,
+    coverage: f64,
     kind: EyesKind,
     controller: &SsmController,
     detector: &Detector,
@@ -129,10 +132,10 @@ pub fn calibrate(
     val: &Dataset,
     seed: u64,
 ) -> Result<Calibration> {
-    let env = &cfg.paper.env;
+    let env = &paper.env;
     let layout = env.sensors.layout();
-    let mut eyes = SensingEyes::new(kind, &cfg.paper, &layout, detector, detector_rmse, seed)?;
-    let labels: Vec<Label> = if cfg.paper.oracle_labels {
+    let mut eyes = SensingEyes::new(kind, paper, &layout, detector, detector_rmse, seed)?;
+    let labels: Vec<Label> = if paper.oracle_labels {
         val.truth_labels()
     } else {
         Vec::new()
@@ -162,14 +165,14 @@ pub fn calibrate(
     }
     let frames = scores.len();
     let covered_at_3 = scores.iter().filter(|s| **s <= 3.0).count() as f64 / frames.max(1) as f64;
-    let k = conformal_quantile(&mut scores, cfg.calibration.coverage).ok_or_else(|| {
+    let k = conformal_quantile(&mut scores, coverage).ok_or_else(|| {
         Error::invalid(
             "calibration.coverage",
             format!(
                 "{} validation frames with an estimate of {} are too few for a {} quantile",
                 frames,
                 kind.name(),
-                cfg.calibration.coverage
+                coverage
             ),
         )
     })?;

@@ -24,8 +24,8 @@ pub enum FaultKind {
     /// Every ranger of one ring (`FaultsConfig::ring`) reports "no target": its bus or
     /// connector lost.
     DarkRing,
-    /// One ranger (`FaultsConfig::sensor`) repeats the range and status it reported at the
-    /// onset: a frozen output register.
+    /// One ranger (`FaultsConfig::sensor`) repeats its first return at or after the onset: a
+    /// frozen output register (one frozen on "no target" is a dark ranger).
     StuckRanger,
     /// The whole frame repeats, readings, joint states and time stamp: the interface stopped
     /// updating.
@@ -205,6 +205,8 @@ pub struct Injector {
     sensors: Vec<usize>,
     /// The observation at the onset (what a frozen stream keeps repeating).
     held: Option<Observation>,
+    /// When the fault took hold (s): the onset, or a stuck ranger's first return after it.
+    started: Option<f32>,
 }
 
 impl Injector {
@@ -216,6 +218,7 @@ impl Injector {
             end: cfg.onset + cfg.duration,
             sensors: cfg.sensors(kind, layout),
             held: None,
+            started: None,
         }
     }
 
@@ -229,8 +232,18 @@ impl Injector {
         &self.sensors
     }
 
-    /// Whether the fault is under way at true episode time `time` (s).
+    /// Whether the fault is under way at true episode time `time` (s), as of the last
+    /// [`Injector::corrupt`].
     pub fn active(&self, time: f32) -> bool {
+        self.window(time) && (self.kind != FaultKind::StuckRanger || self.held.is_some())
+    }
+
+    /// When the fault took hold in this episode (s), once it has.
+    pub fn started(&self) -> Option<f32> {
+        self.started
+    }
+
+    fn window(&self, time: f32) -> bool {
         time >= self.onset && time < self.end
     }
 
@@ -238,10 +251,20 @@ impl Injector {
     /// of the sensors of `layout`.
     pub fn corrupt(&mut self, obs: &Observation, layout: &SensorLayout, seen: &mut Observation) {
         seen.copy_from(obs);
-        if !self.active(obs.time) {
+        if !self.window(obs.time) {
             self.held = None;
             return;
         }
+        // A register freezes on a return; the stuck ranger waits for one.
+        let returning = (self.sensors.iter()).all(|&i| {
+            obs.readings
+                .get(i)
+                .is_some_and(|r| r.status == Status::Valid)
+        });
+        if self.kind == FaultKind::StuckRanger && self.held.is_none() && !returning {
+            return;
+        }
+        self.started.get_or_insert(obs.time);
         let held = self.held.get_or_insert_with(|| obs.clone());
         match self.kind {
             FaultKind::DarkRanger | FaultKind::DarkRing => {
@@ -337,9 +360,10 @@ pub struct FaultRow {
     pub contacts: usize,
     /// The smallest true separation while the arm moved (m).
     pub min_separation_moving: f32,
-    /// The longest time from the onset to the safe state over the episodes that reached it
-    /// (s): the arm at a monitored standstill for a stopping fault, every faulted reading a
-    /// dropout for a sensor fault.
+    /// The longest time from the fault taking hold (the onset; a stuck ranger's first return
+    /// after it) to the safe state over the episodes that reached it (s): the arm at a
+    /// monitored standstill for a stopping fault, every faulted reading a dropout for a sensor
+    /// fault.
     pub time_to_safe_max: Option<f32>,
     /// The median of the same (s).
     pub time_to_safe_median: Option<f32>,

@@ -159,7 +159,8 @@ pub fn calibrate_eyes(
         .collect();
     par_map(cfg, &kinds, progress, |&(i, kind)| {
         calibrate(
-            cfg,
+            &cfg.paper,
+            cfg.calibration.coverage,
             kind,
             &controller,
             detector,
@@ -293,7 +294,7 @@ pub fn score_fault(
         stopped += during().filter(|(f, _)| f.mode == Mode::Stopped).count();
         let first_safe = (run.frames.iter().zip(trace.active.iter().zip(&trace.safe)))
             .find(|(_, (a, s))| **a && **s)
-            .map(|(f, _)| f.time - faults.onset);
+            .map(|(f, _)| f.time - trace.started.unwrap_or(faults.onset));
         match first_safe {
             Some(t) => times.push(t.max(0.0)),
             None if trace.active.iter().any(|a| *a) => row.never_safe += 1,
@@ -522,6 +523,8 @@ pub struct FaultTrace {
     pub faulted_readings: usize,
     /// See `faulted_readings`.
     pub evidence: usize,
+    /// When the fault took hold (s; `None`: it never did).
+    pub started: Option<f32>,
 }
 
 /// [`run_episode`] with `fault` injected into what the robot's software reads (the truth the
@@ -679,6 +682,9 @@ pub fn run_faulted(
         }
         env.step_into(&Action::AutoScaled(decision.scale), &mut step)?;
         path += step_path(&q, &step.observation.joint_angles);
+    }
+    if let (Some(t), Some(f)) = (&mut trace, &fault) {
+        t.started = f.started();
     }
     let run = EyesRun {
         eyes: kind,
