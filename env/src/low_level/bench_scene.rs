@@ -8,10 +8,13 @@ use crate::env::Env;
 use crate::error::EnvError;
 
 /// The MuJoCo anchor's job: one env step is one 2 ms physics step with 48 single rays cast
-/// after it, by `caster`, in an episode that never truncates.
+/// after it, by `caster`, in an episode that never truncates. A frame of one physics step
+/// has no room for the robot's 8 ms override delay (nothing here overrides the speed), so the
+/// delay is 0.
 pub fn per_physics_step(caster: CasterKind) -> EnvConfig {
     let mut cfg = EnvConfig::default();
     cfg.physics.sensor_period = cfg.physics.dt;
+    cfg.robot.override_delay = 0.0;
     cfg.sensors.rays_per_sensor = 1;
     cfg.sensors.caster = caster;
     cfg.episode.max_steps = u32::MAX;
@@ -30,4 +33,20 @@ pub fn mid_episode(rays: usize, caster: CasterKind) -> Result<Env, EnvError> {
         env.step(&Action::Auto)?;
     }
     Ok(env)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_per_physics_step_scene_is_a_valid_env() {
+        // Its 2 ms frame once held the default 8 ms override delay, which `validate` rejects:
+        // `insideout bench` failed on it.
+        for caster in [CasterKind::Analytic, CasterKind::Rapier] {
+            let cfg = per_physics_step(caster);
+            assert_eq!(cfg.physics.sensor_period, cfg.physics.dt);
+            Env::new(cfg).unwrap();
+        }
+    }
 }
