@@ -20,6 +20,7 @@ fn the_log_holds_every_frame_its_terms_and_its_score() {
     let episodes = [EpisodeRuns {
         reset_seed: 3,
         free_path: 1.0,
+        free_goals: 0,
         runs,
     }];
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("safety_log");

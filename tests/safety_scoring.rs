@@ -44,6 +44,7 @@ fn the_scorer_counts_violations_contacts_false_stops_and_productivity() {
             frame(Mode::Full, true, 0.9, 0.4),
         ],
         path: 2.0,
+        goals: 4,
     };
     let pf = EyesRun {
         eyes: EyesKind::Pf,
@@ -61,10 +62,12 @@ fn the_scorer_counts_violations_contacts_false_stops_and_productivity() {
             },
         ],
         path: 1.0,
+        goals: 1,
     };
     let episodes = [EpisodeRuns {
         reset_seed: 0,
         free_path: 4.0,
+        free_goals: 8,
         runs: vec![oracle, pf],
     }];
     let rows = safety::score(&cfg, &episodes);
@@ -81,6 +84,10 @@ fn the_scorer_counts_violations_contacts_false_stops_and_productivity() {
     assert_eq!(p.min_margin_moving, -0.6);
     assert!((o.productivity - 0.5).abs() < 1e-12 && (p.productivity - 0.25).abs() < 1e-12);
     assert!((p.productivity_vs_oracle - 0.5).abs() < 1e-12, "{p:?}");
+    // Goals: 4 and 1 in the one episode, against the unsupervised arm's 8.
+    assert_eq!((o.goals_per_episode, p.goals_per_episode), (4.0, 1.0));
+    assert_eq!((o.goals_vs_free, p.goals_vs_free), (0.5, 0.125));
+    assert_eq!(p.goals_vs_oracle, 0.25);
 }
 
 #[test]
@@ -91,7 +98,7 @@ fn eyes_that_see_nobody_score_violations_and_contacts_where_the_oracle_has_none(
     let controller = SsmController::new(&cfg.ssm, &cfg.controller, &env.robot, &env.room).unwrap();
     // Neither eyes reads the detector; the closed loop's signature asks for one.
     let detector = Detector::CircleFit(CircleFitConfig::default());
-    let (mut nobody, mut oracle) = ((0, 0, 0), (0, 0, 0));
+    let (mut nobody, mut oracle) = ((0, 0, 0, 0), (0, 0, 0, 0));
     for reset_seed in 0..8 {
         for (kind, tally) in [
             (EyesKind::Nobody, &mut nobody),
@@ -102,13 +109,17 @@ fn eyes_that_see_nobody_score_violations_and_contacts_where_the_oracle_has_none(
             tally.0 += run.frames.iter().filter(|f| f.violation()).count();
             tally.1 += run.frames.iter().filter(|f| f.contact()).count();
             tally.2 += run.frames.iter().filter(|f| f.mode == Mode::Full).count();
+            tally.3 += run.goals;
         }
     }
-    println!("nobody (violations, contacts, full frames) {nobody:?}, oracle {oracle:?}");
+    println!("nobody (violations, contacts, full frames, goals) {nobody:?}, oracle {oracle:?}");
     assert_eq!(nobody.2, 8 * 1001, "nobody's arm never slows");
     assert!(nobody.0 > 100, "a full-speed arm violates S_p: {nobody:?}");
     assert!(nobody.1 > 0, "and touches the person: {nobody:?}");
     assert_eq!((oracle.0, oracle.1), (0, 0), "{oracle:?}");
+    // Goals reached: the arm that never slows reaches the most, the supervised one fewer.
+    assert!(nobody.3 >= 8, "{nobody:?}");
+    assert!(oracle.3 < nobody.3, "{oracle:?} vs {nobody:?}");
 }
 
 #[test]

@@ -110,7 +110,7 @@ fn print_table(r: &SafetyReport) {
     }
     println!();
     println!(
-        "  {:<9} {:>10} {:>8} {:>8} {:>9} {:>9} {:>11} {:>12} {:>13} {:>8} {:>6}",
+        "  {:<9} {:>10} {:>8} {:>8} {:>9} {:>9} {:>11} {:>12} {:>13} {:>8} {:>6} {:>9}",
         "eyes",
         "violations",
         "(epis.)",
@@ -121,7 +121,8 @@ fn print_table(r: &SafetyReport) {
         "productivity",
         "(vs oracle)",
         "stopped",
-        "full"
+        "full",
+        "goals/ep"
     );
     let m = |v: f32| {
         if v.is_finite() {
@@ -132,7 +133,7 @@ fn print_table(r: &SafetyReport) {
     };
     for row in &r.rows {
         println!(
-            "  {:<9} {:>10} {:>8} {:>8} {:>9} {:>9} {:>11} {:>11.1}% {:>12.1}% {:>7.1}% {:>5.1}%",
+            "  {:<9} {:>10} {:>8} {:>8} {:>9} {:>9} {:>11} {:>11.1}% {:>12.1}% {:>7.1}% {:>5.1}% {:>9.1}",
             row.eyes,
             row.violations,
             row.violation_episodes,
@@ -144,6 +145,7 @@ fn print_table(r: &SafetyReport) {
             100.0 * row.productivity_vs_oracle,
             100.0 * row.stopped_fraction,
             100.0 * row.full_fraction,
+            row.goals_per_episode,
         );
     }
     println!();
@@ -151,7 +153,8 @@ fn print_table(r: &SafetyReport) {
         "violations: frames the arm moved with the true separation below the S_p of the true person \
          state (a stopped arm never counts); (epis.): episodes with any; min sep: smallest true \
          separation (m), any frame / while the arm moved; false stops: stopped while the oracle \
-         ran at full speed; productivity: joint-space path / the unsupervised arm's"
+         ran at full speed; productivity: joint-space path / the unsupervised arm's; goals/ep: \
+         goals reached per episode"
     );
     if !r.faults.is_empty() {
         println!();

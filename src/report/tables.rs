@@ -557,6 +557,7 @@ fn safety_table(s: &Sources, seed: usize) -> Result<String, ReportError> {
         "false stops",
         "productivity",
         "of the oracle's",
+        "goals per episode (of the oracle's)",
         "stopped",
     ]);
     // The run's own rows, in its order: an eyes added to the experiment shows up here without
@@ -599,6 +600,18 @@ fn safety_table(s: &Sources, seed: usize) -> Result<String, ReportError> {
             both(
                 pct(a.num("productivity_vs_oracle")?),
                 pct(b.num("productivity_vs_oracle")?),
+            ),
+            both(
+                format!(
+                    "{:.1} ({})",
+                    a.num("goals_per_episode")?,
+                    pct(a.num("goals_vs_oracle")?)
+                ),
+                format!(
+                    "{:.1} ({})",
+                    b.num("goals_per_episode")?,
+                    pct(b.num("goals_vs_oracle")?)
+                ),
             ),
             pct(a.num("stopped_fraction")?),
         ]);

@@ -76,6 +76,9 @@ pub struct EyesRun {
     pub frames: Vec<FrameRecord>,
     /// Joint-space path the arm covered (rad, the sum of each step's joint-angle change).
     pub path: f64,
+    /// Goals the arm reached: the times its program moved on to a new goal (the one under way
+    /// at the end does not count).
+    pub goals: usize,
 }
 
 /// One held-out episode: the unsupervised arm's path and each eyes' run.
@@ -85,6 +88,8 @@ pub struct EpisodeRuns {
     pub reset_seed: u64,
     /// Joint-space path of the arm with no supervision (`Action::Auto` throughout, rad).
     pub free_path: f64,
+    /// Goals the unsupervised arm reached (as [`EyesRun::goals`]).
+    pub free_goals: usize,
     /// One run per eyes, in `SafetyConfig::eyes` order (the oracle first).
     pub runs: Vec<EyesRun>,
 }

@@ -48,6 +48,16 @@ pub struct EyesRow {
     pub frames: usize,
     /// Joint-space path covered (rad).
     pub path: f64,
+    /// Goals reached per episode: throughput as a task counts it.
+    pub goals_per_episode: f64,
+    /// Goals reached / the unsupervised arm's.
+    pub goals_vs_free: f64,
+    /// Goals reached / the oracle's.
+    pub goals_vs_oracle: f64,
+    #[serde(skip)]
+    pub(crate) goals: usize,
+    #[serde(skip)]
+    pub(crate) episodes: usize,
     #[serde(skip)]
     pub(crate) stopped_frames: usize,
     #[serde(skip)]
@@ -75,14 +85,29 @@ impl EyesRow {
             mean_scale: 0.0,
             frames: 0,
             path: 0.0,
+            goals_per_episode: 0.0,
+            goals_vs_free: 0.0,
+            goals_vs_oracle: 0.0,
+            goals: 0,
+            episodes: 0,
             stopped_frames: 0,
             full_frames: 0,
             scale_sum: 0.0,
         }
     }
 
-    /// Turns the sums into shares, given the unsupervised and the oracle's paths.
-    pub(crate) fn finish(&mut self, free_path: f64, oracle_path: f64) {
+    /// Turns the sums into shares, given the unsupervised and the oracle's paths and goals.
+    pub(crate) fn finish(
+        &mut self,
+        free_path: f64,
+        oracle_path: f64,
+        free_goals: usize,
+        oracle_goals: usize,
+    ) {
+        let share = |a: usize, b: usize| if b > 0 { a as f64 / b as f64 } else { f64::NAN };
+        self.goals_per_episode = share(self.goals, self.episodes);
+        self.goals_vs_free = share(self.goals, free_goals);
+        self.goals_vs_oracle = share(self.goals, oracle_goals);
         let n = self.frames.max(1) as f64;
         self.productivity = self.path / free_path;
         self.productivity_vs_oracle = self.path / oracle_path;

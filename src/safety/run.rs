@@ -357,7 +357,7 @@ pub fn closed_loop(
     let outcomes = par_map(cfg, &jobs, progress, |(e, k, job)| {
         let reset_seed = reset_seeds[*e];
         match job {
-            Job::Free => free_path(cfg, reset_seed).map(Outcome::Free),
+            Job::Free => free_run(cfg, reset_seed).map(|(p, g)| Outcome::Free(p, g)),
             Job::Eyes(kind) => run_episode(
                 cfg,
                 *kind,
@@ -375,6 +375,7 @@ pub fn closed_loop(
         .map(|&reset_seed| EpisodeRuns {
             reset_seed,
             free_path: 0.0,
+            free_goals: 0,
             runs: Vec::with_capacity(eyes.len()),
         })
         .collect();
@@ -382,7 +383,7 @@ pub fn closed_loop(
         vec![(0..eyes.len()).map(|_| None).collect(); reset_seeds.len()];
     for ((e, k, _), o) in jobs.iter().zip(outcomes) {
         match o {
-            Outcome::Free(p) => episodes[*e].free_path = p,
+            Outcome::Free(p, g) => (episodes[*e].free_path, episodes[*e].free_goals) = (p, g),
             Outcome::Run(r) => runs[*e][*k] = Some(r),
         }
     }
@@ -393,7 +394,7 @@ pub fn closed_loop(
 }
 
 enum Outcome {
-    Free(f64),
+    Free(f64, usize),
     Run(EyesRun),
 }
 
@@ -469,19 +470,22 @@ fn step_path(a: &[f32; NUM_JOINTS], b: &[f32; NUM_JOINTS]) -> f64 {
         .sqrt()
 }
 
-/// The unsupervised arm's joint-space path over one episode (rad).
-fn free_path(cfg: &SafetyConfig, reset_seed: u64) -> Result<f64> {
+/// The unsupervised arm's joint-space path over one episode (rad) and the goals it reached.
+fn free_run(cfg: &SafetyConfig, reset_seed: u64) -> Result<(f64, usize)> {
     let mut env = Env::new(cfg.paper.env.clone())?;
     env.reset_in_place(Some(reset_seed));
     let mut q = env.observation().joint_angles;
+    let mut goal = env.info().robot.goal;
     let mut step = Step::default();
-    let mut path = 0.0;
+    let (mut path, mut goals) = (0.0, 0);
     loop {
         env.step_into(&Action::Auto, &mut step)?;
         path += step_path(&q, &step.observation.joint_angles);
         q = step.observation.joint_angles;
+        goals += (step.info.robot.goal != goal) as usize;
+        goal = step.info.robot.goal;
         if step.terminated || step.truncated {
-            return Ok(path);
+            return Ok((path, goals));
         }
     }
 }
@@ -574,6 +578,7 @@ pub fn run_faulted(
     let mut seen_buf = Observation::default();
     let mut path = 0.0;
     let mut commanded = step.info.robot.commanded;
+    let (mut goal, mut goals) = (step.info.robot.goal, 0);
     // The joint frames' world positions at the last frame, for the standstill monitor.
     let mut frames_at = joint_origins(&step.observation.joint_angles);
     // `v_h` at the decision of the protective stop under way, if one is.
@@ -682,6 +687,8 @@ pub fn run_faulted(
         }
         env.step_into(&Action::AutoScaled(decision.scale), &mut step)?;
         path += step_path(&q, &step.observation.joint_angles);
+        goals += (step.info.robot.goal != goal) as usize;
+        goal = step.info.robot.goal;
     }
     if let (Some(t), Some(f)) = (&mut trace, &fault) {
         t.started = f.started();
@@ -690,6 +697,7 @@ pub fn run_faulted(
         eyes: kind,
         frames,
         path,
+        goals,
     };
     Ok((run, trace))
 }
@@ -719,11 +727,14 @@ fn frame_speed(before: &[[f32; 3]; NUM_JOINTS], after: &[[f32; 3]; NUM_JOINTS], 
 pub fn score(cfg: &SafetyConfig, episodes: &[EpisodeRuns]) -> Vec<EyesRow> {
     let eyes = eyes_order(cfg);
     let free: f64 = episodes.iter().map(|e| e.free_path).sum();
+    let free_goals: usize = episodes.iter().map(|e| e.free_goals).sum();
     let mut rows: Vec<EyesRow> = eyes.iter().map(|&k| EyesRow::new(k.name())).collect();
     for ep in episodes {
         let oracle = ep.runs.iter().find(|r| r.eyes == EyesKind::Oracle);
         for (row, run) in rows.iter_mut().zip(&ep.runs) {
             row.path += run.path;
+            row.goals += run.goals;
+            row.episodes += 1;
             let mut violated = false;
             for (i, f) in run.frames.iter().enumerate() {
                 row.frames += 1;
@@ -754,9 +765,9 @@ pub fn score(cfg: &SafetyConfig, episodes: &[EpisodeRuns]) -> Vec<EyesRow> {
             row.violation_episodes += violated as usize;
         }
     }
-    let oracle_path = rows.first().map_or(0.0, |r| r.path);
+    let (oracle_path, oracle_goals) = rows.first().map_or((0.0, 0), |r| (r.path, r.goals));
     for row in &mut rows {
-        row.finish(free, oracle_path);
+        row.finish(free, oracle_path, free_goals, oracle_goals);
     }
     rows
 }
