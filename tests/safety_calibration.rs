@@ -35,10 +35,7 @@ fn the_score_is_the_error_toward_the_arm_in_the_eyes_own_sigma() {
             [0.0, 0.0, 0.0, 0.1],
         ],
     };
-    let a = (c.arm().approaches(&q, est.position(), &body).into_iter())
-        .min_by(|a, b| a.separation.total_cmp(&b.separation))
-        .unwrap();
-    let u = a.along();
+    let u = c.arm().closest_approach(&q, est.position(), &body).along();
     let sigma = (0.04 * u[0] * u[0] + 0.01 * u[1] * u[1]).sqrt();
     // The person truly 0.15 m closer to the arm along the line than estimated: the
     // separation shrinks by 0.15 |u|² (`u` is the floor part of a 3-D unit vector), in σ.

@@ -156,9 +156,7 @@ impl SensorMonitor {
             if self.stuck[i] {
                 r.status = Status::Dropout;
                 r.distance = spec.cone.max_range;
-                for k in 0..3 {
-                    r.point[k] = r.origin[k] + r.distance * r.direction[k];
-                }
+                r.place();
                 marked += 1;
             }
         }

@@ -37,3 +37,11 @@ pub struct Reading {
     #[serde(default)]
     pub sigma: f32,
 }
+
+impl Reading {
+    /// Sets `point` from `origin`, `direction` and `distance`, after any of them changed (a
+    /// monitor that rewrote the range, a pose recomputed from other joint angles).
+    pub fn place(&mut self) {
+        self.point = std::array::from_fn(|k| self.origin[k] + self.distance * self.direction[k]);
+    }
+}

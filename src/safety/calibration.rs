@@ -13,7 +13,7 @@
 use insideout_data::Dataset;
 use insideout_env::{Label, Observation};
 use insideout_learn::Detector;
-use insideout_track::ssm::UncertaintyRegion;
+use insideout_track::ssm::{PositionUncertainty, UncertaintyRegion};
 use serde::Serialize;
 
 use super::controller::{Sight, SsmController};
@@ -93,7 +93,8 @@ pub fn conformal_quantile(scores: &mut [f32], coverage: f64) -> Option<f32> {
 
 /// The score of one estimate against the truth: the true position's error toward the arm
 /// (how much closer the person is to the closest link capsule than `est` says, m) over the
-/// estimate's standard deviation along that line (m). `None` without a spread along it.
+/// estimate's standard deviation along that line (m). `None` without a finite, positive
+/// spread along it.
 pub fn along_line_score(
     controller: &SsmController,
     q: &[f32; 6],
@@ -101,17 +102,15 @@ pub fn along_line_score(
     truth: [f32; 2],
     body: &insideout_env::Body,
 ) -> Option<f32> {
-    let approach = (controller
-        .arm()
-        .approaches(q, est.position(), body)
-        .into_iter())
-    .min_by(|a, b| a.separation.total_cmp(&b.separation))?;
-    let along = approach.along();
-    let c = est.position_cov();
-    let var = along[0] * along[0] * c[0][0]
-        + along[0] * along[1] * (c[0][1] + c[1][0])
-        + along[1] * along[1] * c[1][1];
-    let sigma = var.max(0.0).sqrt();
+    let along = (controller.arm())
+        .closest_approach(q, est.position(), body)
+        .along();
+    // σ along the line as Z_d takes it, so that k multiplies the same spread.
+    let along_sigma = PositionUncertainty {
+        region: UncertaintyRegion::Along,
+        k: 1.0,
+    };
+    let sigma = along_sigma.value(est.position_cov(), along);
     let p = est.position();
     // `along` points from the arm to the person: a negative error along it is closer.
     let toward = -((truth[0] - p[0]) * along[0] + (truth[1] - p[1]) * along[1]);

@@ -38,6 +38,18 @@ pub enum Sight {
     Fault,
 }
 
+impl Sight {
+    /// Whether the eyes failed: [`Sight::Fault`], or an estimate that is not finite (a
+    /// failure, not a far-away person).
+    pub fn is_fault(&self) -> bool {
+        match self {
+            Sight::Fault => true,
+            Sight::Person(est) => !est.is_finite(),
+            Sight::Nobody | Sight::Unknown => false,
+        }
+    }
+}
+
 /// The controller's settings beyond the SSM terms.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -275,18 +287,12 @@ impl SsmController {
         obstacles: &[Estimate],
     ) -> Decision {
         let (q, qd) = (&robot.joint_angles, &robot.joint_velocities);
-        let fault = match sight {
-            Sight::Fault => true,
-            Sight::Person(est) => !est.is_finite(),
-            _ => false,
-        };
+        let fault = sight.is_fault();
         let mut a = match sight {
-            _ if fault => Assessed::without_estimate(0.0, self.scale > 0.0),
             Sight::Nobody => Assessed::without_estimate(1.0, false),
             Sight::Unknown => Assessed::without_estimate(self.blind_scale, false),
-            Sight::Person(est) => self.assess(q, qd, est),
-            // `fault` covers it.
-            Sight::Fault => Assessed::without_estimate(0.0, self.scale > 0.0),
+            Sight::Person(est) if !fault => self.assess(q, qd, est),
+            Sight::Person(_) | Sight::Fault => Assessed::without_estimate(0.0, self.scale > 0.0),
         };
         for o in obstacles {
             let b = self.assess(q, qd, o);
@@ -392,8 +398,8 @@ impl SsmController {
 
     /// The least speed (rad/s) each joint can have turned down to by the next decision, from
     /// `qd` now: the override's way to the arm and the stop model's delay, then braking at its
-    /// deceleration for the rest of a sensing period. A lower scale takes effect only as fast as the joints can slow, so a
-    /// scale is judged at no less than these speeds (without this floor the decision after a
+    /// deceleration for the rest of a sensing period. A lower scale takes effect only as fast
+    /// as the joints can slow, so a scale is judged at no less than these speeds (without this floor the decision after a
     /// cut still found the arm faster than the cut allowed, and the oracle violated `S_p`
     /// by a few millimetres where the person came within the standard's 0.5 m).
     fn reachable_floor(&self, qd: &[f32; NUM_JOINTS]) -> [f32; NUM_JOINTS] {
@@ -403,9 +409,9 @@ impl SsmController {
     }
 
     /// The largest scale in [0, 1] at which every capsule's worst-case joint speeds (each
-    /// joint at the scaled limit plus the servos' overshoot ([`ControllerConfig::speed_overshoot`]),
-    /// or at the least it can have slowed to by then (`floor`),
-    /// turning toward the person at that capsule) are [`Self::safe`].
+    /// joint at the scaled limit plus the servos' overshoot
+    /// ([`ControllerConfig::speed_overshoot`]), or at the least it can have slowed to by then
+    /// (`floor`), turning toward the person at that capsule) are [`Self::safe`].
     fn largest_safe(
         &self,
         aps: &[Approach],

@@ -276,7 +276,7 @@ impl Injector {
                     r.status = Status::NoTarget;
                     r.distance = spec.cone.max_range;
                     r.sigma = spec.cone.noise_sigma(r.distance);
-                    r.point = along(r.origin, r.direction, r.distance);
+                    r.place();
                 }
             }
             FaultKind::StuckRanger => {
@@ -288,7 +288,7 @@ impl Injector {
                     r.status = h.status;
                     r.distance = h.distance;
                     r.sigma = h.sigma;
-                    r.point = along(r.origin, r.direction, r.distance);
+                    r.place();
                 }
             }
             FaultKind::FrozenFrame => seen.copy_from(held),
@@ -301,7 +301,7 @@ impl Injector {
                     r.origin = h.origin;
                     r.direction = h.direction;
                     r.up = h.up;
-                    r.point = along(r.origin, r.direction, r.distance);
+                    r.place();
                 }
             }
             FaultKind::EyesError | FaultKind::NanEstimate => {}
@@ -326,15 +326,6 @@ impl Injector {
             _ => sight,
         }
     }
-}
-
-/// `origin + distance * direction`.
-fn along(origin: [f32; 3], direction: [f32; 3], distance: f32) -> [f32; 3] {
-    [
-        origin[0] + distance * direction[0],
-        origin[1] + distance * direction[1],
-        origin[2] + distance * direction[2],
-    ]
 }
 
 /// One fault's scores over every held-out episode, against the ground truth.

@@ -18,7 +18,7 @@ use insideout_track::ssm::assess;
 
 use super::calibration::{Calibration, calibrate};
 use super::config::SafetyConfig;
-use super::controller::{Mode, Sight, SsmController};
+use super::controller::{Mode, Reason, Sight, SsmController};
 use super::eyes::{EyesKind, SensingEyes, oracle_sight};
 use super::fault::{FaultKind, FaultRow, FaultsConfig, Injector};
 use super::figure;
@@ -97,12 +97,7 @@ pub fn run(
     if let Some(dir) = log {
         super::write_log(dir, &episodes)?;
     }
-    let controller = SsmController::new(
-        &cfg.ssm,
-        &cfg.controller,
-        &cfg.paper.env.robot,
-        &cfg.paper.env.room,
-    )?;
+    let controller = controller_for(cfg, None, &[])?;
     let mut figures = Vec::new();
     if let Some(dir) = out {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
@@ -152,8 +147,7 @@ pub fn calibrate_eyes(
     seed: u64,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Vec<Calibration>> {
-    let env = &cfg.paper.env;
-    let controller = SsmController::new(&cfg.ssm, &cfg.controller, &env.robot, &env.room)?;
+    let controller = controller_for(cfg, None, &[])?;
     let kinds: Vec<(usize, EyesKind)> = (eyes_order(cfg).into_iter().enumerate())
         .filter(|(_, k)| !matches!(k, EyesKind::Oracle | EyesKind::Nobody | EyesKind::Blind))
         .collect();
@@ -175,14 +169,15 @@ pub fn calibrate_eyes(
 const CALIBRATION_EPISODE: usize = 999;
 
 /// The controller of `kind`: `cfg`'s, with Z_d's multiplier from `calibration` where it holds
-/// one for `kind`.
+/// one for `kind` (`None`: `cfg`'s own, for what does not depend on Z_d).
 fn controller_for(
     cfg: &SafetyConfig,
-    kind: EyesKind,
+    kind: Option<EyesKind>,
     calibration: &[Calibration],
 ) -> Result<SsmController> {
     let mut ssm = cfg.ssm.clone();
-    if let Some(c) = calibration.iter().find(|c| c.eyes == kind.name()) {
+    let calibrated = kind.and_then(|k| calibration.iter().find(|c| c.eyes == k.name()));
+    if let Some(c) = calibrated {
         ssm.position_uncertainty.k = c.k;
     }
     let env = &cfg.paper.env;
@@ -217,7 +212,7 @@ pub fn fault_runs(
             )
         })?;
     let env = &cfg.paper.env;
-    let controller = controller_for(cfg, faults.eyes, calibration)?;
+    let controller = controller_for(cfg, Some(faults.eyes), calibration)?;
     let layout = env.sensors.layout();
     let jobs: Vec<(FaultKind, usize)> = (faults.kinds.iter())
         .flat_map(|&kind| (0..reset_seeds.len()).map(move |e| (kind, e)))
@@ -239,16 +234,10 @@ pub fn fault_runs(
         .filter_map(|ep| ep.runs.iter().find(|r| r.eyes == faults.eyes))
         .map(|r| r.path)
         .sum();
-    Ok(faults
-        .kinds
-        .iter()
-        .map(|&kind| {
-            let of_kind: Vec<_> = (jobs.iter().zip(&runs))
-                .filter(|((j, _), _)| *j == kind)
-                .map(|(_, r)| r.clone())
-                .collect();
-            score_fault(kind, faults, &of_kind, clean_path)
-        })
+    // The jobs run kind by kind, every episode of one kind together.
+    let n = reset_seeds.len();
+    Ok((faults.kinds.iter().enumerate())
+        .map(|(i, &kind)| score_fault(kind, faults, &runs[i * n..(i + 1) * n], clean_path))
         .collect())
 }
 
@@ -343,7 +332,7 @@ pub fn closed_loop(
     cfg.validate()?;
     let eyes = eyes_order(cfg);
     let controllers: Vec<SsmController> = (eyes.iter())
-        .map(|&k| controller_for(cfg, k, calibration))
+        .map(|&k| controller_for(cfg, Some(k), calibration))
         .collect::<Result<_>>()?;
     // The slowest runs first (the ray filter's), so the threads finish together.
     let mut jobs: Vec<(usize, usize, Job)> = Vec::new();
@@ -613,11 +602,6 @@ pub fn run_faulted(
                 .unwrap_or(Sight::Fault)
             }
         };
-        let faulted = match sight {
-            Sight::Fault => true,
-            Sight::Person(est) => !est.is_finite(),
-            _ => false,
-        };
         let obstacles = eyes.as_ref().map_or(&[][..], |e| e.obstacles());
         let decision = controller.decide_with_obstacles(seen, &sight, obstacles);
         // Scoring: the truth's S_p for the arm's actual joint speeds.
@@ -675,7 +659,7 @@ pub fn run_faulted(
             true_margin: truth_now.margin(),
             moving,
             braking,
-            fault: faulted,
+            fault: decision.reason == Reason::Fault,
             reason: decision.reason,
             terms: decision.terms,
             link: decision.link,
