@@ -1,6 +1,6 @@
 //! [`CasterKind`]: which ray caster the sensors use, and the one place that dispatches on it.
 
-use rapier3d::prelude::Pose;
+use rapier3d::prelude::{Pose, Vector};
 use serde::{Deserialize, Serialize};
 
 use crate::analytic::AnalyticCaster;
@@ -45,6 +45,27 @@ impl Caster {
                     f(i, world.cast(s, &poses[s.link], max_range));
                 }
             }
+        }
+    }
+
+    /// The nearest hit of one world-frame ray (unit `dir`) within `max_range`, ignoring link
+    /// `exclude_link`'s colliders, cast by `kind` against `world` as of the last
+    /// [`Caster::scan`].
+    pub fn cast_ray(
+        &self,
+        kind: CasterKind,
+        world: &World,
+        origin: Vector,
+        dir: Vector,
+        exclude_link: usize,
+        max_range: f32,
+    ) -> Option<Return> {
+        match kind {
+            CasterKind::Analytic => {
+                self.analytic
+                    .cast_ray(world, origin, dir, exclude_link, max_range)
+            }
+            CasterKind::Rapier => world.cast_ray(origin, dir, exclude_link, max_range),
         }
     }
 }

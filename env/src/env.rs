@@ -68,11 +68,11 @@ use crate::label::Label;
 use crate::observation::Observation;
 use crate::reading::Reading;
 use crate::robot::{ArmMode, LinkCapsule, NUM_JOINTS, TargetGenerator, link_capsules, uniform};
-use crate::sensor::{Sensor, SensorLayout};
+use crate::sensor::{Return, Sensor, SensorLayout};
 use crate::space::BoxSpace;
 use crate::tof::make_reading;
 use crate::walk::WalkStep;
-use crate::world::World;
+use crate::world::{FLOOR_HEIGHT, World};
 
 /// The joint speed (rad/s, from the change of angle over one physics step) below which a
 /// dynamic arm counts as settled at reset. Read from the angles, not the reported joint
@@ -110,6 +110,9 @@ pub struct Env {
     capsules: Vec<LinkCapsule>,
     pub(crate) world: World,
     pub(crate) caster: Caster,
+    /// Each sensor's nearest sampled return of the scan under way (one per sensor, kept to
+    /// spare an allocation per step).
+    returns: Vec<Option<Return>>,
     walker: Walker,
     walk_step: WalkStep,
     targets: TargetGenerator,
@@ -162,6 +165,7 @@ impl Env {
             capsules,
             world,
             caster: Caster::default(),
+            returns: vec![None; n],
             walker,
             walk_step: cfg.human.walk.step(cfg.physics.dt),
             targets,
@@ -466,24 +470,46 @@ impl Env {
             &mut self.sensor_rng,
         );
         let tof = &self.cfg.sensors;
+        let returns = &mut self.returns;
         self.caster.scan(
             tof.caster,
             &self.world,
             sensors,
             &poses,
             tof.scan_range(),
-            |i, ret| {
-                let s = &sensors[i];
-                (info.true_hits[i], info.labels[i]) = make_reading(
-                    &layout[i].cone,
-                    s,
-                    &poses[s.link],
-                    ret,
-                    rng,
-                    &mut obs.readings[i],
-                );
-            },
+            |i, ret| returns[i] = ret,
         );
+        for (i, s) in sensors.iter().enumerate() {
+            let cone = &layout[i].cone;
+            let pose = &poses[s.link];
+            let mut ret = returns[i];
+            let mut floor_dir = None;
+            // The floor ray: where the field comes nearest the floor, unless a sampled ray
+            // already returned nearer (nothing in that direction can then be nearer still).
+            if tof.floor_ray
+                && let Some((range, dir)) = s.field.moved(pose).nearest_on_plane(
+                    pose.transform_point(s.origin),
+                    Vector::Z,
+                    FLOOR_HEIGHT,
+                )
+                && range <= cone.max_range
+                && ret.is_none_or(|r| range < r.distance)
+                && let Some(hit) = self.caster.cast_ray(
+                    tof.caster,
+                    &self.world,
+                    pose.transform_point(s.origin),
+                    dir,
+                    s.link,
+                    cone.max_range,
+                )
+                && ret.is_none_or(|r| hit.distance < r.distance)
+            {
+                ret = Some(hit);
+                floor_dir = Some(dir);
+            }
+            (info.true_hits[i], info.labels[i]) =
+                make_reading(cone, s, pose, ret, floor_dir, rng, &mut obs.readings[i]);
+        }
         self.obs.joint_angles = self.world.joint_angles();
         self.obs.joint_velocities = self.world.joint_velocities();
         self.obs.time = self.info.time;

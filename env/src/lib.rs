@@ -57,6 +57,7 @@ mod cell;
 mod config;
 mod env;
 mod error;
+mod field;
 mod frame;
 mod human;
 mod info;

@@ -11,6 +11,7 @@
 use rapier3d::prelude::Vector;
 use serde::{Deserialize, Serialize};
 
+use crate::field::Field;
 use crate::label::Label;
 use crate::robot::{NUM_JOINTS, link_axis};
 use crate::simd::{F, LANES};
@@ -138,6 +139,9 @@ pub struct Sensor {
     pub rays: Vec<Vector>,
     /// The sensor frame's unit +x in the link frame (the pattern's reference direction).
     pub up: Vector,
+    /// The continuous field of view the rays sample (link frame): where the floor ray goes
+    /// ([`crate::TofConfig::floor_ray`]).
+    pub field: Field,
     /// `rays` in packets of [`LANES`] for the analytic caster: x, y and z lanes (link frame),
     /// the last packet padded with copies of the last ray (a copy never wins a tie: the
     /// earlier ray does).
@@ -149,7 +153,9 @@ pub struct Sensor {
 
 impl Sensor {
     /// A sensor on `link` at `origin` with the unit `rays` (at least one; `[0]` the centre
-    /// ray) and reference direction `up`, all in the link frame.
+    /// ray) and reference direction `up`, all in the link frame. Its field of view is the
+    /// round cone about the centre ray through the widest ray ([`Sensor::with_field`] sets
+    /// another).
     pub fn new(link: usize, origin: Vector, rays: Vec<Vector>, up: Vector) -> Sensor {
         assert!(!rays.is_empty(), "a sensor casts at least one ray");
         let packets = rays
@@ -172,12 +178,20 @@ impl Sensor {
         Sensor {
             link,
             origin,
+            field: Field::round(axis, cos_half.clamp(-1.0, 1.0).acos()),
             rays,
             up,
             packets,
             cos_half,
             sin_half: (1.0 - cos_half * cos_half).max(0.0).sqrt(),
         }
+    }
+
+    /// The sensor with the continuous field of view `field` (link frame) in place of the one its
+    /// rays span.
+    pub fn with_field(mut self, field: Field) -> Sensor {
+        self.field = field;
+        self
     }
 
     /// Cosine of the cone's half-angle as sampled: the widest ray's angle from the centre ray
@@ -237,6 +251,7 @@ pub(crate) fn place(
                 cone_directions(m.dir, m.axis, cone.half_angle, cone.rays),
                 m.axis,
             )
+            .with_field(Field::round(m.dir, cone.half_angle))
         })
         .collect()
 }

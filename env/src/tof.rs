@@ -19,11 +19,12 @@
 
 use rand::{RngExt, rngs::StdRng};
 use rand_distr::{Distribution, StandardNormal};
-use rapier3d::prelude::Pose;
+use rapier3d::prelude::{Pose, Vector};
 use serde::{Deserialize, Serialize};
 
 use crate::caster::CasterKind;
 use crate::error::ConfigError;
+use crate::field::Field;
 use crate::label::Label;
 use crate::reading::Reading;
 use crate::robot::{LINK_NAMES, NUM_JOINTS};
@@ -72,6 +73,12 @@ pub struct TofConfig {
     pub max_range: f32,
     /// Rays sampled per sensor inside its cone; 1 = centre ray only. Default 9.
     pub rays_per_sensor: usize,
+    /// Whether every reading (single-zone or zone) casts one more ray, along its continuous
+    /// field of view's steepest direction into the floor, so that the floor is ranged at its
+    /// nearest point in the field as a real ranger sees it; the sampled rays alone find it
+    /// beyond that at a slant (`crate::field`). Default true; false gives the sampled rays only
+    /// (the MuJoCo comparison's scene, which casts exactly 48 × 9 rays).
+    pub floor_ray: bool,
     /// Range noise standard deviation proportional to the range (fraction). Default 0.015.
     pub noise_rel: f32,
     /// Range noise standard deviation floor (m). Default 0.005.
@@ -120,6 +127,7 @@ impl Default for TofConfig {
             fov: 25.0_f32.to_radians(),
             max_range: 2.0,
             rays_per_sensor: 9,
+            floor_ray: true,
             noise_rel: 0.015,
             noise_abs: 0.005,
             dropout: 0.0,
@@ -399,12 +407,17 @@ impl TofConfig {
                     for mount in mounts {
                         for z in 0..m.zone_count() {
                             let cell = m.cell(z / m.zones, z % m.zones);
-                            out.push(Sensor::new(
-                                mount.link,
-                                mount.origin,
-                                cell.rays(mount.dir, mount.axis, m.rays_per_zone),
-                                mount.axis,
-                            ));
+                            out.push(
+                                Sensor::new(
+                                    mount.link,
+                                    mount.origin,
+                                    cell.rays(mount.dir, mount.axis, m.rays_per_zone),
+                                    mount.axis,
+                                )
+                                .with_field(Field::Square {
+                                    corners: cell.corners(mount.dir, mount.axis),
+                                }),
+                            );
                         }
                     }
                 }
@@ -417,8 +430,9 @@ impl TofConfig {
 /// Turns a noise-free nearest return into a reading with the range model of `cone` (the
 /// reading's kind): no target beyond its range, bias and range noise, dropouts and invalid
 /// readings, the reported status and sigma; and fills the world-frame geometry. `link_pose` is
-/// the world pose of the sensor's link. Returns the truth of the reading: the true hit of the
-/// ray that returned (world frame, m; the reading's `point` when there is no return, a dropout
+/// the world pose of the sensor's link; `floor_dir`, when set, is the world direction of the
+/// ray that returned (the floor ray, not one of the sensor's own). Returns the truth of the
+/// reading: the true hit of the ray that returned (world frame, m; the reading's `point` when there is no return, a dropout
 /// or an invalid reading) and what it hit. Writes the reading into `out` field by field: built on the stack and
 /// copied, each reading cost a store-forwarding stall (31 % of the 48-ray scan's samples in
 /// `perf record`, the caller's copy inlined there).
@@ -427,6 +441,7 @@ pub(crate) fn make_reading(
     sensor: &Sensor,
     link_pose: &Pose,
     ret: Option<Return>,
+    floor_dir: Option<Vector>,
     rng: &mut StdRng,
     out: &mut Reading,
 ) -> ([f32; 3], Label) {
@@ -455,6 +470,9 @@ pub(crate) fn make_reading(
     };
     let point = origin + dir * distance;
     let hit = match ret {
+        Some(r) if status == Status::Valid && floor_dir.is_some() => {
+            origin + floor_dir.unwrap_or(dir) * r.distance
+        }
         // The centre ray's direction is `dir`, already transformed.
         Some(r) if status == Status::Valid && r.ray == 0 => origin + dir * r.distance,
         Some(r) if status == Status::Valid => {

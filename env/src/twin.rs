@@ -34,6 +34,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cell::{CellMap, CellShape};
 use crate::error::{ConfigError, EnvError};
+use crate::field::round_steepest_cos;
 use crate::label::Label;
 use crate::observation::Observation;
 use crate::reading::Reading;
@@ -48,7 +49,7 @@ use crate::validate::{check_finite, check_range};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TwinConfig {
-    /// Foreground margin in the reading's reported range sigmas. Default 3.0 (chosen on
+    /// Foreground margin in the reading's reported range sigmas. Default 3.5 (chosen on
     /// episodes of their own seed: `examples/association.rs`).
     pub k_sigma: f32,
     /// Foreground margin added to `k_sigma` sigmas (m). Default 0.
@@ -63,7 +64,7 @@ pub struct TwinConfig {
 impl Default for TwinConfig {
     fn default() -> Self {
         TwinConfig {
-            k_sigma: 3.0,
+            k_sigma: 3.5,
             margin: 0.0,
             arm_margin: 0.03,
             cell: CellMap::default(),
@@ -395,13 +396,7 @@ impl Field {
         }
         // φ: the angle between the axis and the way into the plane; the steepest ray of the
         // field is at max(φ − a, 0) from it.
-        let cos_phi = -dot(normal, self.u);
-        let cos_psi = if cos_phi >= self.cos_a {
-            1.0
-        } else {
-            let sin_phi = (1.0 - cos_phi * cos_phi).max(0.0).sqrt();
-            cos_phi * self.cos_a + sin_phi * self.sin_a
-        };
+        let cos_psi = round_steepest_cos(-dot(normal, self.u), self.cos_a, self.sin_a);
         if cos_psi <= 1e-6 {
             f32::INFINITY
         } else {

@@ -47,6 +47,10 @@ use crate::robot::{
 };
 use crate::sensor::{Return, Sensor};
 
+/// The height of the floor's top face in the world frame (m): the world's origin is on the floor
+/// under the robot base. The floor slab is 16 m square, beyond any ranger's reach.
+pub(crate) const FLOOR_HEIGHT: f32 = 0.0;
+
 /// The source of [`World::stamp`]s: one counter for every world in the process, so that no two
 /// states of any two worlds share a stamp.
 static NEXT_STAMP: AtomicU64 = AtomicU64::new(1);
@@ -110,10 +114,10 @@ impl World {
         // per-step walk over the bodies.
         physics.integration_parameters.max_ccd_substeps = 0;
 
-        // Floor: a thin slab whose top face is z = 0.
+        // Floor: a thin slab whose top face is z = FLOOR_HEIGHT.
         let floor = physics.bodies.insert(RigidBodyBuilder::fixed());
         let slab = ColliderBuilder::cuboid(8.0, 8.0, 0.05)
-            .translation(Vector::new(0.0, 0.0, -0.05))
+            .translation(Vector::new(0.0, 0.0, FLOOR_HEIGHT - 0.05))
             .collision_groups(groups(Group::GROUP_3))
             .user_data(USER_STATIC);
         physics

@@ -284,6 +284,16 @@ impl ZoneCell {
             .collect()
     }
 
+    /// The unit directions of the cell's four corners, in order around it, for a sensor of unit
+    /// axis `ez` and reference direction `ex` (as [`ZoneCell::rays`]): the edges of the zone's
+    /// continuous field of view.
+    pub fn corners(&self, ez: Vector, ex: Vector) -> [Vector; 4] {
+        let (ex, ey) = frame(ez, ex);
+        let [a, b] = self.bounds();
+        [(a[0], b[0]), (a[1], b[0]), (a[1], b[1]), (a[0], b[1])]
+            .map(|(a, b)| (ex * a.tan() + ey * b.tan() + ez).normalize())
+    }
+
     /// The sensor's axis, recovered from the cell's centre direction `centre` (a reading's
     /// `direction`) and the sensor's reference direction `ex` (its `up`, perpendicular to the
     /// axis): the centre is

@@ -176,6 +176,9 @@ fn ball_scene() -> EnvConfig {
     cfg.human.body.radius = 0.02;
     cfg.human.body.height = 0.04;
     cfg.room.keep_out = 0.1;
+    // The zones' own sampled rays, each checked along its centre ray: no floor ray, which
+    // would range the floor nearer than the ball at the zone's steep edge.
+    cfg.sensors.floor_ray = false;
     cfg
 }
 

@@ -10,12 +10,14 @@ use crate::error::EnvError;
 /// The MuJoCo anchor's job: one env step is one 2 ms physics step with 48 single rays cast
 /// after it, by `caster`, in an episode that never truncates. A frame of one physics step
 /// has no room for the robot's 8 ms override delay (nothing here overrides the speed), so the
-/// delay is 0.
+/// delay is 0. The anchor casts exactly those 48 rays: no floor ray
+/// ([`crate::TofConfig::floor_ray`]).
 pub fn per_physics_step(caster: CasterKind) -> EnvConfig {
     let mut cfg = EnvConfig::default();
     cfg.physics.sensor_period = cfg.physics.dt;
     cfg.robot.override_delay = 0.0;
     cfg.sensors.rays_per_sensor = 1;
+    cfg.sensors.floor_ray = false;
     cfg.sensors.caster = caster;
     cfg.episode.max_steps = u32::MAX;
     cfg
