@@ -5,7 +5,8 @@
 
 use insideout::learn::{CircleFitConfig, Detector};
 use insideout::safety::{
-    self, EpisodeRuns, EyesKind, EyesRun, FrameRecord, Mode, Reason, SafetyConfig, SsmController,
+    self, EpisodeRuns, EyesKind, EyesRun, FrameRecord, Mode, Reason, SafetyConfig, SpeedBound,
+    SsmController,
 };
 use insideout::track::ssm::SsmTerms;
 
@@ -127,8 +128,11 @@ fn the_oracle_does_not_violate_where_its_servos_overshoot_the_cap() {
     // Episodes outside those `controller.speed_overshoot` was measured on (reset seeds 0-39)
     // where the oracle, judging scales at their caps alone, violated S_p while the dynamic
     // arm's wrist overshot the cap; with the overshoot bound it must not.
-    let run = |overshoot: Option<[f32; 6]>| {
+    // (Under the cap bound, which judges every joint at its cap plus the overshoot; the
+    // default reachable bound must not violate there either.)
+    let run = |bound: SpeedBound, overshoot: Option<[f32; 6]>| {
         let mut cfg = SafetyConfig::default();
+        cfg.controller.speed_bound = bound;
         if let Some(o) = overshoot {
             cfg.controller.speed_overshoot = o;
         }
@@ -150,7 +154,8 @@ fn the_oracle_does_not_violate_where_its_servos_overshoot_the_cap() {
             r.frames.iter().filter(|f| f.violation()).count()
         })
     };
-    assert_eq!(run(None), [0, 0, 0]);
-    let at_the_cap = run(Some([0.0; 6]));
+    assert_eq!(run(SpeedBound::Reachable, None), [0, 0, 0]);
+    assert_eq!(run(SpeedBound::Cap, None), [0, 0, 0]);
+    let at_the_cap = run(SpeedBound::Cap, Some([0.0; 6]));
     assert!(at_the_cap.iter().all(|v| *v > 0), "{at_the_cap:?}");
 }

@@ -157,6 +157,18 @@ impl SafetyConfig {
                 ));
             }
         }
+        for (j, &a) in self.controller.accel_bound.iter().enumerate() {
+            if a < robot.max_accel {
+                return Err(Error::invalid(
+                    format!("controller.accel_bound[{j}]"),
+                    format!(
+                        "is {a} rad/s², less than the arm's commanded trajectory accelerates \
+                         (paper.env.robot.max_accel = {} rad/s²): the speed bound would not hold",
+                        robot.max_accel
+                    ),
+                ));
+            }
+        }
         let lag = robot.damping / robot.stiffness;
         if robot.mode == insideout_env::ArmMode::Dynamic && ssm.stopping.delay < lag {
             return Err(Error::invalid(
@@ -243,7 +255,16 @@ mod tests {
                 "[controller]\nspeed_overshoot = [0.2, 0.2, 0.4, -0.1, 0.3, 0.2]\n",
                 "controller.speed_overshoot[3]",
             ),
+            (
+                "[controller]\naccel_bound = [15.0, 15.0, 0.0, 15.0, 15.0, 15.0]\n",
+                "controller.accel_bound[2]",
+            ),
+            ("[controller]\nspeed_bound = \"fastest\"\n", "speed_bound"),
             // Cross-checks against the env the terms describe.
+            (
+                "[controller]\naccel_bound = [15.0, 15.0, 15.0, 15.0, 9.0, 15.0]\n",
+                "controller.accel_bound[4]",
+            ),
             ("[ssm]\nsensor_period = 0.02\n", "ssm.sensor_period"),
             (
                 "[ssm.stopping]\ndeceleration = [10.0, 10.0, 12.0, 10.0, 10.0, 10.0]\n",

@@ -6,10 +6,12 @@
 //!
 //! The rule, with `S_p` from [`insideout_track::ssm`] and a look-ahead of one reaction time
 //! `T_r` (the next decision acts that much later, while the person and the arm keep closing):
-//! a joint-speed bound `s × max_speed` is *safe* when, at every link capsule, after closing for
-//! `T_r` at the person's `v_h` and the arm's worst approach speed under the bound, the
-//! capsule's separation still exceeds the `S_p` of the arm moving at that bound with every
-//! joint turned toward the person at that capsule. The
+//! a speed override `s` is *safe* when, at every link capsule, after closing for `T_r` at the
+//! person's `v_h` and the arm's worst approach speed under it, the capsule's separation still
+//! exceeds the worst `S_p` of joint speeds the arm can have under it
+//! ([`SsmController::speed_bounds`]: by default what it can reach from its measured joint
+//! speeds within the look-ahead, [`SpeedBound::Reachable`]; or every joint at `s × max_speed`
+//! plus its overshoot turned toward the person at that capsule, [`SpeedBound::Cap`]). The
 //! controller commands the largest safe scale: full speed when 1 is safe, a reduced speed
 //! below that; a **protective stop** when even stopping from the arm's *current* joint
 //! speeds is not safe any more, or no scale above `min_scale` is; and it **resumes** (or
@@ -17,7 +19,7 @@
 
 use insideout_env::{Body, NUM_JOINTS, Observation, RobotConfig, Room};
 use insideout_track::Estimate;
-use insideout_track::ssm::{Approach, ArmModel, Levers, SsmConfig, SsmTerms};
+use insideout_track::ssm::{Approach, ArmModel, Levers, SpeedBounds, SsmConfig, SsmTerms};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -67,12 +69,61 @@ pub struct ControllerConfig {
     /// How far above the speed override's cap (`scale × max_speed`) each joint can be running
     /// by the next decision (rad/s, >= 0, base to wrist 3): the servos' tracking error while
     /// the arm speeds up, and the old override's last moments before a new one arrives. A
-    /// scale is judged at its cap plus this. Default `[0.40, 0.25, 0.50, 0.70, 0.30, 0.20]`:
-    /// the worst excess the dynamic arm showed in 40 oracle episodes (reset seeds 0–39, none
-    /// a held-out episode), with the 8 ms override delay (0.35, 0.16, 0.45, 0.60, 0.24, 0.14
-    /// rad/s) and without it (0.23, 0.20, 0.43, 0.69, 0.29, 0.17), rounded up. Without it the
-    /// oracle violated `S_p` where the wrist overshot its cap by up to 0.69 rad/s.
+    /// scale is judged at its cap plus this ([`SpeedBound::Reachable`]: and a joint already
+    /// beyond the caps at its speed now plus this). Default `[0.40, 0.25, 0.65, 0.75, 0.30,
+    /// 0.20]`: the worst excess the dynamic arm showed in 40 oracle episodes (reset seeds
+    /// 0–39, none a held-out episode), with the 8 ms override delay (0.35, 0.16, 0.45, 0.60,
+    /// 0.24, 0.14 rad/s) and without it (0.23, 0.20, 0.43, 0.69, 0.29, 0.17), rounded up;
+    /// the elbow's and wrist 1's raised from 0.50 and 0.70, which `tests/speed_bound.rs`'s
+    /// random overrides (a cut while the joint still accelerates) exceeded by 0.10 and 0.02
+    /// rad/s over the 40 ms look-ahead. Without it the oracle violated `S_p` where the wrist
+    /// overshot its cap by up to 0.69 rad/s.
     pub speed_overshoot: [f32; NUM_JOINTS],
+    /// Which bound on the arm's joint speeds over the look-ahead a scale is judged at
+    /// ([`SpeedBound`]). Default [`SpeedBound::Reachable`].
+    pub speed_bound: SpeedBound,
+    /// The most each joint's actual speed can change per second (rad/s², >= the env's
+    /// `robot.max_accel`, base to wrist 3), for [`SpeedBound::Reachable`]. The commanded
+    /// trajectory changes its rate by at most `robot.max_accel` (10), but the dynamic arm's
+    /// joints are coupled springs on it, and a joint's speed changes faster while the links
+    /// before it accelerate or its servo catches up. Default `[22, 19, 43, 56, 38, 32]`: the
+    /// dynamic arm's worst `|qd(t + u) − qd(t)| / u` over spans `u` of 10–40 ms, sampled
+    /// every 10 ms from 20 000 random states under random overrides, was `[20.4, 17.0, 39.2,
+    /// 50.9, 34.1, 28.9]` (`tests/speed_bound.rs`, which asserts every speed it saw inside
+    /// the bound), rounded up by about 10 %. The kinematic arm keeps to `robot.max_accel`.
+    pub accel_bound: [f32; NUM_JOINTS],
+}
+
+/// How [`SsmController`] bounds each joint's speed over the look-ahead (from the decision's
+/// joint-state sample to one reaction time `T_r` after the decision) when it judges a scale.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpeedBound {
+    /// Every joint at the scale's cap plus its overshoot (`scale × max_speed +
+    /// speed_overshoot`, or the least it can have slowed to from its measured speed, if
+    /// more), turning toward the person: sound whatever the arm does now, and the most
+    /// conservative.
+    Cap,
+    /// What the arm can reach from its measured speeds `qd` (the [`Observation`]'s joint
+    /// velocities, sampled at `joints_time`): within the look-ahead `t` (the sample's age plus
+    /// `T_r`), joint `j` runs inside `[qd_j − a_j t, qd_j + a_j t]` (`a_j` =
+    /// [`ControllerConfig::accel_bound`]), and inside the new cap `±(scale × max_speed_j +
+    /// speed_overshoot_j)` except while the previous override still holds (the age, the
+    /// override's way to the arm and the stop model's delay): until then it may keep on
+    /// toward the previous cap, by `a_j` times that time at most. `v_r` takes each joint at
+    /// the end of its interval that closes on the person, `S_s` the faster end. Default.
+    #[default]
+    Reachable,
+}
+
+impl SpeedBound {
+    /// The bound's name in config files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            SpeedBound::Cap => "cap",
+            SpeedBound::Reachable => "reachable",
+        }
+    }
 }
 
 impl Default for ControllerConfig {
@@ -84,7 +135,9 @@ impl Default for ControllerConfig {
             },
             resume_margin: 0.10,
             min_scale: 0.05,
-            speed_overshoot: [0.40, 0.25, 0.50, 0.70, 0.30, 0.20],
+            speed_overshoot: [0.40, 0.25, 0.65, 0.75, 0.30, 0.20],
+            speed_bound: SpeedBound::Reachable,
+            accel_bound: [22.0, 19.0, 43.0, 56.0, 38.0, 32.0],
         }
     }
 }
@@ -110,6 +163,14 @@ impl ControllerConfig {
                 return Err(Error::invalid(
                     format!("controller.speed_overshoot[{j}]"),
                     format!("must be in [0, 5] rad/s, got {v}"),
+                ));
+            }
+        }
+        for (j, a) in self.accel_bound.iter().enumerate() {
+            if !(a.is_finite() && *a > 0.0 && *a <= 1000.0) {
+                return Err(Error::invalid(
+                    format!("controller.accel_bound[{j}]"),
+                    format!("must be in (0, 1000] rad/s², got {a}"),
                 ));
             }
         }
@@ -286,16 +347,15 @@ impl SsmController {
         sight: &Sight,
         obstacles: &[Estimate],
     ) -> Decision {
-        let (q, qd) = (&robot.joint_angles, &robot.joint_velocities);
         let fault = sight.is_fault();
         let mut a = match sight {
             Sight::Nobody => Assessed::without_estimate(1.0, false),
             Sight::Unknown => Assessed::without_estimate(self.blind_scale, false),
-            Sight::Person(est) if !fault => self.assess(q, qd, est),
+            Sight::Person(est) if !fault => self.assess(robot, est),
             Sight::Person(_) | Sight::Fault => Assessed::without_estimate(0.0, self.scale > 0.0),
         };
         for o in obstacles {
-            let b = self.assess(q, qd, o);
+            let b = self.assess(robot, o);
             a.target = f32::min(a.target, b.target);
             a.raise = f32::min(a.raise, b.raise);
             a.protective |= b.protective;
@@ -351,7 +411,8 @@ impl SsmController {
 
     /// The target and raise scales, whether a protective stop is forced, the separation and
     /// the protective distance implied, for a person (or an obstacle) estimated as `est`.
-    fn assess(&self, q: &[f32; NUM_JOINTS], qd: &[f32; NUM_JOINTS], est: &Estimate) -> Assessed {
+    fn assess(&self, robot: &Observation, est: &Estimate) -> Assessed {
+        let (q, qd) = (&robot.joint_angles, &robot.joint_velocities);
         let aps = self.arm.approaches(q, est.position(), &self.cfg.person);
         let separation = aps
             .iter()
@@ -367,10 +428,11 @@ impl SsmController {
             .expect("the UR10 has link capsules");
         // Stopping from here is the least the arm can do; if even that is not safe, stop now
         // (braking at the limit, as any lower scale would).
-        let stop_safe = aps.iter().all(|a| self.safe(a, qd, est, 0.0));
-        let floor = self.reachable_floor(qd);
-        let target = self.largest_safe(&aps, est, 0.0, &floor);
-        let raise = self.largest_safe(&aps, est, self.cfg.resume_margin, &floor);
+        let exact = SpeedBounds::exact(qd);
+        let stop_safe = aps.iter().all(|a| self.safe(a, &exact, est, 0.0));
+        let bounds = |s: f32| self.speed_bounds(robot, self.scale, s);
+        let target = self.largest_safe(&aps, est, 0.0, &bounds);
+        let raise = self.largest_safe(&aps, est, self.cfg.resume_margin, &bounds);
         Assessed {
             target: if stop_safe { target } else { 0.0 },
             raise,
@@ -383,15 +445,16 @@ impl SsmController {
         }
     }
 
-    /// Whether joint speeds `qd` are safe at `ap` with `margin` metres to spare: after one
-    /// reaction time of closing at `v_h` and the arm's approach speed, the separation still
-    /// exceeds `S_p` for those speeds (evaluated at the separation then, so the standard's
-    /// faster person within 0.5 m applies when the gap will be that small).
-    fn safe(&self, ap: &Approach, qd: &[f32; NUM_JOINTS], est: &Estimate, margin: f32) -> bool {
-        let now = self.ssm.terms(ap, qd, est);
+    /// Whether joint speeds inside `bounds` are safe at `ap` with `margin` metres to spare:
+    /// after one reaction time of closing at `v_h` and the arm's worst approach speed, the
+    /// separation still exceeds the worst `S_p` for those speeds (evaluated at the separation
+    /// then, so the standard's faster person within 0.5 m applies when the gap will be that
+    /// small).
+    fn safe(&self, ap: &Approach, bounds: &SpeedBounds, est: &Estimate, margin: f32) -> bool {
+        let now = self.ssm.terms_within(ap, bounds, est);
         let mut next = *ap;
         next.separation = ap.separation - margin - (now.v_h + now.v_r) * now.t_r;
-        let then = self.ssm.terms(&next, qd, est);
+        let then = self.ssm.terms_within(&next, bounds, est);
         let closed = ap.separation - margin - (then.v_h.max(now.v_h) + then.v_r) * then.t_r;
         closed >= then.s_p
     }
@@ -408,26 +471,58 @@ impl SsmController {
         std::array::from_fn(|j| (qd[j].abs() - stop.deceleration[j] * braking).max(0.0))
     }
 
-    /// The largest scale in [0, 1] at which every capsule's worst-case joint speeds (each
-    /// joint at the scaled limit plus the servos' overshoot
-    /// ([`ControllerConfig::speed_overshoot`]), or at the least it can have slowed to by then
-    /// (`floor`), turning toward the person at that capsule) are [`Self::safe`].
+    /// Each joint's speed bound over the look-ahead if the arm is given the override `scale`
+    /// now, `previous` being the override in force until it arrives (the last decision's),
+    /// from the joint state in `robot` (angles unused), as [`ControllerConfig::speed_bound`]
+    /// says ([`SpeedBound`]). The look-ahead runs from the joint-state sample
+    /// (`robot.joints_time`) to one reaction time `T_r` after the decision (`robot.time`).
+    pub fn speed_bounds(&self, robot: &Observation, previous: f32, scale: f32) -> SpeedBounds {
+        let qd = &robot.joint_velocities;
+        let over = &self.cfg.speed_overshoot;
+        let cap = |s: f32, j: usize| s * self.max_speed[j] + over[j];
+        match self.cfg.speed_bound {
+            SpeedBound::Cap => {
+                let floor = self.reachable_floor(qd);
+                SpeedBounds::symmetric(&std::array::from_fn(|j| cap(scale, j).max(floor[j])))
+            }
+            SpeedBound::Reachable => {
+                let (look, hold) = self.look_ahead(robot.time - robot.joints_time);
+                let mut b = SpeedBounds::exact(qd);
+                for j in 0..NUM_JOINTS {
+                    let (v, a, over) = (qd[j], self.cfg.accel_bound[j], over[j]);
+                    let caps = (scale * self.max_speed[j], previous * self.max_speed[j]);
+                    b.hi[j] = reachable(v, a, (look, hold), caps, over);
+                    b.lo[j] = -reachable(-v, a, (look, hold), caps, over);
+                }
+                b
+            }
+        }
+    }
+
+    /// The look-ahead and the hold (s) of [`SsmController::speed_bounds`] for a joint-state
+    /// sample `age` seconds old (negative ages count as 0): the look-ahead is `age + T_r`; the
+    /// previous override holds for `age` plus the override's way to the arm
+    /// (`robot.override_delay`) plus the stop model's delay (the servos' lag), within the
+    /// look-ahead.
+    fn look_ahead(&self, age: f32) -> (f32, f32) {
+        let age = age.max(0.0);
+        let look = age + self.ssm.reaction_time();
+        let hold = (age + self.override_delay + self.ssm.stopping.delay).min(look);
+        (look, hold)
+    }
+
+    /// The largest scale in [0, 1] at which every capsule's worst-case joint speeds inside
+    /// `bounds(scale)` ([`SsmController::speed_bounds`] for a decision) are [`Self::safe`].
     fn largest_safe(
         &self,
         aps: &[Approach],
         est: &Estimate,
         margin: f32,
-        floor: &[f32; NUM_JOINTS],
+        bounds: &dyn Fn(f32) -> SpeedBounds,
     ) -> f32 {
         let ok = |s: f32| {
-            aps.iter().all(|a| {
-                let worst = a.worst_velocities(&self.max_speed, s);
-                let over = &self.cfg.speed_overshoot;
-                let v = std::array::from_fn(|j| {
-                    worst[j].signum() * (worst[j].abs() + over[j]).max(floor[j])
-                });
-                self.safe(a, &v, est, margin)
-            })
+            let b = bounds(s);
+            aps.iter().all(|a| self.safe(a, &b, est, margin))
         };
         if ok(1.0) {
             return 1.0;
@@ -466,8 +561,24 @@ impl SsmController {
             mean: [gap, 0.0, 0.0, 0.0],
             cov: [[0.0; 4]; 4],
         };
-        self.largest_safe(&[worst], &still, 0.0, &[0.0; NUM_JOINTS])
+        let over = self.cfg.speed_overshoot;
+        let cap = |s: f32| {
+            SpeedBounds::symmetric(&std::array::from_fn(|j| s * self.max_speed[j] + over[j]))
+        };
+        self.largest_safe(&[worst], &still, 0.0, &cap)
     }
+}
+
+/// The highest speed (rad/s) a joint now at `v` can reach within a look-ahead of `look`
+/// seconds, changing its speed by at most `a` rad/s², once the override arrives capped at
+/// `new` (rad/s, >= 0, `scale × max_speed`) but free while the previous override (cap `old`)
+/// holds, `hold` seconds, to go on toward `old` (not beyond it, nor beyond `v` if it already
+/// runs faster), and beyond all that by the servos' overshoot `over`:
+/// `min(v + a·look, over + max(new, min(v + a·hold, max(v, old))))`. Never below `v`. The
+/// lowest speed is `-reachable(-v, ..)`.
+fn reachable(v: f32, a: f32, (look, hold): (f32, f32), (new, old): (f32, f32), over: f32) -> f32 {
+    let held = (v + a * hold).min(v.max(old));
+    (v + a * look).min(over + new.max(held))
 }
 
 #[cfg(test)]
@@ -585,11 +696,18 @@ mod tests {
         let mut c = controller();
         let q = [0.0, -1.6, 0.5, 0.0, 0.0, 0.0];
         let at_rest = robot(q, [0.0; 6]);
-        c.reset();
-        let sure = c.decide(&at_rest, &person(1.8, 0.0, 0.0)).scale;
-        c.reset();
-        let unsure = c.decide(&at_rest, &person(1.8, 0.0, 0.2)).scale;
-        assert!(unsure < sure, "{unsure} vs {sure}");
+        // (A resting arm can only speed up so much by the next decision: the spread slows it
+        // where the person is close enough for that to matter.)
+        let mut slower = 0;
+        for x in [1.8f32, 1.5, 1.2, 1.0, 0.8] {
+            c.reset();
+            let sure = c.decide(&at_rest, &person(x, 0.0, 0.0)).scale;
+            c.reset();
+            let unsure = c.decide(&at_rest, &person(x, 0.0, 0.2)).scale;
+            assert!(unsure <= sure, "x {x}: {unsure} vs {sure}");
+            slower += (unsure < sure) as usize;
+        }
+        assert!(slower > 0);
         // Find the separation at which a stopped arm may just start: a little further out
         // and it starts; having started, it keeps moving a little closer in (hysteresis).
         c.reset();
@@ -599,5 +717,112 @@ mod tests {
         }
         let moving = c.decide(&at_rest, &person(x - 0.05, 0.0, 0.0));
         assert!(moving.scale > 0.0, "{moving:?}");
+    }
+    #[test]
+    fn the_reachable_speed_by_hand() {
+        // a 10 rad/s², look-ahead 0.04 s, hold 0.028 s, overshoot 0.4.
+        let r = |v, new, old| reachable(v, 10.0, (0.04, 0.028), (new, old), 0.4);
+        // At rest, cap 2: the acceleration binds, 10·0.04.
+        assert!((r(0.0, 2.0, 2.0) - 0.4).abs() < 1e-6);
+        // Cruising at 1 under cap 1 with a joint able to change speed at 100 rad/s²: the cap
+        // plus the overshoot, 1.4 (not 1 + 100·0.04).
+        let cruise = reachable(1.0, 100.0, (0.04, 0.028), (1.0, 1.0), 0.4);
+        assert!((cruise - 1.4).abs() < 1e-6, "{cruise}");
+        // At 1, a cut to 0 after a cap of 2: for the hold it may go on to 1 + 10·0.028 =
+        // 1.28, plus the overshoot 1.68; the acceleration binds first, 1 + 10·0.04.
+        assert!((r(1.0, 0.0, 2.0) - 1.4).abs() < 1e-6);
+        // The same at 100 rad/s²: the hold goes on to the old cap, min(3.8, 2) = 2, + 0.4.
+        let fast = reachable(1.0, 100.0, (0.04, 0.028), (0.0, 2.0), 0.4);
+        assert!((fast - 2.4).abs() < 1e-6, "{fast}");
+        // Already beyond both caps (braking after a cut): its speed now plus the overshoot.
+        let braking = reachable(2.0, 100.0, (0.04, 0.028), (0.5, 1.0), 0.4);
+        assert!((braking - 2.4).abs() < 1e-6, "{braking}");
+        // Moving away at -1.5, cap 2: the highest speed toward + is -1.5 + 0.4 = -1.1.
+        assert!((r(-1.5, 2.0, 2.0) + 1.1).abs() < 1e-6);
+        // Never below the speed now.
+        for v in [-3.0f32, -0.5, 0.0, 0.7, 3.0] {
+            for (new, old) in [(0.0, 0.0), (0.5, 2.0), (2.0, 0.5)] {
+                assert!(r(v, new, old) >= v);
+            }
+        }
+    }
+
+    #[test]
+    fn speed_bounds_from_a_measured_state_by_hand() {
+        let robot_cfg = RobotConfig::default();
+        let cfg = ControllerConfig {
+            accel_bound: [10.0; NUM_JOINTS],
+            speed_overshoot: [0.4; NUM_JOINTS],
+            ..ControllerConfig::default()
+        };
+        let c =
+            SsmController::new(&SsmConfig::default(), &cfg, &robot_cfg, &Room::default()).unwrap();
+        let cap = robot_cfg.max_speed;
+        // Joint speeds sampled 0.01 s before the readings: look-ahead 0.01 + T_r 0.04 = 0.05,
+        // hold 0.01 + 0.008 + 0.02 = 0.038.
+        let mut obs = robot([0.0; 6], [0.0, 1.0, -2.0, 0.0, 0.0, 0.0]);
+        obs.time = 1.0;
+        obs.joints_time = 0.99;
+        let b = c.speed_bounds(&obs, 1.0, 1.0);
+        // Base at rest: ±10·0.05.
+        assert!(
+            (b.hi[0] - 0.5).abs() < 1e-5 && (b.lo[0] + 0.5).abs() < 1e-5,
+            "{b:?}"
+        );
+        // Shoulder at 1 under a full cap (2.094): 1 ± 0.5.
+        assert!(
+            (b.hi[1] - 1.5).abs() < 1e-5 && (b.lo[1] - 0.5).abs() < 1e-5,
+            "{b:?}"
+        );
+        // Elbow at -2 with a cap of 3.14: -2 ± 0.5.
+        assert!(
+            (b.lo[2] + 2.5).abs() < 1e-5 && (b.hi[2] + 1.5).abs() < 1e-5,
+            "{b:?}"
+        );
+        // A cut to 0: the elbow may keep on to -(2 + 10·0.038) for the hold, plus the
+        // overshoot, -2.78; the acceleration binds first, -2.5.
+        let cut = c.speed_bounds(&obs, 1.0, 0.0);
+        assert!((cut.lo[2] + 2.5).abs() < 1e-5, "{cut:?}");
+        // The base at rest, held at 0 before and after: within the overshoot, ±0.4.
+        let held = c.speed_bounds(&obs, 0.0, 0.0);
+        assert!((held.hi[0] - 0.4).abs() < 1e-5, "{held:?}");
+        assert!((held.lo[0] + 0.4).abs() < 1e-5, "{held:?}");
+        // The cap bound: every joint at the cap plus 0.4 either way (or what it has slowed to).
+        let old = SsmController::new(
+            &SsmConfig::default(),
+            &ControllerConfig {
+                speed_bound: SpeedBound::Cap,
+                ..cfg
+            },
+            &robot_cfg,
+            &Room::default(),
+        )
+        .unwrap()
+        .speed_bounds(&obs, 1.0, 0.5);
+        for (j, (c, v)) in cap.iter().zip(obs.joint_velocities).enumerate() {
+            let m = (0.5 * c + 0.4).max(v.abs() - 10.0 * 0.002);
+            assert!(
+                (old.hi[j] - m).abs() < 1e-5 && (old.lo[j] + m).abs() < 1e-5,
+                "{old:?}"
+            );
+        }
+        // The new bound is the tighter one here: the base can reach 0.5, not 1.45.
+        let new = c.speed_bounds(&obs, 1.0, 0.5);
+        assert!(
+            new.hi[0] < old.hi[0] && new.lo[0] > old.lo[0],
+            "{new:?} vs {old:?}"
+        );
+    }
+
+    #[test]
+    fn bad_speed_bound_fields_are_named() {
+        let mut cfg = ControllerConfig::default();
+        cfg.accel_bound[3] = -1.0;
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains("controller.accel_bound[3]"), "{e}");
+        cfg.accel_bound[3] = f32::NAN;
+        assert!(cfg.validate().is_err());
+        assert!(toml::from_str::<ControllerConfig>("speed_bound = \"cap\"\n").is_ok());
+        assert!(toml::from_str::<ControllerConfig>("speed_bound = \"fast\"\n").is_err());
     }
 }

@@ -34,7 +34,7 @@ pub use calibration::{
     conformal_quantile,
 };
 pub use config::{DEFAULT_EPISODES, SafetyConfig};
-pub use controller::{ControllerConfig, Decision, Mode, Reason, Sight, SsmController};
+pub use controller::{ControllerConfig, Decision, Mode, Reason, Sight, SpeedBound, SsmController};
 pub use eyes::{EyesKind, SensingEyes, oracle_sight};
 pub use fault::{FaultKind, FaultRow, FaultsConfig, Injector};
 pub use log::{LOG_COLUMNS, write_log};

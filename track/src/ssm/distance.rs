@@ -6,7 +6,7 @@ use insideout_env::{Body, NUM_JOINTS};
 use serde::{Deserialize, Serialize};
 
 use super::config::SsmConfig;
-use super::separation::{Approach, ArmModel};
+use super::separation::{Approach, ArmModel, SpeedBounds};
 use super::stopping::Stop;
 use crate::estimate::Estimate;
 
@@ -129,6 +129,15 @@ impl SsmConfig {
         qd: &[f32; NUM_JOINTS],
         person: &Estimate,
     ) -> SsmTerms {
+        let (v_h, z_d) = self.person_terms(approach, person);
+        let stop = self.stopping.stop(qd, &approach.levers);
+        protective_distance(self, v_h, approach.robot_speed(qd), stop, z_d)
+    }
+
+    /// `v_h` and `Z_d` at `approach` for the estimate `person`: `Z_d` from the position
+    /// covariance along the line, `v_h` from `human_speed` (the tracked speed toward the arm
+    /// and its spread along the same line, where that source is chosen).
+    fn person_terms(&self, approach: &Approach, person: &Estimate) -> (f32, f32) {
         let cfg = self;
         let along = approach.along();
         let cov = person.position_cov();
@@ -143,8 +152,23 @@ impl SsmConfig {
         let v_h = cfg
             .human_speed
             .value(approach.separation, Some((toward, var.max(0.0).sqrt())));
-        let stop = cfg.stopping.stop(qd, &approach.levers);
-        protective_distance(cfg, v_h, approach.robot_speed(qd), stop, z_d)
+        (v_h, z_d)
+    }
+
+    /// [`SsmConfig::terms`] for joint speeds known only to lie inside `bounds`: the worst
+    /// case of each speed-dependent term, `v_r` from [`SpeedBounds::worst_approach`] and the
+    /// stop (`T_s`, `S_s`) from [`SpeedBounds::fastest`]. For `SpeedBounds::exact(qd)` it is
+    /// `terms(approach, qd, person)`; no speeds inside the bound give a larger `S_p`.
+    pub fn terms_within(
+        &self,
+        approach: &Approach,
+        bounds: &SpeedBounds,
+        person: &Estimate,
+    ) -> SsmTerms {
+        let (v_h, z_d) = self.person_terms(approach, person);
+        let stop = self.stopping.stop(&bounds.fastest(), &approach.levers);
+        let v_r = bounds.worst_approach(&approach.gains);
+        protective_distance(self, v_h, v_r, stop, z_d)
     }
 }
 

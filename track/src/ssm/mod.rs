@@ -22,5 +22,5 @@ mod stopping;
 
 pub use config::{HumanSpeed, PositionUncertainty, SpeedSource, SsmConfig, UncertaintyRegion};
 pub use distance::{Assessment, SsmTerms, assess, protective_distance};
-pub use separation::{Approach, ArmModel};
+pub use separation::{Approach, ArmModel, SpeedBounds};
 pub use stopping::{Levers, Stop, StoppingModel};

@@ -59,6 +59,57 @@ impl Approach {
     }
 }
 
+/// A bound on each joint's speed over a look-ahead (rad/s, base to wrist 3): joint `j` runs
+/// somewhere in `[lo[j], hi[j]]` the whole time. `S_p` for a bound takes its worst case per
+/// term: `v_r` from the end of each interval that moves the closest point toward the person
+/// ([`SpeedBounds::worst_approach`]), `S_s` from the faster end ([`SpeedBounds::fastest`]).
+/// An interval that excludes the speeds toward the person is what an arm known to move away
+/// (or to be unable to turn round within the look-ahead) earns.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SpeedBounds {
+    /// The lowest speed of each joint (rad/s), <= `hi`.
+    pub lo: [f32; NUM_JOINTS],
+    /// The highest speed of each joint (rad/s), >= `lo`.
+    pub hi: [f32; NUM_JOINTS],
+}
+
+impl SpeedBounds {
+    /// Exactly the speeds `qd` (rad/s): a one-point interval per joint.
+    pub fn exact(qd: &[f32; NUM_JOINTS]) -> Self {
+        SpeedBounds { lo: *qd, hi: *qd }
+    }
+
+    /// Any speed of magnitude up to `m[j]` (rad/s, >= 0), either way: the bound that knows
+    /// nothing of where the joint runs now.
+    pub fn symmetric(m: &[f32; NUM_JOINTS]) -> Self {
+        SpeedBounds {
+            lo: m.map(|v| -v),
+            hi: *m,
+        }
+    }
+
+    /// The largest `v_r` (m/s; negative when every joint can only move the point away) any
+    /// speeds inside the bound give at gains `gains` (m/rad, [`Approach::gains`]):
+    /// `Σ_j max(g_j lo_j, g_j hi_j)`, each joint at the end of its interval that moves the
+    /// point toward the person most (or away least).
+    pub fn worst_approach(&self, gains: &[f32; NUM_JOINTS]) -> f32 {
+        (0..NUM_JOINTS)
+            .map(|j| f32::max(gains[j] * self.lo[j], gains[j] * self.hi[j]))
+            .sum()
+    }
+
+    /// Each joint's largest speed magnitude inside the bound (rad/s): `max(|lo|, |hi|)`, what
+    /// `S_s` and `T_s` grow with whichever way the joint turns.
+    pub fn fastest(&self) -> [f32; NUM_JOINTS] {
+        std::array::from_fn(|j| self.lo[j].abs().max(self.hi[j].abs()))
+    }
+
+    /// Whether every joint speed of `qd` lies inside the bound, to `tol` rad/s.
+    pub fn contains(&self, qd: &[f32; NUM_JOINTS], tol: f32) -> bool {
+        (0..NUM_JOINTS).all(|j| qd[j] >= self.lo[j] - tol && qd[j] <= self.hi[j] + tol)
+    }
+}
+
 /// The arm as speed and separation monitoring sees it: the UR10's link capsules in their DH
 /// frames (the same the env measures its separation with).
 #[derive(Clone, Debug, PartialEq)]
@@ -425,5 +476,36 @@ mod tests {
                 }
             }
         }
+    }
+    #[test]
+    fn speed_bounds_worst_cases_by_hand() {
+        let b = SpeedBounds {
+            lo: [-0.5, 1.0, -2.0, 0.0, -1.0, 0.0],
+            hi: [0.5, 1.5, -1.0, 0.0, 3.0, 0.0],
+        };
+        // Gains 1, 2, 0.5, 9, -1, 0: joint 0 at +0.5 (0.5), joint 1 at 1.5 (3), joint 2 at -1
+        // (-0.5: moving away at least that), joint 3 still (0), joint 4 at -1 (1): 4.0.
+        let g = [1.0, 2.0, 0.5, 9.0, -1.0, 0.0];
+        assert!((b.worst_approach(&g) - 4.0).abs() < 1e-6);
+        assert_eq!(b.fastest(), [0.5, 1.5, 2.0, 0.0, 3.0, 0.0]);
+        // A symmetric bound: every joint at its magnitude toward the person, sum |g| m.
+        let m = [1.0, 0.5, 2.0, 0.0, 1.0, 4.0];
+        let s = SpeedBounds::symmetric(&m);
+        assert!((s.worst_approach(&g) - (1.0 + 1.0 + 1.0 + 0.0 + 1.0)).abs() < 1e-6);
+        assert_eq!(s.fastest(), m);
+        // An exact bound gives the approach speed itself.
+        let qd = [0.3, -0.2, 1.0, 0.0, 0.5, -1.0];
+        let ap = Approach {
+            gains: g,
+            ..ArmModel::from_robot(&RobotConfig::default()).closest_approach(
+                &Q,
+                [1.0, 0.0],
+                &Body::default(),
+            )
+        };
+        let e = SpeedBounds::exact(&qd);
+        assert!((e.worst_approach(&g) - ap.robot_speed(&qd)).abs() < 1e-6);
+        assert!(e.contains(&qd, 0.0) && b.contains(&[0.0, 1.2, -1.5, 0.0, 2.0, 0.0], 0.0));
+        assert!(!b.contains(&[0.0, 1.6, -1.5, 0.0, 2.0, 0.0], 0.05));
     }
 }
