@@ -14,12 +14,11 @@ const RESET_SEEDS: [u64; 8] = [3, 11, 27, 30, 41, 56, 62, 77];
 
 fn setup() -> (SafetyConfig, FaultsConfig) {
     let mut cfg = SafetyConfig::default();
-    // 24 s episodes, the fault from 5 s for 8 s (an onset where 4 of the 8 fault-free runs
-    // move; at 6 s, with the reachable speed bound, only 1 does).
+    // 24 s episodes, the fault from 6 s for 8 s.
     cfg.paper.env.episode.max_steps = 800;
     let faults = FaultsConfig {
         eyes: EyesKind::Pf,
-        onset: 5.0,
+        onset: 6.0,
         duration: 8.0,
         ..FaultsConfig::default()
     };

@@ -133,6 +133,9 @@ fn the_oracle_does_not_violate_where_its_servos_overshoot_the_cap() {
     let run = |bound: SpeedBound, overshoot: Option<[f32; 6]>| {
         let mut cfg = SafetyConfig::default();
         cfg.controller.speed_bound = bound;
+        if bound == SpeedBound::Reachable {
+            cfg.controller.speed_overshoot = [0.40, 0.25, 0.65, 0.75, 0.30, 0.20];
+        }
         if let Some(o) = overshoot {
             cfg.controller.speed_overshoot = o;
         }

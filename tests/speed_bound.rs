@@ -25,8 +25,11 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
     let mut cfg = EnvConfig::default();
     cfg.physics.sensor_period = SAMPLE;
     let ssm = SsmConfig::default();
-    let reach_cfg = ControllerConfig::default();
-    assert_eq!(reach_cfg.speed_bound, SpeedBound::Reachable);
+    let reach_cfg = ControllerConfig {
+        speed_bound: SpeedBound::Reachable,
+        speed_overshoot: [0.40, 0.25, 0.65, 0.75, 0.30, 0.20],
+        ..ControllerConfig::default()
+    };
     let cap_cfg = ControllerConfig {
         speed_bound: SpeedBound::Cap,
         ..reach_cfg

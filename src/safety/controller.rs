@@ -9,9 +9,9 @@
 //! a speed override `s` is *safe* when, at every link capsule, after closing for `T_r` at the
 //! person's `v_h` and the arm's worst approach speed under it, the capsule's separation still
 //! exceeds the worst `S_p` of joint speeds the arm can have under it
-//! ([`SsmController::speed_bounds`]: by default what it can reach from its measured joint
-//! speeds within the look-ahead, [`SpeedBound::Reachable`]; or every joint at `s × max_speed`
-//! plus its overshoot turned toward the person at that capsule, [`SpeedBound::Cap`]). The
+//! ([`SsmController::speed_bounds`]: by default every joint at `s × max_speed` plus its
+//! overshoot turned toward the person at that capsule, [`SpeedBound::Cap`]; or what it can
+//! reach from its measured joint speeds within the look-ahead, [`SpeedBound::Reachable`]). The
 //! controller commands the largest safe scale: full speed when 1 is safe, a reduced speed
 //! below that; a **protective stop** when even stopping from the arm's *current* joint
 //! speeds is not safe any more, or no scale above `min_scale` is; and it **resumes** (or
@@ -70,17 +70,22 @@ pub struct ControllerConfig {
     /// by the next decision (rad/s, >= 0, base to wrist 3): the servos' tracking error while
     /// the arm speeds up, and the old override's last moments before a new one arrives. A
     /// scale is judged at its cap plus this ([`SpeedBound::Reachable`]: and a joint already
-    /// beyond the caps at its speed now plus this). Default `[0.40, 0.25, 0.65, 0.75, 0.30,
+    /// beyond the caps at its speed now plus this). Default `[0.40, 0.25, 0.50, 0.70, 0.30,
     /// 0.20]`: the worst excess the dynamic arm showed in 40 oracle episodes (reset seeds
     /// 0–39, none a held-out episode), with the 8 ms override delay (0.35, 0.16, 0.45, 0.60,
-    /// 0.24, 0.14 rad/s) and without it (0.23, 0.20, 0.43, 0.69, 0.29, 0.17), rounded up;
-    /// the elbow's and wrist 1's raised from 0.50 and 0.70, which `tests/speed_bound.rs`'s
-    /// random overrides (a cut while the joint still accelerates) exceeded by 0.10 and 0.02
-    /// rad/s over the 40 ms look-ahead. Without it the oracle violated `S_p` where the wrist
-    /// overshot its cap by up to 0.69 rad/s.
+    /// 0.24, 0.14 rad/s) and without it (0.23, 0.20, 0.43, 0.69, 0.29, 0.17), rounded up.
+    /// Without it the oracle violated `S_p` where the wrist overshot its cap by up to 0.69
+    /// rad/s. [`SpeedBound::Reachable`] was measured sound (`tests/speed_bound.rs`) only with
+    /// the elbow's and wrist 1's raised to 0.65 and 0.75: random overrides (a cut while the
+    /// joint still accelerates) exceeded 0.50 and 0.70 by 0.10 and 0.02 rad/s over the 40 ms
+    /// look-ahead; set them with it.
     pub speed_overshoot: [f32; NUM_JOINTS],
     /// Which bound on the arm's joint speeds over the look-ahead a scale is judged at
-    /// ([`SpeedBound`]). Default [`SpeedBound::Reachable`].
+    /// ([`SpeedBound`]). Default [`SpeedBound::Cap`]: [`SpeedBound::Reachable`] keeps 0
+    /// violating frames and 0 contacts for every eyes on seeds 1, 2 and 9137 and raises the
+    /// productivity of all (the oracle's from 46.8 % to 62.4 % of the unsupervised arm's on
+    /// seed 1, `ray_pf`'s from 38.2 % to 52.4 %), but under `--faults` on seed 1 the dark
+    /// ring scored 1 violating frame (0 with the cap bound), so it is not yet the default.
     pub speed_bound: SpeedBound,
     /// The most each joint's actual speed can change per second (rad/s², >= the env's
     /// `robot.max_accel`, base to wrist 3), for [`SpeedBound::Reachable`]. The commanded
@@ -102,7 +107,8 @@ pub enum SpeedBound {
     /// Every joint at the scale's cap plus its overshoot (`scale × max_speed +
     /// speed_overshoot`, or the least it can have slowed to from its measured speed, if
     /// more), turning toward the person: sound whatever the arm does now, and the most
-    /// conservative.
+    /// conservative. Default.
+    #[default]
     Cap,
     /// What the arm can reach from its measured speeds `qd` (the [`Observation`]'s joint
     /// velocities, sampled at `joints_time`): within the look-ahead `t` (the sample's age plus
@@ -111,8 +117,7 @@ pub enum SpeedBound {
     /// speed_overshoot_j)` except while the previous override still holds (the age, the
     /// override's way to the arm and the stop model's delay): until then it may keep on
     /// toward the previous cap, by `a_j` times that time at most. `v_r` takes each joint at
-    /// the end of its interval that closes on the person, `S_s` the faster end. Default.
-    #[default]
+    /// the end of its interval that closes on the person, `S_s` the faster end.
     Reachable,
 }
 
@@ -135,8 +140,8 @@ impl Default for ControllerConfig {
             },
             resume_margin: 0.10,
             min_scale: 0.05,
-            speed_overshoot: [0.40, 0.25, 0.65, 0.75, 0.30, 0.20],
-            speed_bound: SpeedBound::Reachable,
+            speed_overshoot: [0.40, 0.25, 0.50, 0.70, 0.30, 0.20],
+            speed_bound: SpeedBound::Cap,
             accel_bound: [22.0, 19.0, 43.0, 56.0, 38.0, 32.0],
         }
     }
@@ -751,6 +756,7 @@ mod tests {
     fn speed_bounds_from_a_measured_state_by_hand() {
         let robot_cfg = RobotConfig::default();
         let cfg = ControllerConfig {
+            speed_bound: SpeedBound::Reachable,
             accel_bound: [10.0; NUM_JOINTS],
             speed_overshoot: [0.4; NUM_JOINTS],
             ..ControllerConfig::default()
