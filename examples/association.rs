@@ -1,6 +1,7 @@
-//! The twin's association against the truth labels on freshly generated episodes, for a sweep
-//! of foreground margins: how the default `twin.k_sigma` was chosen (on episodes of their own
-//! seed, never the paper's held-out ones). The floor ray (`sensors.floor_ray`) ranges the floor
+//! The twin's association against the truth labels on freshly generated episodes (their own
+//! seed, never the paper's held-out ones), for a sweep of foreground margins `twin.k_sigma`:
+//! what each margin keeps of the person and lets through of the background. (The default was
+//! chosen by the trackers' validation RMSE, see `TwinConfig::k_sigma`.) The floor ray (`sensors.floor_ray`) ranges the floor
 //! at its nearest point in each field, so a floor return is that range plus the sensor's noise
 //! and the margin trades the two confusions as the noise's tail does.
 //!

@@ -49,8 +49,12 @@ use crate::validate::{check_finite, check_range};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TwinConfig {
-    /// Foreground margin in the reading's reported range sigmas. Default 3.5 (chosen on
-    /// episodes of their own seed: `examples/association.rs`).
+    /// Foreground margin in the reading's reported range sigmas. Default 4.5: of 3.5, 4.0 and
+    /// 4.5, the margin with the lowest validation RMSE of the paper's filter (`paper
+    /// --validation`: 0.1080, 0.1061, 0.1044 m; the ray filter 0.0829, 0.0820, 0.0821 m). A
+    /// floor return is its nearest range in the cone plus noise (the floor ray), so a lower
+    /// margin keeps more of the person's feet and lets more of the floor's noise tail through
+    /// as the person (`examples/association.rs` sweeps it).
     pub k_sigma: f32,
     /// Foreground margin added to `k_sigma` sigmas (m). Default 0.
     pub margin: f32,
@@ -64,7 +68,7 @@ pub struct TwinConfig {
 impl Default for TwinConfig {
     fn default() -> Self {
         TwinConfig {
-            k_sigma: 3.5,
+            k_sigma: 4.5,
             margin: 0.0,
             arm_margin: 0.03,
             cell: CellMap::default(),

@@ -31,6 +31,14 @@ pub struct CircleFitConfig {
     /// scatter off the circle and an unregularised fit is worse than its start. Chosen on the
     /// validation split (`cargo run --release -p insideout-learn --example fit_sweep`).
     pub prior_weight: f32,
+    /// How far apart (m, on the floor) two of the returns classed as the person may lie and
+    /// still be one person: when most of a frame's returns group within this distance of one
+    /// of them, the others are left out ([`floor_hits`]). `inf` keeps every return. Default
+    /// 1.0: a body's width (0.5 m at the prior's broadest) plus the spread of centre-ray
+    /// points across a 25° cone at the person's range. Why: the twin classes a floor return
+    /// whose noise lands beyond its margin as the person (224 readings of the paper run's
+    /// held-out 1.44 M), and one such point metres away drags the fit off the person.
+    pub group_radius: f32,
 }
 
 impl Default for CircleFitConfig {
@@ -39,6 +47,7 @@ impl Default for CircleFitConfig {
             body: Body::default(),
             iterations: 20,
             prior_weight: 10.0,
+            group_radius: 1.0,
         }
     }
 }
@@ -71,6 +80,13 @@ impl CircleFitConfig {
                 "must be non-negative",
             ));
         }
+        if self.group_radius.is_nan() || self.group_radius <= 0.0 {
+            return Err(LearnError::config(
+                "circle_fit.group_radius",
+                self.group_radius,
+                "must be > 0 (m; inf keeps every return)",
+            ));
+        }
         Ok(())
     }
 }
@@ -85,9 +101,14 @@ pub struct FloorHit {
     pub radius: f32,
     /// Horizontal part of the ray's unit direction (not normalised; zero for a vertical ray).
     pub direction: [f32; 2],
+    /// The reading it came from (index into the observation's readings).
+    pub reading: usize,
 }
 
-/// The hits of `obs` that `labels` (one per reading) class as the person, floor-projected.
+/// The hits of `obs` that `labels` (one per reading) class as the person, floor-projected, in
+/// reading order; of those, only the frame's one group when its other hits lie apart from it
+/// (`cfg.group_radius`): the hit with the most others within the radius, where no hit outside
+/// its reach has as many, keeps those within the radius of it, and the rest are left out.
 pub fn floor_hits(
     obs: &Observation,
     labels: &[Label],
@@ -99,13 +120,42 @@ pub fn floor_hits(
         obs.readings
             .iter()
             .zip(labels)
-            .filter(|(_, l)| **l == Label::Human)
-            .map(|(r, _)| FloorHit {
+            .enumerate()
+            .filter(|(_, (_, l))| **l == Label::Human)
+            .map(|(i, (r, _))| FloorHit {
                 point: [r.point[0], r.point[1]],
                 radius: cfg.body.radius_at(r.point[2]),
                 direction: [r.direction[0], r.direction[1]],
+                reading: i,
             }),
     );
+    keep_group(out, cfg.group_radius);
+}
+
+/// Leaves in `hits` the group of [`floor_hits`]: unchanged when every hit is within `radius`
+/// of the best-connected one, or another hit out of its reach is as well connected.
+fn keep_group(hits: &mut Vec<FloorHit>, radius: f32) {
+    let n = hits.len();
+    if n < 3 || !radius.is_finite() {
+        return;
+    }
+    let r2 = radius * radius;
+    let near = |a: &FloorHit, b: &FloorHit| {
+        (a.point[0] - b.point[0]).powi(2) + (a.point[1] - b.point[1]).powi(2) <= r2
+    };
+    let degree = |i: usize| hits.iter().filter(|h| near(&hits[i], h)).count();
+    let (mut seed, mut best) = (0, 0);
+    for i in 0..n {
+        let d = degree(i);
+        if d > best {
+            (seed, best) = (i, d);
+        }
+    }
+    if best == n || (0..n).any(|j| !near(&hits[seed], &hits[j]) && degree(j) == best) {
+        return;
+    }
+    let centre = hits[seed];
+    hits.retain(|h| near(&centre, h));
 }
 
 /// The mean hit point pushed out by the body radius along the mean horizontal ray direction;
@@ -231,6 +281,7 @@ mod tests {
                     point: p,
                     radius: 0.2,
                     direction: [dx / l, dy / l],
+                    reading: 0,
                 }
             })
             .collect()
@@ -298,6 +349,7 @@ mod tests {
             point: [0.5, 0.5],
             radius: 0.2,
             direction: [0.0, 0.0],
+            reading: 0,
         };
         let p = pushed_out(&[h, h]).unwrap();
         assert_eq!(p, [0.5, 0.5]);
@@ -316,6 +368,7 @@ mod tests {
             point: [x, 0.5],
             radius: 0.2,
             direction: [0.0, 1.0],
+            reading: 0,
         };
         let hits = [hit(0.4), hit(0.6)];
         let start = pushed_out(&hits).unwrap();
@@ -556,6 +609,7 @@ mod tests {
                     point: [c[0] + 0.2 * a.cos(), c[1] + 0.2 * a.sin()],
                     radius: 0.2,
                     direction: [-a.cos(), -a.sin()],
+                    reading: 0,
                 }
             })
             .collect();
@@ -605,6 +659,7 @@ mod tests {
                     point: p,
                     radius: r,
                     direction: [p[0] / n, p[1] / n],
+                    reading: 0,
                 }
             })
             .collect();
@@ -641,6 +696,20 @@ mod tests {
             (with(20, -0.1), "circle_fit.prior_weight"),
             (with(20, f32::NAN), "circle_fit.prior_weight"),
             (with(20, f32::INFINITY), "circle_fit.prior_weight"),
+            (
+                CircleFitConfig {
+                    group_radius: 0.0,
+                    ..ok
+                },
+                "circle_fit.group_radius",
+            ),
+            (
+                CircleFitConfig {
+                    group_radius: f32::NAN,
+                    ..ok
+                },
+                "circle_fit.group_radius",
+            ),
         ] {
             let e = bad.validate().unwrap_err().to_string();
             assert!(e.contains(field), "{bad:?}: {e}");
@@ -676,6 +745,7 @@ mod tests {
             point: [9.0, 9.0],
             radius: 9.0,
             direction: [9.0, 9.0],
+            reading: 0,
         }];
         floor_hits(&obs, &labels, &CircleFitConfig::default(), &mut hits);
         assert_eq!(hits.len(), 2, "{hits:?}");
@@ -692,6 +762,44 @@ mod tests {
     }
 
     #[test]
+    fn a_return_apart_from_the_frames_group_is_left_out_unless_groups_tie() {
+        let hit = |x: f32, y: f32, reading: usize| FloorHit {
+            point: [x, y],
+            radius: 0.2,
+            direction: [1.0, 0.0],
+            reading,
+        };
+        let kept = |hits: &[FloorHit], radius: f32| {
+            let mut h = hits.to_vec();
+            keep_group(&mut h, radius);
+            h.iter().map(|h| h.reading).collect::<Vec<_>>()
+        };
+        // Three returns within 0.4 m of one another and one 2 m away: the stray goes.
+        let frame = [
+            hit(1.0, 0.0, 3),
+            hit(1.2, 0.2, 7),
+            hit(3.0, 0.0, 9),
+            hit(1.1, -0.2, 20),
+        ];
+        assert_eq!(kept(&frame, 1.0), vec![3, 7, 20]);
+        // Within the radius of the group's best-connected return, it stays.
+        assert_eq!(kept(&frame, 2.0), vec![3, 7, 9, 20]);
+        assert_eq!(kept(&frame, f32::INFINITY), vec![3, 7, 9, 20]);
+        // Two returns apart, or two groups as large as each other: nothing to choose by.
+        assert_eq!(kept(&frame[..2], 0.1), vec![3, 7]);
+        let two = [
+            hit(1.0, 0.0, 0),
+            hit(1.1, 0.0, 1),
+            hit(-1.0, 0.0, 2),
+            hit(-1.1, 0.0, 3),
+        ];
+        assert_eq!(kept(&two, 1.0), vec![0, 1, 2, 3]);
+        // A chain: the middle return reaches both ends, the ends not each other: all kept.
+        let chain = [hit(0.0, 0.0, 0), hit(0.9, 0.0, 1), hit(1.8, 0.0, 2)];
+        assert_eq!(kept(&chain, 1.0), vec![0, 1, 2]);
+    }
+
+    #[test]
     fn pushed_out_moves_the_mean_point_one_radius_along_the_mean_direction() {
         // Directions (1, 0) and (0, 1): their mean (0.5, 0.5) has norm 0.707, and the push is
         // along its unit vector.
@@ -699,6 +807,7 @@ mod tests {
             point,
             radius: 0.2,
             direction,
+            reading: 0,
         };
         let p = pushed_out(&[hit([1.0, 0.0], [1.0, 0.0]), hit([0.0, 1.0], [0.0, 1.0])]).unwrap();
         let want = 0.5 + 0.2 * std::f32::consts::FRAC_1_SQRT_2;

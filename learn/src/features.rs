@@ -163,26 +163,29 @@ impl FeatureSpec {
     }
 
     /// The readings of `obs` that fill the slots, in slot order (`None`: an empty slot). One
-    /// per reading when `slots` is 0 (a non-human reading's slot is empty); else the human
-    /// returns nearest `centre` on the floor, `slots` at most.
+    /// per reading when `slots` is 0 (a reading not among `hits`, the person's returns kept by
+    /// [`floor_hits`], leaves its slot empty); else the kept returns nearest `centre` on the
+    /// floor, `slots` at most.
     fn slot_readings(
         &self,
         obs: &Observation,
-        labels: &[Label],
+        hits: &[FloorHit],
         centre: [f32; 2],
         out: &mut Vec<Option<usize>>,
     ) {
         out.clear();
-        let person = |i: usize| labels[i] == Label::Human;
         if self.slots == 0 || self.layout == Layout::Paper {
-            out.extend((0..obs.readings.len()).map(|i| person(i).then_some(i)));
+            out.resize(obs.readings.len(), None);
+            for h in hits {
+                out[h.reading] = Some(h.reading);
+            }
             return;
         }
         let d2 = |i: usize| {
             let p = obs.readings[i].point;
             (p[0] - centre[0]).powi(2) + (p[1] - centre[1]).powi(2)
         };
-        out.extend((0..obs.readings.len()).filter(|&i| person(i)).map(Some));
+        out.extend(hits.iter().map(|h| Some(h.reading)));
         out.sort_by(|a, b| {
             let (a, b) = (a.unwrap_or(0), b.unwrap_or(0));
             d2(a).total_cmp(&d2(b)).then(a.cmp(&b))
@@ -230,11 +233,11 @@ impl FeatureSpec {
             _ => start,
         };
         let mut slots = Vec::new();
-        self.slot_readings(obs, labels, fit, &mut slots);
+        self.slot_readings(obs, hits, fit, &mut slots);
         let slot = |k: &Option<usize>| k.map(|i| &obs.readings[i]);
         match self.layout {
-            Layout::Paper => out.extend(obs.readings.iter().zip(labels).map(|(r, l)| {
-                if *l == Label::Human {
+            Layout::Paper => out.extend((slots.iter().zip(&obs.readings)).map(|(k, r)| {
+                if k.is_some() {
                     r.distance
                 } else {
                     self.max_range
@@ -517,7 +520,11 @@ mod tests {
         let mut env = EnvConfig::default();
         env.sensors.kind = insideout_env::SensorKind::Multizone;
         env.sensors.sensors_per_ring = 2;
-        let fit = CircleFitConfig::default();
+        // Every return kept, however far apart (the default leaves out a stray, below).
+        let fit = CircleFitConfig {
+            group_radius: f32::INFINITY,
+            ..CircleFitConfig::default()
+        };
         let spec = FeatureSpec::new(Layout::Residual, false, &env.sensors, fit);
         assert_eq!(spec.sensors, 3 * 2 * 64);
         assert_eq!(spec.slots, MAX_SLOTS);
@@ -546,6 +553,21 @@ mod tests {
             "{:?}",
             &out[..18]
         );
+        // With the default grouping the return 3 m from the other two is a stray: two slots.
+        let grouped = FeatureSpec::new(
+            Layout::Residual,
+            false,
+            &env.sensors,
+            CircleFitConfig::default(),
+        );
+        out.clear();
+        grouped.extract(&o, &labels, &mut out, &mut hits).unwrap();
+        let valid = out
+            .chunks(6)
+            .take(MAX_SLOTS)
+            .filter(|c| c[5] == 1.0)
+            .count();
+        assert_eq!(valid, 2);
         // The default 48 readings keep one slot per reading.
         let d = FeatureSpec::new(Layout::Residual, true, &EnvConfig::default().sensors, fit);
         assert_eq!((d.slots, d.slot_count()), (0, 48));

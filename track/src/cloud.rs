@@ -307,6 +307,14 @@ impl Cloud {
         }
     }
 
+    /// Undoes a weighing whose measurement was set aside: the log-weights again those of the
+    /// weights (which only [`Cloud::normalise`] changes).
+    pub fn unweigh(&mut self) {
+        for (l, w) in self.logw.iter_mut().zip(&self.w) {
+            *l = w.ln();
+        }
+    }
+
     /// Turns log-weights into weights shifted by `logw_max` and, in the same pass, takes the
     /// weighted moments (the estimate is read before any resampling, which would only add
     /// noise to it). Returns the effective sample size `1 / sum(w_n^2)` of the normalised

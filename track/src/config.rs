@@ -102,6 +102,19 @@ pub struct GateConfig {
     /// filter loses lock after long gaps.
     #[serde(with = "crate::serde_opt")]
     pub reinit_sigmas: Option<f32>,
+    /// A locked filter re-initialises only when a second measurement confirms the first that
+    /// failed the gate: the next one to fail it, within `confirm_window` seconds, placing the
+    /// person within this distance (m) of the first; the unconfirmed one is set aside as
+    /// rejected. `None` (`"none"`): at the first failure. Default `Some(0.5)`: a background
+    /// return the association took for the person (one reading, one frame: the floor's noise
+    /// tail) restarted the filter metres from the person, and it coasted there through the
+    /// gap after (`pf` 1.14 m on the paper run's gap ≤ 1 s frames, against 0.51 m without such
+    /// returns), while a person really found elsewhere is seen again in the next frames.
+    #[serde(with = "crate::serde_opt")]
+    pub confirm_radius: Option<f32>,
+    /// How long a measurement that failed the gate waits for its confirmation (s), > 0.
+    /// Default 0.25 (8 frames at the paper's 30 ms).
+    pub confirm_window: f32,
     /// Measurements (a detection, or a human return's floor point) farther than this outside
     /// the room's square are rejected (m), >= 0. Default 0.5.
     pub reject_margin: f32,
@@ -111,6 +124,8 @@ impl Default for GateConfig {
     fn default() -> Self {
         GateConfig {
             reinit_sigmas: Some(5.0),
+            confirm_radius: Some(0.5),
+            confirm_window: 0.25,
             reject_margin: 0.5,
         }
     }
@@ -122,6 +137,10 @@ impl GateConfig {
         if let Some(g) = self.reinit_sigmas {
             check_positive(path(prefix, "reinit_sigmas"), g, false)?;
         }
+        if let Some(r) = self.confirm_radius {
+            check_positive(path(prefix, "confirm_radius"), r, false)?;
+        }
+        check_positive(path(prefix, "confirm_window"), self.confirm_window, false)?;
         check_positive(path(prefix, "reject_margin"), self.reject_margin, true)
     }
 
@@ -187,6 +206,24 @@ mod tests {
             gate.validate("gate").unwrap_err().field(),
             Some("gate.reinit_sigmas")
         );
+        for (gate, field) in [
+            (
+                GateConfig {
+                    confirm_radius: Some(-0.2),
+                    ..GateConfig::default()
+                },
+                "gate.confirm_radius",
+            ),
+            (
+                GateConfig {
+                    confirm_window: 0.0,
+                    ..GateConfig::default()
+                },
+                "gate.confirm_window",
+            ),
+        ] {
+            assert_eq!(gate.validate("gate").unwrap_err().field(), Some(field));
+        }
         let gate = GateConfig {
             reject_margin: -0.1,
             ..GateConfig::default()

@@ -10,6 +10,7 @@ use crate::config::{GateConfig, InitConfig};
 use crate::error::TrackError;
 use crate::estimate::Estimate;
 use crate::motion::ConstantVelocity;
+use crate::relock::Relock;
 use crate::room::validate_room;
 use crate::tracker::{FrameInput, Tracker, check_dt};
 use crate::update::{FilterStats, Update};
@@ -83,6 +84,7 @@ pub struct KalmanFilter {
     x: [f64; 4],
     p: M4,
     locked: bool,
+    relock: Relock,
     stats: FilterStats,
 }
 
@@ -100,6 +102,7 @@ impl KalmanFilter {
             x: [0.0; 4],
             p: [[0.0; 4]; 4],
             locked: false,
+            relock: Relock::default(),
             stats: FilterStats::default(),
         };
         kf.reset(0);
@@ -243,6 +246,7 @@ impl Tracker for KalmanFilter {
     fn step(&mut self, frame: &FrameInput<'_>) -> Result<Update, TrackError> {
         check_dt(frame.dt)?;
         let dt = frame.dt;
+        self.relock.tick(dt);
         let u = match frame.detection {
             Some(z) if !self.cfg.gate.accepts(&self.room, z) => {
                 self.predict(dt);
@@ -259,10 +263,13 @@ impl Tracker for KalmanFilter {
             Some(z) => {
                 self.predict(dt);
                 if self.correct(z) {
+                    self.relock.clear();
                     Update::Corrected { resampled: false }
-                } else {
+                } else if self.relock.confirms(&self.cfg.gate, z) {
                     self.reinit(z);
                     Update::Reinitialised
+                } else {
+                    Update::Rejected
                 }
             }
         };
@@ -284,6 +291,7 @@ impl Tracker for KalmanFilter {
         let vv = (self.cfg.init.vel_sigma as f64).powi(2);
         self.p = diag([vp, vp, vv, vv]);
         self.locked = false;
+        self.relock = Relock::default();
         self.stats = FilterStats::default();
     }
 
@@ -355,6 +363,30 @@ mod tests {
             ];
         }
         (p, k)
+    }
+
+    #[test]
+    fn a_far_detection_restarts_the_filter_only_once_a_second_confirms_it() {
+        let mut kf = KalmanFilter::new(KfConfig::default(), Room::default()).unwrap();
+        let frame = |z| FrameInput::detection(0.03, Some(z));
+        for _ in 0..20 {
+            kf.step(&frame([1.0, 1.0])).unwrap();
+        }
+        // A lone detection 2.5 m away fails the innovation gate and is set aside.
+        assert_eq!(kf.step(&frame([-1.5, 1.0])).unwrap(), Update::Rejected);
+        assert!((kf.estimate().mean[0] - 1.0).abs() < 0.01);
+        // The track goes on; then two in a row near one another restart it there.
+        assert!(matches!(
+            kf.step(&frame([1.0, 1.0])).unwrap(),
+            Update::Corrected { .. }
+        ));
+        assert_eq!(kf.step(&frame([-1.5, 1.0])).unwrap(), Update::Rejected);
+        assert_eq!(
+            kf.step(&frame([-1.45, 1.0])).unwrap(),
+            Update::Reinitialised
+        );
+        assert!((kf.estimate().mean[0] + 1.45).abs() < 1e-6);
+        assert_eq!(kf.stats().rejected, 2);
     }
 
     #[test]

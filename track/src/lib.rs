@@ -80,6 +80,7 @@ mod normal;
 mod particle_filter;
 mod ray_filter;
 mod ray_model;
+mod relock;
 mod resampling;
 mod room;
 mod serde_opt;

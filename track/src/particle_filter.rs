@@ -84,6 +84,9 @@ impl SirConfig for PfConfig {
     fn motion(&self) -> &MotionModel {
         &self.motion
     }
+    fn gate(&self) -> &GateConfig {
+        &self.gate
+    }
     fn validate(&self) -> Result<(), TrackError> {
         PfConfig::validate(self)
     }
@@ -272,7 +275,7 @@ mod tests {
     }
 
     #[test]
-    fn gate_reinitialises_at_a_far_detection_and_only_then() {
+    fn gate_reinitialises_at_a_far_detection_once_confirmed_and_only_then() {
         let mut pf = ParticleFilter::new(PfConfig::default(), Room::default(), 2).unwrap();
         assert_eq!(
             pf.step(&frame(Some([1.0, 1.0]))).unwrap(),
@@ -283,25 +286,46 @@ mod tests {
             pf.step(&frame(Some([1.3, 1.0]))).unwrap(),
             Update::Corrected { .. }
         ));
-        // 3 m away: beyond 5 σ (0.75 m) of every particle.
+        let before = pf.estimate();
+        // 3 m away: beyond 5 σ (0.75 m) of every particle. Alone, it is set aside and the
+        // estimate is the prediction (a lone stray return must not move the track)...
         assert_eq!(
             pf.step(&frame(Some([-1.5, -1.0]))).unwrap(),
+            Update::Rejected
+        );
+        let e = pf.estimate();
+        assert!(
+            (e.mean[0] - before.mean[0]).abs() < 0.1 && (e.mean[1] - before.mean[1]).abs() < 0.1,
+            "{e:?} moved from {before:?}"
+        );
+        // ... and a second one near it confirms it.
+        assert_eq!(
+            pf.step(&frame(Some([-1.45, -1.0]))).unwrap(),
             Update::Reinitialised
         );
         let e = pf.estimate();
         assert!(
-            (e.mean[0] + 1.5).abs() < 0.05 && (e.mean[1] + 1.0).abs() < 0.05,
+            (e.mean[0] + 1.45).abs() < 0.05 && (e.mean[1] + 1.0).abs() < 0.05,
             "{e:?}"
         );
         assert_eq!(pf.stats().reinitialised, 2);
+        assert_eq!(pf.stats().rejected, 1);
         assert_eq!(pf.stats().corrected, 1);
         // 2 m away along y alone (x where the cloud is): the gate statistic is the full
         // squared distance, not one axis's share of it.
+        for want in [Update::Rejected, Update::Reinitialised] {
+            assert_eq!(pf.step(&frame(Some([-1.45, 1.0]))).unwrap(), want);
+        }
+        assert_eq!(pf.stats().reinitialised, 3);
+        // Without confirmation: at the first far detection.
+        let mut cfg = PfConfig::default();
+        cfg.gate.confirm_radius = None;
+        let mut pf = ParticleFilter::new(cfg, Room::default(), 2).unwrap();
+        pf.step(&frame(Some([1.0, 1.0]))).unwrap();
         assert_eq!(
-            pf.step(&frame(Some([-1.5, 1.0]))).unwrap(),
+            pf.step(&frame(Some([-1.5, -1.0]))).unwrap(),
             Update::Reinitialised
         );
-        assert_eq!(pf.stats().reinitialised, 3);
     }
 
     #[test]

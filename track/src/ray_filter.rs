@@ -125,6 +125,9 @@ impl SirConfig for RayPfConfig {
     fn motion(&self) -> &MotionModel {
         &self.motion
     }
+    fn gate(&self) -> &GateConfig {
+        &self.gate
+    }
     fn validate(&self) -> Result<(), TrackError> {
         RayPfConfig::validate(self)
     }

@@ -18,11 +18,12 @@ use rand::{Rng, SeedableRng};
 
 use crate::chunk::stage_seed;
 use crate::cloud::{Cloud, Particles, RadiusPrior};
-use crate::config::{CloudConfig, InitConfig};
+use crate::config::{CloudConfig, GateConfig, InitConfig};
 use crate::error::TrackError;
 use crate::estimate::Estimate;
 use crate::likelihood::Likelihood;
 use crate::motion::MotionModel;
+use crate::relock::Relock;
 use crate::room::validate_room;
 use crate::tracker::{FrameInput, Tracker, check_dt};
 use crate::update::{FilterStats, Update};
@@ -35,6 +36,8 @@ pub trait SirConfig {
     fn init(&self) -> &InitConfig;
     /// How particles move.
     fn motion(&self) -> &MotionModel;
+    /// When a measurement restarts the filter.
+    fn gate(&self) -> &GateConfig;
     /// Checks the whole config; the error names the dotted field.
     fn validate(&self) -> Result<(), TrackError>;
 }
@@ -113,6 +116,7 @@ pub struct SirFilter<M: MeasurementModel> {
     cloud: Cloud,
     est: Estimate,
     locked: bool,
+    relock: Relock,
     stats: FilterStats,
     rng: SmallRng,
 }
@@ -136,6 +140,7 @@ impl<M: MeasurementModel> SirFilter<M> {
                 cov: [[0.0; 4]; 4],
             },
             locked: false,
+            relock: Relock::default(),
             stats: FilterStats::default(),
             rng: SmallRng::seed_from_u64(seed),
         };
@@ -253,6 +258,7 @@ impl<M: MeasurementModel> Tracker for SirFilter<M> {
         let evidence = self.model.evidence(frame, &room)?;
         let seed = self.rng.next_u64();
         let dt = frame.dt;
+        self.relock.tick(dt);
         let w = match evidence {
             Evidence::Nothing => {
                 let est = self.predict(dt, seed);
@@ -281,9 +287,19 @@ impl<M: MeasurementModel> Tracker for SirFilter<M> {
             self.cloud.normalise(res.logw_max)
         };
         let Some((ess, est)) = normalised else {
+            // A locked filter's gate failure waits for its confirmation: until then the
+            // measurement is set aside and the cloud stays as predicted.
+            if gate_failed
+                && let Some(at) = w.anchor
+                && !self.relock.confirms(self.model.config().gate(), at)
+            {
+                self.cloud.unweigh();
+                return Ok(self.finish(Update::Rejected, seed, None));
+            }
             self.restart(&w, seed)?;
             return Ok(self.finish(Update::Reinitialised, seed, None));
         };
+        self.relock.clear();
         let cloud_cfg = *self.model.config().cloud();
         let resampled = ess < cloud_cfg.ess_threshold * self.cloud.len() as f32;
         if resampled {
@@ -304,6 +320,7 @@ impl<M: MeasurementModel> Tracker for SirFilter<M> {
         self.cloud.init_uniform(vel, self.rng.next_u64());
         self.est = self.cloud.estimate();
         self.locked = false;
+        self.relock = Relock::default();
         self.stats = FilterStats::default();
     }
 

@@ -147,9 +147,15 @@ fn measurement_at_infinity_or_far_outside_is_rejected() {
         assert_eq!(pf.step(&det(Some(z))).unwrap(), Update::Rejected, "{z:?}");
         assert_eq!(kf.step(&det(Some(z))).unwrap(), Update::Rejected, "{z:?}");
     }
-    // 0.4 m outside the square is within the 0.5 m margin: accepted (a detector may err).
-    assert_ne!(pf.step(&det(Some([2.4, 0.0]))).unwrap(), Update::Rejected);
-    assert_eq!(pf.stats().rejected, 4);
+    // 0.4 m outside the square is within the 0.5 m margin: accepted (a detector may err),
+    // once a second detection confirms the jump from the track at (1, 1) (the first one is
+    // set aside by the gate's confirmation, `gate.confirm_radius`).
+    assert_eq!(pf.step(&det(Some([2.4, 0.0]))).unwrap(), Update::Rejected);
+    assert_eq!(
+        pf.step(&det(Some([2.4, 0.0]))).unwrap(),
+        Update::Reinitialised
+    );
+    assert_eq!(pf.stats().rejected, 5);
     assert_eq!(kf.stats().rejected, 4);
     let e = kf.estimate();
     assert!(e.is_finite() && (e.mean[0] - 1.0).abs() < 0.1, "{e:?}");

@@ -202,9 +202,10 @@ fn the_ray_filters_motion_and_init_configs_reach_it() {
 fn a_jump_the_cloud_cannot_explain_re_initialises_the_ray_filter() {
     // Locked at (1, 0.3), the person is next seen at (-1.2, -0.8), 2.5 m away: the gate
     // (`gate.reinit_sigmas`, scaled by the frame's human returns) finds no particle that
-    // explains the returns and restarts the cloud around them, so the next estimate is
-    // already near the new place (measured 0.015 m). Without the gate the cloud would have
-    // to crawl there: with `reinit_sigmas` unset it is still 2.47 m off.
+    // explains the returns, sets the first frame aside and restarts the cloud around them
+    // when the second confirms it (`gate.confirm_radius`), so the estimate after it is
+    // already near the new place (measured 0.011 m). Without the gate the cloud would have
+    // to crawl there: with `reinit_sigmas` unset it is still 2.48 m off after two frames.
     let run = |gated: bool| {
         let mut cfg = RayPfConfig::default();
         if !gated {
@@ -212,13 +213,14 @@ fn a_jump_the_cloud_cannot_explain_re_initialises_the_ray_filter() {
         }
         let mut f = locked_at_rest(cfg);
         let readings = ring_readings([0.0, 0.0], 1.0, -1.2, -0.8);
-        let update = f.step(&readings.input(DT)).unwrap();
+        let first = f.step(&readings.input(DT)).unwrap();
+        let second = f.step(&readings.input(DT)).unwrap();
         let p = f.estimate().position();
-        (update, (p[0] + 1.2).hypot(p[1] + 0.8))
+        ([first, second], (p[0] + 1.2).hypot(p[1] + 0.8))
     };
-    let (update, gated) = run(true);
+    let (updates, gated) = run(true);
     let (_, ungated) = run(false);
-    assert_eq!(update, Update::Reinitialised);
+    assert_eq!(updates, [Update::Rejected, Update::Reinitialised]);
     assert!(gated < 0.15, "gated: {gated} m off after the jump");
     assert!(ungated > 0.5, "ungated: {ungated} m off after the jump");
 }
@@ -257,8 +259,9 @@ fn the_gate_fires_where_the_returns_sit_past_reinit_sigmas_on_average() {
     // or radius explains every return coming `k` range sigmas short: the best particle's
     // returns sit about `k` sigmas off. The gate (`gate.reinit_sigmas` = 5, on the mean
     // squared deviation of the frame's human returns) must let k = 3 through and restart the
-    // cloud at k = 7, whatever the number of returns. Measured with 6 human returns: 0
-    // restarts in 20 frames at k = 3, 6 at k = 4.5, 20 at k = 5.5 and at k = 7.
+    // cloud at k = 7, whatever the number of returns. Counted: the frames that fail the gate
+    // (set aside, or restarting the cloud once a second confirms them). Measured with 6
+    // human returns: 0 in 20 frames at k = 3, 20 at k = 7.
     let radius = 0.25;
     let person = [1.0, 0.3];
     let frame = |short: f32| {
@@ -282,7 +285,10 @@ fn the_gate_fires_where_the_returns_sit_past_reinit_sigmas_on_average() {
         let off = frame(k * sigma);
         let humans = off.humans();
         let n = (0..20)
-            .filter(|_| f.step(&off.input(DT)).unwrap() == Update::Reinitialised)
+            .filter(|_| {
+                let u = f.step(&off.input(DT)).unwrap();
+                matches!(u, Update::Reinitialised | Update::Rejected)
+            })
             .count();
         (humans, n)
     };
