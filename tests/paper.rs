@@ -126,28 +126,28 @@ fn small_paper_run_matches_its_recorded_numbers() {
         j["nn_rmse_returns_6_plus"].as_f64().map(|x| x as f32),
         Some(r.best.by_returns[5].rmse)
     );
-    // Recorded on 2026-12-22 with `cargo test --release --test paper -- --nocapture` (this
+    // Recorded on 2026-12-25 with `cargo test --release --test paper -- --nocapture` (this
     // run, seed 3, on the paper's default kinematic arm, every estimator on the robot twin's
-    // classes; the JSON is printed above the assertions). Every figure of the README's
+    // classes, with the floor ray; the JSON is printed above the assertions). Every figure of the README's
     // tables: each tracker on the three frame sets, every detector row, the association.
     for (key, recorded) in [
-        ("nn_rmse", 0.1227),
-        ("pf_rmse", 0.1325),
-        ("kf_rmse", 0.1344),
-        ("ray_pf_rmse", 0.1008),
-        ("ray_pf_exact_rmse", 0.0691),
-        ("pf_rmse_gap1s", 0.6162),
-        ("kf_rmse_gap1s", 0.5654),
-        ("ray_pf_rmse_gap1s", 0.3202),
-        ("ray_pf_exact_rmse_gap1s", 0.2515),
-        ("pf_rmse_all", 0.2576),
-        ("kf_rmse_all", 0.2406),
-        ("ray_pf_rmse_all", 0.1455),
-        ("ray_pf_exact_rmse_all", 0.1127),
-        ("detector_circle_fit_rmse", 0.1259),
-        ("detector_pushed_out_rmse", 0.1250),
-        ("detector_oracle_circle_fit_rmse", 0.0575),
-        ("coverage", 0.9019),
+        ("nn_rmse", 0.1163),
+        ("pf_rmse", 0.1156),
+        ("kf_rmse", 0.1123),
+        ("ray_pf_rmse", 0.0859),
+        ("ray_pf_exact_rmse", 0.0430),
+        ("pf_rmse_gap1s", 0.5919),
+        ("kf_rmse_gap1s", 0.5410),
+        ("ray_pf_rmse_gap1s", 0.2960),
+        ("ray_pf_exact_rmse_gap1s", 0.2418),
+        ("pf_rmse_all", 0.2593),
+        ("kf_rmse_all", 0.2381),
+        ("ray_pf_rmse_all", 0.1357),
+        ("ray_pf_exact_rmse_all", 0.1038),
+        ("detector_circle_fit_rmse", 0.1200),
+        ("detector_pushed_out_rmse", 0.1196),
+        ("detector_oracle_circle_fit_rmse", 0.0283),
+        ("coverage", 0.8856),
     ] {
         let v = j[key].as_f64().unwrap_or(f64::NAN);
         assert!(
@@ -156,7 +156,7 @@ fn small_paper_run_matches_its_recorded_numbers() {
         );
     }
     // The chosen detector by number of returns classed as the person (1, 2, ..., ≥ 6).
-    for (k, recorded) in [0.1849f32, 0.1312, 0.1229, 0.1064, 0.0915, 0.0760]
+    for (k, recorded) in [0.1646f32, 0.1253, 0.1168, 0.0984, 0.0824, 0.0774]
         .into_iter()
         .enumerate()
     {
@@ -167,12 +167,12 @@ fn small_paper_run_matches_its_recorded_numbers() {
             k + 1
         );
     }
-    // The twin's association of the held-out readings: precision 0.9991, recall 0.9397.
+    // The twin's association of the held-out readings: precision 0.9999, recall 0.9675.
     for (key, recorded) in [
-        ("assoc_person_precision", 0.9991),
-        ("assoc_person_recall", 0.9397),
-        ("assoc_arm_recall", 0.9998),
-        ("assoc_background_recall", 0.9955),
+        ("assoc_person_precision", 0.9999),
+        ("assoc_person_recall", 0.9675),
+        ("assoc_arm_recall", 1.0000),
+        ("assoc_background_recall", 0.9966),
     ] {
         let v = j[key].as_f64().unwrap_or(f64::NAN);
         assert!(
@@ -182,10 +182,10 @@ fn small_paper_run_matches_its_recorded_numbers() {
     }
     // Calibration: how often each tracker's 95 % region held the truth, within 3 points.
     for (key, recorded) in [
-        ("pf_cover95", 0.945),
-        ("kf_cover95", 0.944),
-        ("ray_pf_cover95", 0.976),
-        ("ray_pf_exact_cover95", 0.961),
+        ("pf_cover95", 0.952),
+        ("kf_cover95", 0.953),
+        ("ray_pf_cover95", 0.981),
+        ("ray_pf_exact_cover95", 0.984),
     ] {
         let v = j[key].as_f64().unwrap_or(f64::NAN);
         assert!(

@@ -96,7 +96,7 @@ fn a_person_in_front_of_the_cones_floor_point_is_what_the_reading_returns() {
         let hits = env.info().true_hits.clone();
         for (k, r) in obs.readings.iter().enumerate() {
             let want = cone_floor(r.origin, r.direction, half);
-            if labels[k] != Label::Static || want > 1.9 || want < 0.8 {
+            if labels[k] != Label::Static || !(0.8..=1.9).contains(&want) {
                 continue;
             }
             // Two thirds of the way along the floor ray, in the floor plane.
