@@ -486,21 +486,23 @@ impl Env {
             let mut floor_dir = None;
             // The floor ray: where the field comes nearest the floor, unless a sampled ray
             // already returned nearer (nothing in that direction can then be nearer still).
+            let origin = pose.transform_point(s.origin);
             if tof.floor_ray
                 && let Some((range, dir)) = s.field.moved(pose).nearest_on_plane(
-                    pose.transform_point(s.origin),
+                    origin,
                     Vector::Z,
                     FLOOR_HEIGHT,
+                    cone.max_range,
                 )
-                && range <= cone.max_range
                 && ret.is_none_or(|r| range < r.distance)
+                // Nothing beyond the floor point matters: the floor is hit there.
                 && let Some(hit) = self.caster.cast_ray(
                     tof.caster,
                     &self.world,
-                    pose.transform_point(s.origin),
+                    origin,
                     dir,
                     s.link,
-                    cone.max_range,
+                    range * (1.0 + 1e-4) + 1e-4,
                 )
                 && ret.is_none_or(|r| hit.distance < r.distance)
             {

@@ -63,33 +63,43 @@ impl Field {
     /// The range (m) and unit direction of the plane `normal · p = offset`'s nearest point in
     /// the field seen from `origin` (same frame; unit `normal`, free side `normal · p >
     /// offset`). `None` when the origin is on or behind the plane, or no direction of the
-    /// field meets it.
+    /// field meets it within `max_range` (m).
     pub fn nearest_on_plane(
         &self,
         origin: Vector,
         normal: Vector,
         offset: f32,
+        max_range: f32,
     ) -> Option<(f32, Vector)> {
         let h = normal.dot(origin) - offset;
-        if h <= 0.0 {
+        if h <= 0.0 || h > max_range {
             return None;
         }
         let into = -normal;
-        let dir = match *self {
+        match *self {
             Field::Round { axis, cos, sin } => {
+                // The range first (most fields of a ring miss the floor within range), the
+                // direction only for those that meet it.
                 let cos_phi = into.dot(axis);
-                if cos_phi >= cos {
+                let cos_psi = round_steepest_cos(cos_phi, cos, sin);
+                if cos_psi <= 1e-6 || h > max_range * cos_psi {
+                    return None;
+                }
+                let dir = if cos_phi >= cos {
                     into
                 } else {
                     // The steepest ray leans from the axis toward the plane by the half-angle.
                     let side = (into - axis * cos_phi).normalize_or_zero();
                     (axis * cos + side * sin).normalize()
-                }
+                };
+                Some((h / cos_psi, dir))
             }
-            Field::Square { corners } => steepest_in_square(&corners, into),
-        };
-        let cos_psi = into.dot(dir);
-        (cos_psi > 1e-6).then(|| (h / cos_psi, dir))
+            Field::Square { corners } => {
+                let dir = steepest_in_square(&corners, into);
+                let cos_psi = into.dot(dir);
+                (cos_psi > 1e-6 && h <= max_range * cos_psi).then(|| (h / cos_psi, dir))
+            }
+        }
     }
 }
 
@@ -220,7 +230,7 @@ mod tests {
                 }
             };
             let dense = sampled(&field, o, 60);
-            match field.nearest_on_plane(o, up, 0.0) {
+            match field.nearest_on_plane(o, up, 0.0, f32::INFINITY) {
                 Some((r, d)) => {
                     met += 1;
                     // Exact: never beyond a sampled direction, and the dense sampling comes
@@ -241,17 +251,30 @@ mod tests {
         let o = Vector::new(0.3, -0.2, 0.8);
         let half = 12.5f32.to_radians();
         let down = Field::round(-Vector::Z, half);
-        let (r, d) = down.nearest_on_plane(o, Vector::Z, 0.0).unwrap();
+        let (r, d) = down
+            .nearest_on_plane(o, Vector::Z, 0.0, f32::INFINITY)
+            .unwrap();
         assert!((r - 0.8).abs() < 1e-6 && (d + Vector::Z).length() < 1e-6);
         // Axis level: the steepest ray is 12.5° below it, at h / sin(12.5°).
         let level = Field::round(Vector::X, half);
-        let (r, _) = level.nearest_on_plane(o, Vector::Z, 0.0).unwrap();
+        let (r, _) = level
+            .nearest_on_plane(o, Vector::Z, 0.0, f32::INFINITY)
+            .unwrap();
         assert!((r - 0.8 / half.sin()).abs() < 1e-4, "{r}");
+        // That point is 3.7 m away: beyond a 2 m range, nothing.
+        assert!(level.nearest_on_plane(o, Vector::Z, 0.0, 2.0).is_none());
+        assert!(level.nearest_on_plane(o, Vector::Z, 0.0, 3.8).is_some());
         // Pointing up by more than the half-angle: no direction meets the floor.
         let up = Field::round((Vector::X + Vector::Z * 0.3).normalize(), half);
-        assert!(up.nearest_on_plane(o, Vector::Z, 0.0).is_none());
+        assert!(
+            up.nearest_on_plane(o, Vector::Z, 0.0, f32::INFINITY)
+                .is_none()
+        );
         // Below the floor: nothing to find.
-        assert!(down.nearest_on_plane(-o, Vector::Z, 0.0).is_none());
+        assert!(
+            down.nearest_on_plane(-o, Vector::Z, 0.0, f32::INFINITY)
+                .is_none()
+        );
     }
 
     #[test]
@@ -262,7 +285,7 @@ mod tests {
             let axis = unit(&mut rng);
             let o = Vector::new(0.0, 0.0, 1.0);
             let c = round_steepest_cos(-axis.z, half.cos(), half.sin());
-            let f = Field::round(axis, half).nearest_on_plane(o, Vector::Z, 0.0);
+            let f = Field::round(axis, half).nearest_on_plane(o, Vector::Z, 0.0, f32::INFINITY);
             match f {
                 Some((r, _)) => assert!((r - 1.0 / c).abs() < 1e-3 * r, "{r} vs {}", 1.0 / c),
                 None => assert!(c <= 1e-5, "{c}"),

@@ -186,11 +186,14 @@ fn physics_rays_rate(caster: CasterKind, secs: f64) -> anyhow::Result<f64> {
 }
 
 /// Frames per second of one default 30 ms sensor frame (`env.step()`: 15 physics steps of
-/// 2 ms, then 48 sensors × `rays` rays), the arm in `mode`: the anchor's `C_frame_*` job.
-fn frame_rate(mode: ArmMode, rays: usize, secs: f64) -> anyhow::Result<f64> {
+/// 2 ms, then 48 sensors × `rays` rays), the arm in `mode`: the anchor's `C_frame_*` job,
+/// which casts exactly those rays (`floor_ray` false), or the default env's frame with the
+/// floor ray (`sensors.floor_ray`).
+fn frame_rate(mode: ArmMode, rays: usize, floor_ray: bool, secs: f64) -> anyhow::Result<f64> {
     let mut cfg = EnvConfig::default();
     cfg.robot.mode = mode;
     cfg.sensors.rays_per_sensor = rays;
+    cfg.sensors.floor_ray = floor_ray;
     let mut env = Env::new(cfg)?;
     env.reset(Some(3));
     let mut step = Step::default();
@@ -212,8 +215,13 @@ const FRAME_JOBS: [(&str, ArmMode, usize); 4] = [
 
 fn env_steps(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
     for (key, mode, rays) in FRAME_JOBS {
-        f.insert(key.into(), json!(frame_rate(mode, rays, secs)?));
+        f.insert(key.into(), json!(frame_rate(mode, rays, false, secs)?));
     }
+    // The default env's frame: the same job plus one floor ray per reading.
+    f.insert(
+        "frames_per_s_kinematic_48x9_floor_ray".into(),
+        json!(frame_rate(ArmMode::Kinematic, 9, true, secs)?),
+    );
     let dt = EnvConfig::default().physics.dt as f64;
     let physics = physics_rate(secs)?;
     f.insert("physics_steps_per_s".into(), json!(physics));
@@ -507,7 +515,7 @@ fn mujoco(f: &mut Map<String, Value>, runner: &Runner, secs: f64) -> anyhow::Res
         let after = match retime {
             Job::Physics => physics_rate(secs)?,
             Job::PhysicsRays => physics_rays_rate(CasterKind::Analytic, secs)?,
-            Job::Frame(mode, rays) => frame_rate(mode, rays, secs)?,
+            Job::Frame(mode, rays) => frame_rate(mode, rays, false, secs)?,
         };
         let ours = before.max(after);
         f.insert(format!("{key}_best"), json!(ours));
