@@ -485,7 +485,7 @@ impl Env {
             let mut ret = returns[i];
             let mut floor_dir = None;
             // The floor ray: where the field comes nearest the floor, unless a sampled ray
-            // already returned nearer (nothing in that direction can then be nearer still).
+            // already returned nearer than that point, which is then the reading either way.
             let origin = pose.transform_point(s.origin);
             if tof.floor_ray
                 && let Some((range, dir)) = s.field.moved(pose).nearest_on_plane(

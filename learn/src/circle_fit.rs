@@ -36,8 +36,9 @@ pub struct CircleFitConfig {
     /// of them, the others are left out ([`floor_hits`]). `inf` keeps every return. Default
     /// 1.0: a body's width (0.5 m at the prior's broadest) plus the spread of centre-ray
     /// points across a 25° cone at the person's range. Why: the twin classes a floor return
-    /// whose noise lands beyond its margin as the person (224 readings of the paper run's
-    /// held-out 1.44 M), and one such point metres away drags the fit off the person.
+    /// whose noise lands beyond its margin as the person (224 of the paper run's 1.44 M
+    /// held-out readings at a 3.5 σ margin, 7 at the default 4.5 σ), and one such point
+    /// metres away drags the fit off the person.
     pub group_radius: f32,
 }
 

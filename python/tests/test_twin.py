@@ -58,8 +58,8 @@ def test_twin_person_class_agrees_with_the_truth_labels():
     """Every live step of the 10 episodes the Rust twin was scored on (examples/association.rs:
     seed 4242, kinematic arm; sub-env i is episode i), the readings the twin classes as the
     person against the truth info["labels"] == 1. Measured here with the default twin
-    (k_sigma 3.0): precision 0.9995, recall 0.9558 of 59,448 person returns (the dynamic arm:
-    0.9995, 0.9558); with k_sigma 2.5, 0.9961 and 0.9584, the Rust example's figures.
+    (k_sigma 4.5, the floor ray on): precision 0.99995, recall 0.9769 of 57,689 person returns
+    (the dynamic arm: 0.99995, 0.9769 of 57,600).
 
     Not fewer steps: the person's recall over one 200-step window ranged from 0.73 to 0.99
     across seeds 0-3 and windows at steps 0, 200 and 1000 (precision 0.986-1.0), so a short
@@ -80,7 +80,7 @@ def test_twin_person_class_agrees_with_the_truth_labels():
         ended = term | trunc
     assert tp + fn >= 10_000, (tp, fp, fn)  # enough person returns to measure
     precision, recall = tp / (tp + fp), tp / (tp + fn)
-    assert precision > 0.95 and recall > 0.9, (precision, recall, tp, fp, fn)
+    assert precision > 0.999 and recall > 0.97, (precision, recall, tp, fp, fn)
 
 
 def test_a_batch_and_a_dataset_class_as_their_frames_one_by_one():

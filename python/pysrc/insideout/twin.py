@@ -60,7 +60,7 @@ class Twin:
     ``Twin(config=None, *, twin_config=None, **overrides)``: ``config`` and ``**overrides`` as
     for :class:`insideout.InsideoutEnv` (the twin uses the sensor layout and arm geometry
     of that config); ``twin_config`` a dict of the twin's settings, each optional:
-    ``k_sigma`` (foreground margin in reported range sigmas, default 2.5), ``margin`` (m added
+    ``k_sigma`` (foreground margin in reported range sigmas, default 4.5), ``margin`` (m added
     to it, default 0) and ``cell`` (``{"shapes": [...]}``, each ``{"shape": "plane", "normal":
     [x, y, z], "offset": d}`` or ``{"shape": "capsule", "a": [...], "b": [...], "radius":
     r}``; default the floor). Bad values raise :class:`insideout.ConfigError` naming the field.
