@@ -76,8 +76,8 @@ pub struct TofConfig {
     /// Whether every reading (single-zone or zone) casts one more ray, along its continuous
     /// field of view's steepest direction into the floor, so that the floor is ranged at its
     /// nearest point in the field as a real ranger sees it; the sampled rays alone find it
-    /// beyond that at a slant (`crate::field`). Default true; false gives the sampled rays only
-    /// (the MuJoCo comparison's scene, which casts exactly 48 × 9 rays).
+    /// beyond that at a slant ([`crate::low_level::Field`]). Default true; false gives the
+    /// sampled rays only (the MuJoCo comparison's scenes, which cast exactly those).
     pub floor_ray: bool,
     /// Range noise standard deviation proportional to the range (fraction). Default 0.015.
     pub noise_rel: f32,

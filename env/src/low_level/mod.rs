@@ -5,6 +5,7 @@
 pub mod bench_scene;
 
 pub use crate::analytic::AnalyticCaster;
+pub use crate::field::Field;
 pub use crate::sensor::{Return, Sensor};
 pub use crate::world::{World, arm_joint};
 
