@@ -150,20 +150,8 @@ fn steepest_in_square(corners: &[Vector; 4], w: Vector) -> Vector {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testing::random_unit;
     use rand::{RngExt, SeedableRng, rngs::StdRng};
-
-    fn unit(rng: &mut StdRng) -> Vector {
-        loop {
-            let v = Vector::new(
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-            );
-            if v.length() > 0.1 && v.length() <= 1.0 {
-                return v.normalize();
-            }
-        }
-    }
 
     /// The nearest range over `n`² directions spread over the field (and its edges).
     fn sampled(field: &Field, o: Vector, n: usize) -> f32 {
@@ -221,7 +209,7 @@ mod tests {
         let mut met = 0;
         for case in 0..400 {
             let o = Vector::new(0.0, 0.0, rng.random_range(0.05..1.5));
-            let axis = unit(&mut rng);
+            let axis = random_unit(&mut rng);
             let field = if case % 2 == 0 {
                 Field::round(axis, 12.5f32.to_radians())
             } else {
@@ -282,7 +270,7 @@ mod tests {
         let mut rng = StdRng::seed_from_u64(3);
         let half = 12.5f32.to_radians();
         for _ in 0..200 {
-            let axis = unit(&mut rng);
+            let axis = random_unit(&mut rng);
             let o = Vector::new(0.0, 0.0, 1.0);
             let c = round_steepest_cos(-axis.z, half.cos(), half.sin());
             let f = Field::round(axis, half).nearest_on_plane(o, Vector::Z, 0.0, f32::INFINITY);

@@ -76,6 +76,8 @@ mod sensor;
 mod simd;
 mod space;
 mod status;
+#[cfg(test)]
+mod testing;
 mod tof;
 mod twin;
 mod validate;

@@ -470,15 +470,15 @@ pub(crate) fn make_reading(
     };
     let point = origin + dir * distance;
     let hit = match ret {
-        Some(r) if status == Status::Valid && floor_dir.is_some() => {
-            origin + floor_dir.unwrap_or(dir) * r.distance
-        }
-        // The centre ray's direction is `dir`, already transformed.
-        Some(r) if status == Status::Valid && r.ray == 0 => origin + dir * r.distance,
         Some(r) if status == Status::Valid => {
-            let sub = link_pose
-                .transform_vector(sensor.rays[(r.ray as usize).min(sensor.rays.len() - 1)]);
-            origin + sub * r.distance
+            // The centre ray's direction is `dir`, already transformed.
+            let along = match floor_dir {
+                Some(d) => d,
+                None if r.ray == 0 => dir,
+                None => link_pose
+                    .transform_vector(sensor.rays[(r.ray as usize).min(sensor.rays.len() - 1)]),
+            };
+            origin + along * r.distance
         }
         _ => point,
     };

@@ -5,6 +5,7 @@
 
 use insideout_env::prelude::*;
 use insideout_env::{ArmMode, CasterKind, NUM_JOINTS, SensorKind};
+use rapier3d::prelude::Vector;
 
 /// Poses that tilt the rings toward the floor at many angles.
 const POSES: [[f32; NUM_JOINTS]; 4] = [
@@ -14,14 +15,50 @@ const POSES: [[f32; NUM_JOINTS]; 4] = [
     [2.5, -1.0, -1.0, -0.3, -0.8, 1.0],
 ];
 
-fn exact(floor_ray: bool, caster: CasterKind) -> EnvConfig {
+/// The default scene (floor ray on) with noise-free rangers, a kinematic arm and `caster`.
+fn exact(caster: CasterKind) -> EnvConfig {
     let mut cfg = EnvConfig::default();
     cfg.robot.mode = ArmMode::Kinematic;
     cfg.sensors.noise_abs = 0.0;
     cfg.sensors.noise_rel = 0.0;
-    cfg.sensors.floor_ray = floor_ray;
     cfg.sensors.caster = caster;
     cfg
+}
+
+/// The env of `cfg` with the floor ray and without it, each reset with `seed`.
+fn pair(cfg: &EnvConfig, seed: u64) -> [Env; 2] {
+    [true, false].map(|on| {
+        let mut c = cfg.clone();
+        c.sensors.floor_ray = on;
+        let mut env = Env::new(c).unwrap();
+        env.reset(Some(seed));
+        env
+    })
+}
+
+/// What a frame posed at `q` (the person in a far corner, out of every cone that sees the
+/// floor near the arm) reads: with the floor ray its readings, truth labels and true hits;
+/// without it, its readings.
+struct Posed {
+    readings: Vec<Reading>,
+    labels: Vec<Label>,
+    hits: Vec<[f32; 3]>,
+    sampled: Vec<Reading>,
+}
+
+fn posed(envs: &mut [Env; 2], q: [f32; NUM_JOINTS]) -> Posed {
+    let readings = envs[0].set_state(q, 1.9, -1.9).unwrap().readings.clone();
+    let (labels, hits) = (
+        envs[0].info().labels.clone(),
+        envs[0].info().true_hits.clone(),
+    );
+    let sampled = envs[1].set_state(q, 1.9, -1.9).unwrap().readings.clone();
+    Posed {
+        readings,
+        labels,
+        hits,
+        sampled,
+    }
 }
 
 /// The nearest floor range of the round cone of half-angle `half` at `o` along unit `d`.
@@ -41,17 +78,15 @@ fn a_reading_that_sees_the_floor_ranges_its_nearest_point_in_the_cone() {
     let mut floor_readings = 0;
     let mut gained = 0.0f32;
     for caster in [CasterKind::Analytic, CasterKind::Rapier] {
-        let mut with = Env::new(exact(true, caster)).unwrap();
-        let mut without = Env::new(exact(false, caster)).unwrap();
-        with.reset(Some(1));
-        without.reset(Some(1));
+        let mut envs = pair(&exact(caster), 1);
         for q in POSES {
-            // The person in a far corner, out of every cone that sees the floor near the arm.
-            let a = with.set_state(q, 1.9, -1.9).unwrap().clone();
-            let labels = with.info().labels.clone();
-            let hits = with.info().true_hits.clone();
-            let b = without.set_state(q, 1.9, -1.9).unwrap().clone();
-            for (k, (r, s)) in a.readings.iter().zip(&b.readings).enumerate() {
+            let Posed {
+                readings,
+                labels,
+                hits,
+                sampled,
+            } = posed(&mut envs, q);
+            for (k, (r, s)) in readings.iter().zip(&sampled).enumerate() {
                 let want = cone_floor(r.origin, r.direction, half);
                 if labels[k] != Label::Static || want > 1.9 {
                     // The floor ray never makes a reading farther.
@@ -87,7 +122,7 @@ fn a_person_in_front_of_the_cones_floor_point_is_what_the_reading_returns() {
     // Find a reading that sees the floor, then stand the person on the line to its nearest
     // floor point: the reading returns the person, nearer than the floor.
     let half = EnvConfig::default().sensors.fov / 2.0;
-    let mut env = Env::new(exact(true, CasterKind::Analytic)).unwrap();
+    let mut env = Env::new(exact(CasterKind::Analytic)).unwrap();
     env.reset(Some(1));
     let mut cases = 0;
     for q in POSES {
@@ -119,41 +154,47 @@ fn a_person_in_front_of_the_cones_floor_point_is_what_the_reading_returns() {
 
 #[test]
 fn a_zones_floor_ray_stays_in_its_square_field() {
-    // A multizone ring: each zone ranges the floor at the nearest point of its own square
-    // pyramid, which lies between the nearest and farthest floor ranges of its corner rays.
-    let mut cfg = exact(true, CasterKind::Analytic);
+    // A multizone ring: each zone ranges the floor at a point of its own square pyramid (the
+    // angles of its direction in the sensor frame inside the zone's cell), never farther
+    // than its sampled rays do, and nearer than them in a good share of the floor zones.
+    let mut cfg = exact(CasterKind::Analytic);
     cfg.sensors.kind = SensorKind::Multizone;
     cfg.sensors.sensors_per_ring = 4;
     let mz = &mut cfg.sensors.multizone;
     (mz.noise_abs, mz.noise_rel) = (0.0, 0.0);
     cfg.physics.sensor_period = 0.068;
     cfg.robot.override_delay = 0.0;
-    let mut floor_ray = cfg.clone();
-    floor_ray.sensors.floor_ray = true;
-    let mut sampled = cfg;
-    sampled.sensors.floor_ray = false;
-    let (mut a, mut b) = (Env::new(floor_ray).unwrap(), Env::new(sampled).unwrap());
-    a.reset(Some(2));
-    b.reset(Some(2));
-    let mut nearer = 0;
-    let mut floor_zones = 0;
+    let mz = cfg.sensors.multizone.clone();
+    let zones = mz.zone_count();
+    let mut envs = pair(&cfg, 2);
+    let v = |a: [f32; 3]| Vector::new(a[0], a[1], a[2]);
+    let (mut nearer, mut floor_zones) = (0, 0);
     for q in POSES {
-        let x = a.set_state(q, 1.9, -1.9).unwrap().clone();
-        let labels = a.info().labels.clone();
-        let hits = a.info().true_hits.clone();
-        let y = b.set_state(q, 1.9, -1.9).unwrap().clone();
-        for (k, (r, s)) in x.readings.iter().zip(&y.readings).enumerate() {
+        let p = posed(&mut envs, q);
+        for (k, (r, s)) in p.readings.iter().zip(&p.sampled).enumerate() {
             assert!(r.distance <= s.distance + 1e-5, "zone {k}");
-            if labels[k] == Label::Static && hits[k][2].abs() < 1e-4 {
-                floor_zones += 1;
-                // The floor point is in the zone's own field: its direction from the origin
-                // is within the zone's corner cone about the centre ray.
-                let d: Vec<f32> = (0..3).map(|i| hits[k][i] - r.origin[i]).collect();
-                let n = d.iter().map(|v| v * v).sum::<f32>().sqrt();
-                let cos = (0..3).map(|i| d[i] / n * r.direction[i]).sum::<f32>();
-                assert!(cos > 4.5f32.to_radians().cos(), "zone {k}: {cos}");
-                nearer += (r.distance < s.distance - 1e-3) as usize;
+            if p.labels[k] != Label::Static || p.hits[k][2].abs() >= 1e-4 {
+                continue;
             }
+            floor_zones += 1;
+            let z = k % zones;
+            let cell = mz.cell(z / mz.zones, z % mz.zones);
+            // The sensor frame: +z its axis, +x its up (the link axis), +y = z × x.
+            let ez = cell.sensor_axis(v(r.direction), v(r.up));
+            let ex = (v(r.up) - ez * v(r.up).dot(ez)).normalize();
+            let ey = ez.cross(ex);
+            let d = v(p.hits[k]) - v(r.origin);
+            let (alpha, beta) = (d.dot(ex).atan2(d.dot(ez)), d.dot(ey).atan2(d.dot(ez)));
+            let [a, b] = cell.bounds();
+            let tol = 1e-4;
+            assert!(
+                alpha >= a[0] - tol
+                    && alpha <= a[1] + tol
+                    && beta >= b[0] - tol
+                    && beta <= b[1] + tol,
+                "zone {k}: ({alpha}, {beta}) outside {a:?} × {b:?}"
+            );
+            nearer += (r.distance < s.distance - 1e-3) as usize;
         }
     }
     assert!(floor_zones >= 100, "{floor_zones} floor zones");

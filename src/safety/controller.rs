@@ -484,12 +484,8 @@ impl SsmController {
     pub fn speed_bounds(&self, robot: &Observation, previous: f32, scale: f32) -> SpeedBounds {
         let qd = &robot.joint_velocities;
         let over = &self.cfg.speed_overshoot;
-        let cap = |s: f32, j: usize| s * self.max_speed[j] + over[j];
         match self.cfg.speed_bound {
-            SpeedBound::Cap => {
-                let floor = self.reachable_floor(qd);
-                SpeedBounds::symmetric(&std::array::from_fn(|j| cap(scale, j).max(floor[j])))
-            }
+            SpeedBound::Cap => self.cap_bounds(scale, &self.reachable_floor(qd)),
             SpeedBound::Reachable => {
                 let (look, hold) = self.look_ahead(robot.time - robot.joints_time);
                 let mut b = SpeedBounds::exact(qd);
@@ -502,6 +498,15 @@ impl SsmController {
                 b
             }
         }
+    }
+
+    /// [`SpeedBound::Cap`]'s bound at `scale`: every joint at up to `scale × max_speed` plus
+    /// its overshoot, or `floor` (rad/s) if more, either way.
+    fn cap_bounds(&self, scale: f32, floor: &[f32; NUM_JOINTS]) -> SpeedBounds {
+        let over = &self.cfg.speed_overshoot;
+        SpeedBounds::symmetric(&std::array::from_fn(|j| {
+            (scale * self.max_speed[j] + over[j]).max(floor[j])
+        }))
     }
 
     /// The look-ahead and the hold (s) of [`SsmController::speed_bounds`] for a joint-state
@@ -566,10 +571,7 @@ impl SsmController {
             mean: [gap, 0.0, 0.0, 0.0],
             cov: [[0.0; 4]; 4],
         };
-        let over = self.cfg.speed_overshoot;
-        let cap = |s: f32| {
-            SpeedBounds::symmetric(&std::array::from_fn(|j| s * self.max_speed[j] + over[j]))
-        };
+        let cap = |s: f32| self.cap_bounds(s, &[0.0; NUM_JOINTS]);
         self.largest_safe(&[worst], &still, 0.0, &cap)
     }
 }

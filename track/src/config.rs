@@ -108,8 +108,9 @@ pub struct GateConfig {
     /// rejected. `None` (`"none"`): at the first failure. Default `Some(0.5)`: a background
     /// return the association took for the person (one reading, one frame: the floor's noise
     /// tail) restarted the filter metres from the person, and it coasted there through the
-    /// gap after (`pf` 1.14 m on the paper run's gap ≤ 1 s frames, against 0.51 m without such
-    /// returns), while a person really found elsewhere is seen again in the next frames.
+    /// gap after (`pf` 1.14 m on the paper run's gap ≤ 1 s frames at `twin.k_sigma` 3.5,
+    /// against 0.51 m at 4.5, where few such returns pass: `insideout paper` at commit
+    /// `8a33f73`), while a person really found elsewhere is seen again in the next frames.
     #[serde(with = "crate::serde_opt")]
     pub confirm_radius: Option<f32>,
     /// How long a measurement that failed the gate waits for its confirmation (s), > 0.

@@ -13,11 +13,12 @@ pub enum Update {
         /// Whether the particles were resampled.
         resampled: bool,
     },
-    /// The measurement was not finite or lay too far outside the workspace: ignored, and the
-    /// step only predicted.
+    /// The measurement was not finite, lay too far outside the workspace, or failed a locked
+    /// filter's gate and awaits its confirmation ([`crate::GateConfig::confirm_radius`]):
+    /// ignored, and the step only predicted.
     Rejected,
-    /// The filter restarted from the measurement (first lock, a measurement beyond the gate
-    /// from every particle, or degenerate weights).
+    /// The filter restarted from the measurement (first lock, a confirmed measurement beyond
+    /// the gate from every particle, or degenerate weights).
     Reinitialised,
 }
 

@@ -258,21 +258,9 @@ mod tests {
     use super::*;
     use crate::analytic::scalar::{ray_capsule, ray_cuboid, ray_cylinder};
     use crate::simd::lanes3;
+    use crate::testing::random_unit;
     use rand::{RngExt, SeedableRng, rngs::StdRng};
     use rapier3d::prelude::{Rotation, Vector};
-
-    fn unit(rng: &mut StdRng) -> Vector {
-        loop {
-            let v = Vector::new(
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-            );
-            if v.length() > 0.1 {
-                return v.normalize();
-            }
-        }
-    }
 
     fn packet(d: &[Vector; 4]) -> Packet {
         Packet {
@@ -310,10 +298,10 @@ mod tests {
             };
             let lanes = lanes3(&origins);
             let mut d = [
-                unit(&mut rng),
-                unit(&mut rng),
-                unit(&mut rng),
-                unit(&mut rng),
+                random_unit(&mut rng),
+                random_unit(&mut rng),
+                random_unit(&mut rng),
+                random_unit(&mut rng),
             ];
             if case % 7 == 0 {
                 d[1] = Vector::Z;
@@ -331,7 +319,7 @@ mod tests {
             } else if case % 5 == 0 {
                 a + Vector::Z * 0.6
             } else {
-                a + unit(&mut rng) * rng.random_range(0.0..0.8)
+                a + random_unit(&mut rng) * rng.random_range(0.0..0.8)
             };
             let r = rng.random_range(0.02..0.4);
             let cap = Capsule::new(a, b, r);
@@ -341,7 +329,7 @@ mod tests {
                 axis: if case % 3 == 0 {
                     Vector::Z
                 } else {
-                    unit(&mut rng)
+                    random_unit(&mut rng)
                 },
                 half_height: rng.random_range(0.02..0.5),
                 radius: rng.random_range(0.02..0.5),
@@ -350,7 +338,7 @@ mod tests {
             let rot = if case % 3 == 0 {
                 Rotation::IDENTITY
             } else {
-                Rotation::from_scaled_axis(unit(&mut rng) * 1.3)
+                Rotation::from_scaled_axis(random_unit(&mut rng) * 1.3)
             };
             let cub = Cuboid {
                 centre: Vector::new(-0.1, 0.2, 0.0),

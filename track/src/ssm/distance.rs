@@ -129,9 +129,7 @@ impl SsmConfig {
         qd: &[f32; NUM_JOINTS],
         person: &Estimate,
     ) -> SsmTerms {
-        let (v_h, z_d) = self.person_terms(approach, person);
-        let stop = self.stopping.stop(qd, &approach.levers);
-        protective_distance(self, v_h, approach.robot_speed(qd), stop, z_d)
+        self.terms_within(approach, &SpeedBounds::exact(qd), person)
     }
 
     /// `v_h` and `Z_d` at `approach` for the estimate `person`: `Z_d` from the position
@@ -157,8 +155,9 @@ impl SsmConfig {
 
     /// [`SsmConfig::terms`] for joint speeds known only to lie inside `bounds`: the worst
     /// case of each speed-dependent term, `v_r` from [`SpeedBounds::worst_approach`] and the
-    /// stop (`T_s`, `S_s`) from [`SpeedBounds::fastest`]. For `SpeedBounds::exact(qd)` it is
-    /// `terms(approach, qd, person)`; no speeds inside the bound give a larger `S_p`.
+    /// stop (`T_s`, `S_s`) from [`SpeedBounds::fastest`] (the stop grows with each joint's
+    /// speed whichever way it turns). For `SpeedBounds::exact(qd)` it is `terms(approach, qd,
+    /// person)`; no speeds inside the bound give a larger `S_p`.
     pub fn terms_within(
         &self,
         approach: &Approach,

@@ -48,15 +48,6 @@ impl Approach {
     pub fn along(&self) -> [f32; 2] {
         [self.direction[0], self.direction[1]]
     }
-
-    /// The worst joint speeds of magnitude `scale × max_speed` (rad/s): every joint turning
-    /// so that it moves the closest point toward the person.
-    pub fn worst_velocities(&self, max_speed: &[f32; NUM_JOINTS], scale: f32) -> [f32; NUM_JOINTS] {
-        std::array::from_fn(|j| {
-            let s = if self.gains[j] < 0.0 { -1.0 } else { 1.0 };
-            s * scale * max_speed[j]
-        })
-    }
 }
 
 /// A bound on each joint's speed over a look-ahead (rad/s, base to wrist 3): joint `j` runs
