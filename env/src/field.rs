@@ -105,7 +105,8 @@ impl Field {
 
 /// The cosine of the steepest ray of a round cone toward a plane: `cos_phi` the cosine of the
 /// angle between the cone's axis and the way into the plane, `cos_a`/`sin_a` the half-angle's.
-/// The one formula of [`Field::Round`]'s nearest point, also used by the association twin.
+/// The one formula of [`Field::Round`]'s nearest point; the association twin computes it four
+/// readings at a time and is tested against it bit for bit.
 pub(crate) fn round_steepest_cos(cos_phi: f32, cos_a: f32, sin_a: f32) -> f32 {
     if cos_phi >= cos_a {
         1.0

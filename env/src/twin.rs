@@ -29,17 +29,23 @@
 //! angle to `c − o`; a plane's nearest point lies on the cone ray steepest toward it. A capsule is
 //! the union of spheres along its segment, sampled every half radius, its nearest range made
 //! conservative by the sampling's largest gap (3 % of the radius).
+//!
+//! Cost (it runs on every frame of every estimate): the planes are ranged four readings at a
+//! time ([`Twin::plane_lanes`]); each valid reading culls all of the arm's parts at once by
+//! their bounding spheres in SIMD lanes ([`PartLanes`]); a part it keeps is sampled only where
+//! its segment can be in the cone ([`Field::sample_window`]). Each shortcut only skips work
+//! whose outcome is known, so the classes are those of the plain loops they replace.
 
 use serde::{Deserialize, Serialize};
 
 use crate::cell::{CellMap, CellShape};
 use crate::error::{ConfigError, EnvError};
-use crate::field::round_steepest_cos;
 use crate::label::Label;
 use crate::observation::Observation;
 use crate::reading::Reading;
 use crate::robot::{NUM_JOINTS, RobotConfig, forward_kinematics, link_capsules};
 use crate::sensor::{Cone, SensorLayout};
+use crate::simd::{F, LANES};
 use crate::status::Status;
 use crate::validate::{check_finite, check_range};
 
@@ -126,15 +132,113 @@ struct ArmPart {
 /// Most capsules the arm model has (two per UR10 link and the base).
 const MAX_PARTS: usize = 2 * NUM_JOINTS + 1;
 
-/// A posed capsule, world frame, with its segment's midpoint and half-length.
+/// SIMD registers that hold one lane per part.
+const PART_REGS: usize = MAX_PARTS.div_ceil(LANES);
+
+/// A posed capsule, world frame, with what every field it is tested against needs: its
+/// segment's axis, midpoint and half-length.
 #[derive(Clone, Copy, Debug, Default)]
 struct Capsule {
+    /// Carrying link, 0 (base) to 6; none for a cell shape.
     link: usize,
     a: [f32; 3],
-    b: [f32; 3],
+    /// `b − a`.
+    ab: [f32; 3],
     radius: f32,
     mid: [f32; 3],
     half_len: f32,
+}
+
+impl Capsule {
+    fn new(link: usize, a: [f32; 3], b: [f32; 3], radius: f32) -> Capsule {
+        let ab = sub(b, a);
+        Capsule {
+            link,
+            a,
+            ab,
+            radius,
+            mid: std::array::from_fn(|i| 0.5 * (a[i] + b[i])),
+            half_len: 0.5 * dot(ab, ab).sqrt(),
+        }
+    }
+}
+
+/// A frame's posed parts as bounding spheres (centre, half-length, radius), one SIMD lane
+/// each: the cull that every valid reading runs over all parts at once before it looks at
+/// any part in detail.
+struct PartLanes {
+    x: [F; PART_REGS],
+    y: [F; PART_REGS],
+    z: [F; PART_REGS],
+    half_len: [F; PART_REGS],
+    radius: [F; PART_REGS],
+    /// Bit `i`: part `i` is posed.
+    posed: u32,
+    /// Bit `i` of entry `k`: part `i` is carried by link `k` (a ring never ranges its own link).
+    on_link: [u32; NUM_JOINTS + 1],
+}
+
+impl PartLanes {
+    fn new(caps: &[Capsule]) -> PartLanes {
+        let mut v = [[0.0f32; PART_REGS * LANES]; 5];
+        let mut on_link = [0u32; NUM_JOINTS + 1];
+        for (i, c) in caps.iter().enumerate() {
+            [v[0][i], v[1][i], v[2][i]] = c.mid;
+            (v[3][i], v[4][i]) = (c.half_len, c.radius);
+            on_link[c.link] |= 1 << i;
+        }
+        let lane = |k: usize| -> [F; PART_REGS] {
+            std::array::from_fn(|r| F::new(std::array::from_fn(|l| v[k][r * LANES + l])))
+        };
+        PartLanes {
+            x: lane(0),
+            y: lane(1),
+            z: lane(2),
+            half_len: lane(3),
+            radius: lane(4),
+            posed: (1u32 << caps.len()) - 1,
+            on_link,
+        }
+    }
+
+    /// Bit `i`: part `i` may explain a return at `d` (m) of `field` within `tol` (m) — it is
+    /// not on `link`, its bounding sphere's centre is neither nearer than `d − tol − h` nor
+    /// farther than `d + tol + h + r` (`h` its half-length, `r` its radius), and the sphere
+    /// is not clearly outside the cone (by 1 mm, so that rounding never drops a part that
+    /// [`Field::sphere_span`] would keep).
+    fn candidates(&self, field: &Field, link: usize, d: f32, tol: f32) -> u32 {
+        let s = F::splat;
+        let (ox, oy, oz) = (s(field.o[0]), s(field.o[1]), s(field.o[2]));
+        let (ux, uy, uz) = (s(field.u[0]), s(field.u[1]), s(field.u[2]));
+        let (cos2, sin_a) = (s(field.cos_a * field.cos_a), s(field.sin_a));
+        let (d, tol, limit) = (s(d), s(tol), s(d + tol));
+        let zero = s(0.0);
+        let mut mask = 0u32;
+        for r in 0..PART_REGS {
+            let (vx, vy, vz) = (self.x[r] - ox, self.y[r] - oy, self.z[r] - oz);
+            let l2 = vx * vx + vy * vy + vz * vz;
+            let below = d - self.half_len[r] - tol;
+            let above = limit + self.half_len[r] + self.radius[r];
+            let off_range =
+                (below.simd_gt(zero) & l2.simd_lt(below * below)) | l2.simd_gt(above * above);
+            // The centre's distance past the cone's surface, perp·cos a − vu·sin a, beyond
+            // the sphere's reach; squared, to spare a root (rounding is far inside the 1 mm).
+            let vu = vx * ux + vy * uy + vz * uz;
+            let perp2 = (l2 - vu * vu).fast_max(zero);
+            let reach = self.half_len[r] + self.radius[r] + s(1e-3) + vu * sin_a;
+            let off_cone = reach.simd_lt(zero) | (perp2 * cos2).simd_gt(reach * reach);
+            mask |= (!(off_range | off_cone)).to_bitmask() << (LANES * r);
+        }
+        mask & self.posed & !self.on_link.get(link).copied().unwrap_or(0)
+    }
+}
+
+/// Four readings' fields of view, from [`Twin::plane_lanes`]: unit axes and the nearest
+/// range of the cell's planes in each field and along each axis (m).
+struct PlaneLanes {
+    u: [[f32; 3]; LANES],
+    field: [f32; LANES],
+    axis: [f32; LANES],
 }
 
 /// The background twin; see the module docs. Build once per layout, then
@@ -145,7 +249,10 @@ pub struct Twin {
     /// half-angle.
     cones: Vec<(usize, Cone, [f32; 2])>,
     parts: Vec<ArmPart>,
-    cell: CellMap,
+    /// The cell's planes (unit normal, offset) and its capsules, apart: the planes are
+    /// ranged four readings at a time ([`Twin::plane_lanes`]).
+    planes: Vec<([f32; 3], f32)>,
+    fixtures: Vec<Capsule>,
     k_sigma: f32,
     margin: f32,
     arm_margin: f32,
@@ -191,10 +298,20 @@ impl Twin {
                 (s.link, s.cone, [half.cos(), half.sin()])
             })
             .collect();
+        let (mut planes, mut fixtures) = (Vec::new(), Vec::new());
+        for shape in &cfg.cell.shapes {
+            match *shape {
+                CellShape::Plane { normal, offset } => planes.push((normal, offset)),
+                CellShape::Capsule { a, b, radius } => {
+                    fixtures.push(Capsule::new(usize::MAX, a, b, radius))
+                }
+            }
+        }
         Ok(Twin {
             cones,
             parts,
-            cell: cfg.cell.clone(),
+            planes,
+            fixtures,
             k_sigma: cfg.k_sigma,
             margin: cfg.margin,
             arm_margin: cfg.arm_margin,
@@ -223,9 +340,13 @@ impl Twin {
                 got: obs.readings.len(),
             });
         }
+        // Every reading's entries are written below; these are placeholders.
         out.labels.clear();
+        out.labels.resize(n, Label::Dropout);
         out.background.clear();
+        out.background.resize(n, f32::INFINITY);
         out.axis_background.clear();
+        out.axis_background.resize(n, f32::INFINITY);
         // A non-finite joint angle poses nothing: the arm is then no background.
         let q_ok = obs.joint_angles.iter().all(|q| q.is_finite());
         let poses = forward_kinematics(&obs.joint_angles);
@@ -242,54 +363,124 @@ impl Twin {
                         pose.transform_point(p.b.into()).to_array(),
                     )
                 };
-                caps[m] = Capsule {
-                    link: p.link,
-                    a,
-                    b,
-                    radius: p.radius,
-                    mid: std::array::from_fn(|i| 0.5 * (a[i] + b[i])),
-                    half_len: 0.5 * dot(sub(b, a), sub(b, a)).sqrt(),
-                };
+                caps[m] = Capsule::new(p.link, a, b, p.radius);
                 m += 1;
             }
         }
-        for (r, &(link, cone, half)) in obs.readings.iter().zip(&self.cones) {
-            let (label, bg) = self.classify(r, link, &cone, half, &caps[..m]);
-            out.labels.push(label);
-            out.background.push(bg);
-            let silent = r.status == Status::NoTarget;
-            let posed = r.origin.iter().chain(&r.direction).all(|v| v.is_finite());
-            out.axis_background.push(if silent && posed {
-                let axis = Field::new(r.origin, r.direction, [1.0, 0.0]);
-                (self.cell.shapes.iter())
-                    .map(|s| axis.shape_range(s))
-                    .fold(f32::INFINITY, f32::min)
-            } else {
-                f32::INFINITY
-            });
+        let lanes = PartLanes::new(&caps[..m]);
+        let outs = (out.labels.chunks_mut(LANES))
+            .zip(out.background.chunks_mut(LANES))
+            .zip(out.axis_background.chunks_mut(LANES));
+        let ins = obs.readings.chunks(LANES).zip(self.cones.chunks(LANES));
+        for ((chunk, cones), ((labels, background), axis)) in ins.zip(outs) {
+            let planes = self.plane_lanes(chunk, cones);
+            for (l, (r, (link, cone, half))) in chunk.iter().zip(cones).enumerate() {
+                if !(finite(r.origin) && finite(r.direction)) {
+                    (labels[l], background[l], axis[l]) =
+                        (Label::Dropout, f32::INFINITY, f32::INFINITY);
+                    continue;
+                }
+                let field = Field {
+                    o: r.origin,
+                    u: planes.u[l],
+                    cos_a: half[0],
+                    sin_a: half[1],
+                };
+                background[l] = self.fixture_range(&field, planes.field[l]);
+                labels[l] =
+                    self.classify(r, *link, cone, &field, background[l], &caps[..m], &lanes);
+                axis[l] = if r.status == Status::NoTarget {
+                    let along = Field {
+                        cos_a: 1.0,
+                        sin_a: 0.0,
+                        ..field
+                    };
+                    self.fixture_range(&along, planes.axis[l])
+                } else {
+                    f32::INFINITY
+                };
+            }
         }
         Ok(())
     }
 
-    /// The class of one reading and its nearest background range.
+    /// The nearest range in `field` of the cell's planes, `planes` (from
+    /// [`Twin::plane_lanes`]), and of its capsules (m).
+    fn fixture_range(&self, field: &Field, planes: f32) -> f32 {
+        let mut near = planes;
+        for c in &self.fixtures {
+            if let Some((range, _)) = field.capsule_span(c, f32::INFINITY) {
+                near = near.min(range);
+            }
+        }
+        near
+    }
+
+    /// For up to four readings and their cones: each field's unit axis,
+    /// and the nearest range of the cell's planes in its field of view and along its axis
+    /// (m; infinite when none), lane by lane: the operations of the scalar `Field::plane_range` (a test holds the two equal bit for bit) in its order.
+    fn plane_lanes(&self, chunk: &[Reading], cones: &[(usize, Cone, [f32; 2])]) -> PlaneLanes {
+        let s = F::splat;
+        let (zero, one, inf) = (s(0.0), s(1.0), s(f32::INFINITY));
+        {
+            // Lanes past the last reading: a benign field, never read.
+            let mut v = [[0.0f32; LANES]; 8];
+            (v[5], v[6]) = ([1.0; LANES], [1.0; LANES]);
+            for (l, (r, c)) in chunk.iter().zip(cones).enumerate() {
+                [v[0][l], v[1][l], v[2][l]] = r.origin;
+                [v[3][l], v[4][l], v[5][l]] = r.direction;
+                [v[6][l], v[7][l]] = c.2;
+            }
+            let [ox, oy, oz, dx, dy, dz, cos_a, sin_a] = v.map(F::new);
+            let (o, d) = ([ox, oy, oz], [dx, dy, dz]);
+            // Field::new's unit axis.
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let pos = n.simd_gt(zero);
+            let u = [
+                pos.bitselect(d[0] / n, zero),
+                pos.bitselect(d[1] / n, zero),
+                pos.bitselect(d[2] / n, one),
+            ];
+            let (mut near, mut near_axis) = (inf, inf);
+            for &([nx, ny, nz], offset) in &self.planes {
+                let h = s(nx) * o[0] + s(ny) * o[1] + s(nz) * o[2] - s(offset);
+                let cos_phi = -(s(nx) * u[0] + s(ny) * u[1] + s(nz) * u[2]);
+                let sin_phi = (one - cos_phi * cos_phi).fast_max(zero).sqrt();
+                let steep = cos_phi
+                    .simd_ge(cos_a)
+                    .bitselect(one, cos_phi * cos_a + sin_phi * sin_a);
+                // Along the axis (half-angle 0): cos_phi itself, at most 1.
+                let steep_axis = cos_phi.simd_ge(one).bitselect(one, cos_phi);
+                let range = |c: F| {
+                    let ahead = c.simd_le(s(1e-6)).bitselect(inf, h / c);
+                    h.simd_le(zero).bitselect(zero, ahead)
+                };
+                near = near.fast_min(range(steep));
+                near_axis = near_axis.fast_min(range(steep_axis));
+            }
+            let [ux, uy, uz] = u.map(F::to_array);
+            PlaneLanes {
+                u: std::array::from_fn(|l| [ux[l], uy[l], uz[l]]),
+                field: near.to_array(),
+                axis: near_axis.to_array(),
+            }
+        }
+    }
+
+    /// The class of one reading (its origin and direction finite) in `field`, its field of
+    /// view, with `stat` the nearest range of the cell's static surfaces in it.
+    #[allow(clippy::too_many_arguments)]
     fn classify(
         &self,
         r: &Reading,
         link: usize,
         cone: &Cone,
-        half: [f32; 2],
+        field: &Field,
+        stat: f32,
         caps: &[Capsule],
-    ) -> (Label, f32) {
-        let geometry_ok = r.origin.iter().chain(&r.direction).all(|v| v.is_finite());
-        if !geometry_ok {
-            return (Label::Dropout, f32::INFINITY);
-        }
-        let field = Field::new(r.origin, r.direction, half);
-        let mut stat = f32::INFINITY;
-        for s in &self.cell.shapes {
-            stat = stat.min(field.shape_range(s));
-        }
-        let label = match r.status {
+        lanes: &PartLanes,
+    ) -> Label {
+        match r.status {
             Status::NoTarget => Label::NoReturn,
             Status::Invalid | Status::Dropout => Label::Dropout,
             Status::Valid if !r.distance.is_finite() => Label::Dropout,
@@ -299,28 +490,16 @@ impl Twin {
                 let tol = self.k_sigma * sigma + self.margin;
                 let arm_tol = tol + self.arm_margin;
                 // An arm part explains the return when the return lies in its range span in
-                // the cone ([nearest, farthest front point]) widened by the tolerance; parts
-                // whose nearest point is beyond the return are not looked at in detail.
-                let limit = d + arm_tol;
-                let explains = |c: &Capsule| {
-                    if c.link == link {
-                        return false;
-                    }
-                    // Ranges of the part's points lie within its bounding sphere's: a part
-                    // wholly nearer or farther than the return cannot explain it.
-                    // (Squared, to spare a root: l + h + tol < d, l − h − r > limit.)
-                    let v = sub(c.mid, field.o);
-                    let l2 = dot(v, v);
-                    let below = d - c.half_len - arm_tol;
-                    let above = limit + c.half_len + c.radius;
-                    if (below > 0.0 && l2 < below * below) || l2 > above * above {
-                        return false;
-                    }
-                    field
-                        .capsule_span(c.a, c.b, c.radius, limit)
-                        .is_some_and(|(near, far)| d >= near - arm_tol && d <= far + arm_tol)
-                };
-                if caps.iter().any(explains) {
+                // the cone ([nearest, farthest front point]) widened by the tolerance; only
+                // the parts the lanes' cull keeps are looked at in detail.
+                let mut left = lanes.candidates(field, link, d, arm_tol);
+                let mut explained = false;
+                while left != 0 && !explained {
+                    let c = &caps[left.trailing_zeros() as usize];
+                    left &= left - 1;
+                    explained = field.capsule_explains(c, d, arm_tol);
+                }
+                if explained {
                     Label::Robot
                 } else if d >= stat - tol {
                     Label::Static
@@ -328,8 +507,7 @@ impl Twin {
                     Label::Human
                 }
             }
-        };
-        (label, stat)
+        }
     }
 }
 
@@ -356,6 +534,10 @@ struct Field {
     sin_a: f32,
 }
 
+fn finite(v: [f32; 3]) -> bool {
+    v[0].is_finite() && v[1].is_finite() && v[2].is_finite()
+}
+
 fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
@@ -365,7 +547,9 @@ fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
 }
 
 impl Field {
-    /// The field of apex `o`, axis `dir` and a half-angle of cosine and sine `half`.
+    /// The field of apex `o`, axis `dir` and a half-angle of cosine and sine `half` (the
+    /// twin builds its fields in [`Twin::plane_lanes`]; this is their scalar reference).
+    #[cfg(test)]
     fn new(o: [f32; 3], dir: [f32; 3], half: [f32; 2]) -> Field {
         let n = dot(dir, dir).sqrt();
         let u = if n > 0.0 {
@@ -381,17 +565,9 @@ impl Field {
         }
     }
 
-    /// Nearest range of a static shape in the field (m), infinite when none.
-    fn shape_range(&self, s: &CellShape) -> f32 {
-        match *s {
-            CellShape::Plane { normal, offset } => self.plane_range(normal, offset),
-            CellShape::Capsule { a, b, radius } => self
-                .capsule_span(a, b, radius, f32::INFINITY)
-                .map_or(f32::INFINITY, |s| s.0),
-        }
-    }
-
-    /// Nearest range of the plane `normal · p = offset` (free side `> offset`) in the field.
+    /// Nearest range of the plane `normal · p = offset`: the scalar reference of
+    /// [`Twin::plane_lanes`] (free side `> offset`) in the field.
+    #[cfg(test)]
     fn plane_range(&self, normal: [f32; 3], offset: f32) -> f32 {
         let h = dot(normal, self.o) - offset;
         if h <= 0.0 {
@@ -400,7 +576,8 @@ impl Field {
         }
         // φ: the angle between the axis and the way into the plane; the steepest ray of the
         // field is at max(φ − a, 0) from it.
-        let cos_psi = round_steepest_cos(-dot(normal, self.u), self.cos_a, self.sin_a);
+        let cos_psi =
+            crate::field::round_steepest_cos(-dot(normal, self.u), self.cos_a, self.sin_a);
         if cos_psi <= 1e-6 {
             f32::INFINITY
         } else {
@@ -442,37 +619,111 @@ impl Field {
 
     /// A capsule's span in the field (see [`Field::sphere_span`]), `None` when the field misses
     /// it or its bounding sphere lies wholly beyond `limit` (m).
-    fn capsule_span(&self, a: [f32; 3], b: [f32; 3], r: f32, limit: f32) -> Option<(f32, f32)> {
-        let ab = sub(b, a);
-        let len = dot(ab, ab).sqrt();
-        let mid = [
-            0.5 * (a[0] + b[0]),
-            0.5 * (a[1] + b[1]),
-            0.5 * (a[2] + b[2]),
-        ];
+    fn capsule_span(&self, c: &Capsule, limit: f32) -> Option<(f32, f32)> {
+        let (slack, samples) = self.capsule_samples(c, limit)?;
+        let (near, far) = samples.reduce(|(bn, bf), (n, f)| (bn.min(n), bf.max(f)))?;
+        // A front point of the capsule in the field lies within a radius of some sample's centre.
+        Some(((near - slack).max(0.0), far + c.radius))
+    }
+
+    /// Whether a return at `d` (m) can come from the capsule: `d` lies in its span (see
+    /// [`Field::capsule_span`] with the limit `d + tol`) widened by `tol` (m). It stops at the
+    /// first sample that settles it: the span only grows with every sample.
+    fn capsule_explains(&self, c: &Capsule, d: f32, tol: f32) -> bool {
+        let Some((slack, mut samples)) = self.capsule_samples(c, d + tol) else {
+            return false;
+        };
+        let (mut near, mut far) = (f32::INFINITY, f32::NEG_INFINITY);
+        samples.any(|(n, f)| {
+            (near, far) = (near.min(n), far.max(f));
+            d >= (near - slack).max(0.0) - tol && d <= far + c.radius + tol
+        })
+    }
+
+    /// The spans ([`Field::sphere_span`]) of a capsule's sampled spheres that the field meets,
+    /// and the sampling's slack (m): between two sampled spheres the capsule bulges past their
+    /// union by at most that much. `None` when the field misses the capsule's bounding sphere or
+    /// that sphere lies wholly beyond `limit` (m).
+    fn capsule_samples<'a>(
+        &'a self,
+        c: &'a Capsule,
+        limit: f32,
+    ) -> Option<(f32, impl Iterator<Item = (f32, f32)> + 'a)> {
+        let r = c.radius;
+        let len = 2.0 * c.half_len;
         // Cull by the bounding sphere first: most parts are outside most cones.
-        let (near, _) = self.sphere_span(mid, 0.5 * len + r)?;
+        let (near, _) = self.sphere_span(c.mid, c.half_len + r)?;
         if near > limit {
             return None;
         }
         let step = 0.5 * r;
         let n = (len / step).ceil().max(1.0) as usize;
-        // Between two sampled spheres the capsule bulges past their union by at most this.
         let h = 0.5 * len / n as f32;
         let slack = r - (r * r - h * h).max(0.0).sqrt();
-        let mut best: Option<(f32, f32)> = None;
-        for k in 0..=n {
+        let (first, last) = self.sample_window(c, n)?;
+        let samples = (first..=last).filter_map(move |k| {
             let t = k as f32 / n as f32;
-            let c = [a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]];
-            if let Some((near, far)) = self.sphere_span(c, r) {
-                best = Some(match best {
-                    None => (near, far),
-                    Some((bn, bf)) => (bn.min(near), bf.max(far)),
-                });
-            }
+            let (a, ab) = (c.a, c.ab);
+            self.sphere_span([a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]], r)
+        });
+        Some((slack, samples))
+    }
+
+    /// The samples `k / n` (`k` in `0..=n`) of a capsule's segment whose spheres the field can
+    /// meet: those whose centre lies in this cone dilated by the radius. The dilation lies
+    /// inside the cone of the same axis and angle whose apex is `radius / sin a` farther back,
+    /// so the window is where the segment is inside that cone (`f(t) = (w·u)² − cos²a |w|² ≥
+    /// 0`, a quadratic in `t`), widened by a sample each way and 0.1 mm so that rounding never
+    /// drops a sample that meets the field. `None` when no sample can.
+    fn sample_window(&self, c: &Capsule, n: usize) -> Option<(usize, usize)> {
+        if self.sin_a < 1e-3 {
+            return Some((0, n));
         }
-        // A front point of the capsule in the field lies within a radius of some sample's centre.
-        best.map(|(near, far)| ((near - slack).max(0.0), far + r))
+        let back = (c.radius * 1.001 + 1e-4) / self.sin_a;
+        let apex = [
+            self.o[0] - back * self.u[0],
+            self.o[1] - back * self.u[1],
+            self.o[2] - back * self.u[2],
+        ];
+        let w0 = sub(c.a, apex);
+        let (p0, q) = (dot(w0, self.u), dot(c.ab, self.u));
+        let c2 = self.cos_a * self.cos_a;
+        let qa = q * q - c2 * dot(c.ab, c.ab);
+        let qb = 2.0 * (p0 * q - c2 * dot(w0, c.ab));
+        let qc = p0 * p0 - c2 * dot(w0, w0);
+        let f = |t: f32| (qa * t + qb) * t + qc;
+        // The hull of {t in [0, 1] : f(t) >= 0}: from an end where f holds, else from the
+        // root nearest that end inside [0, 1].
+        let disc = qb * qb - 4.0 * qa * qc;
+        if qa.abs() < 1e-6 || !disc.is_finite() {
+            // Nearly along the cone's surface: no window worth the rounding.
+            return Some((0, n));
+        }
+        let roots = if disc < 0.0 {
+            [f32::NAN; 2]
+        } else {
+            // The stable pair of roots.
+            let s = -0.5 * (qb + qb.signum() * disc.sqrt());
+            let (r1, r2) = (s / qa, if s != 0.0 { qc / s } else { 0.0 });
+            [r1.min(r2), r1.max(r2)]
+        };
+        let inside = |t: &&f32| (0.0..=1.0).contains(*t);
+        let (at0, at1) = (f(0.0) >= 0.0, f(1.0) >= 0.0);
+        let lo = match (at0, roots.iter().find(inside)) {
+            (true, _) => 0.0,
+            (false, Some(t)) => *t,
+            (false, None) if at1 => 1.0,
+            (false, None) => return None,
+        };
+        let hi = match (at1, roots.iter().rev().find(inside)) {
+            (true, _) => 1.0,
+            (false, Some(t)) => *t,
+            (false, None) => lo,
+        };
+        let nf = n as f32;
+        let first = ((lo * nf).floor() - 1.0).max(0.0) as usize;
+        let last = (((hi * nf).ceil() + 1.0) as usize).min(n);
+        Some((first, last))
     }
 }
 
@@ -480,6 +731,8 @@ impl Field {
 mod tests {
     use super::*;
     use crate::EnvConfig;
+    use crate::testing::random_unit;
+    use rand::{RngExt, SeedableRng, rngs::StdRng};
 
     fn deg(d: f32) -> f32 {
         d.to_radians()
@@ -544,22 +797,204 @@ mod tests {
 
     #[test]
     fn a_capsule_span_is_conservative_and_tight() {
+        let cap = |a, b| Capsule::new(0, a, b, 0.05);
         let f = Field::new([0.0; 3], [1.0, 0.0, 0.0], cs(deg(12.5)));
         // A vertical capsule across the axis at 1 m: its front at 0.95 m, the sampling's
         // conservative slack at most 14 % of the radius.
         let (near, far) = f
-            .capsule_span([1.0, 0.0, -1.0], [1.0, 0.0, 1.0], 0.05, f32::INFINITY)
+            .capsule_span(&cap([1.0, 0.0, -1.0], [1.0, 0.0, 1.0]), f32::INFINITY)
             .unwrap();
         assert!(near <= 0.95 && near > 0.95 - 0.14 * 0.05, "{near}");
         // Wholly beyond the limit: not looked at; within it, seen.
-        let short = ([1.0, 0.0, -0.1], [1.0, 0.0, 0.1]);
-        assert!(f.capsule_span(short.0, short.1, 0.05, 0.5).is_none());
-        assert!(f.capsule_span(short.0, short.1, 0.05, 1.0).is_some());
+        let short = cap([1.0, 0.0, -0.1], [1.0, 0.0, 0.1]);
+        assert!(f.capsule_span(&short, 0.5).is_none());
+        assert!(f.capsule_span(&short, 1.0).is_some());
         // The farthest front point in the cone: the sphere at the cone's edge (1.033 m) plus r.
         assert!((1.03..=1.1).contains(&far), "{far}");
         assert!(
-            f.capsule_span([1.0, 1.0, -1.0], [1.0, 1.0, 1.0], 0.05, f32::INFINITY)
+            f.capsule_span(&cap([1.0, 1.0, -1.0], [1.0, 1.0, 1.0]), f32::INFINITY)
                 .is_none()
+        );
+    }
+
+    /// The span over every sample of the segment, none skipped.
+    fn span_of_all_samples(f: &Field, c: &Capsule) -> Option<(f32, f32)> {
+        let r = c.radius;
+        let n = ((2.0 * c.half_len) / (0.5 * r)).ceil().max(1.0) as usize;
+        let h = c.half_len / n as f32;
+        let slack = r - (r * r - h * h).max(0.0).sqrt();
+        let mut best: Option<(f32, f32)> = None;
+        for k in 0..=n {
+            let t = k as f32 / n as f32;
+            let s = std::array::from_fn(|i| c.a[i] + t * c.ab[i]);
+            if let Some((near, far)) = f.sphere_span(s, r) {
+                let (bn, bf) = best.unwrap_or((near, far));
+                best = Some((bn.min(near), bf.max(far)));
+            }
+        }
+        best.map(|(near, far)| ((near - slack).max(0.0), far + r))
+    }
+
+    /// Random capsules about random cones: many cross the field, many graze it, some lie along
+    /// its surface (a segment on a cone ray, pushed out by about its radius).
+    fn random_cases(seed: u64, count: usize) -> Vec<(Field, Capsule)> {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let v = |x: rapier3d::prelude::Vector| x.to_array();
+        (0..count)
+            .map(|k| {
+                let half = deg(rng.random_range(2.0..30.0));
+                let u = v(random_unit(&mut rng));
+                let f = Field::new([0.1, -0.2, 0.8], u, cs(half));
+                let radius = rng.random_range(0.02..0.12);
+                let (a, b) = if k % 3 == 0 {
+                    // Along the cone's surface: a ray at the half-angle, off by ± a radius.
+                    let side = v(random_unit(&mut rng));
+                    let perp = sub(side, u.map(|x| x * dot(side, u)));
+                    let n = dot(perp, perp).sqrt();
+                    let ray: [f32; 3] =
+                        std::array::from_fn(|i| half.cos() * u[i] + half.sin() * perp[i] / n);
+                    let out = radius * rng.random_range(0.8..1.2) / half.cos();
+                    let p =
+                        |t: f32| std::array::from_fn(|i| f.o[i] + t * ray[i] + out * perp[i] / n);
+                    (p(rng.random_range(0.0..1.0)), p(rng.random_range(0.5..2.5)))
+                } else {
+                    let p = |rng: &mut StdRng| {
+                        std::array::from_fn(|i| f.o[i] + rng.random_range(-1.5..1.5))
+                    };
+                    (p(&mut rng), p(&mut rng))
+                };
+                (f, Capsule::new(1, a, b, radius))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_sample_window_drops_no_sample_the_field_meets() {
+        let cases = random_cases(5, 20_000);
+        let (mut met, mut explained) = (0, 0);
+        for (f, c) in &cases {
+            let want = span_of_all_samples(f, c);
+            // With no limit the span is over the window's samples alone.
+            assert_eq!(f.capsule_span(c, f32::INFINITY), want, "{f:?} {c:?}");
+            met += want.is_some() as usize;
+            // Stopping at the first sample that settles it decides as the whole span does.
+            for (d, tol) in [(0.3, 0.05), (0.9, 0.1), (1.6, 0.02)] {
+                let whole = f
+                    .capsule_span(c, d + tol)
+                    .is_some_and(|(near, far)| d >= near - tol && d <= far + tol);
+                assert_eq!(f.capsule_explains(c, d, tol), whole, "{f:?} {c:?} {d}");
+                explained += whole as usize;
+            }
+        }
+        assert!(explained > 300, "{explained} returns explained");
+        // The cases exercise the window: a good share of the capsules are in the field.
+        assert!(met > 4_000, "{met} of {} capsules met", cases.len());
+    }
+
+    #[test]
+    fn the_lanes_cull_keeps_every_part_that_can_explain_a_return() {
+        let mut rng = StdRng::seed_from_u64(6);
+        let cases = random_cases(7, 2_000);
+        let (mut kept, mut explaining) = (0, 0);
+        for group in cases.chunks(MAX_PARTS) {
+            let f = group[0].0;
+            let caps: Vec<Capsule> = group.iter().map(|(_, c)| *c).collect();
+            let lanes = PartLanes::new(&caps);
+            for _ in 0..20 {
+                let (d, tol) = (rng.random_range(0.0..2.5), rng.random_range(0.0..0.2));
+                let mask = lanes.candidates(&f, 0, d, tol);
+                for (i, c) in caps.iter().enumerate() {
+                    // The range cull, one part at a time: its bounding sphere's centre
+                    // within [d − tol − h, d + tol + h + r] of the apex.
+                    let l = dot(sub(c.mid, f.o), sub(c.mid, f.o)).sqrt();
+                    let in_range = l >= d - tol - c.half_len - 1e-4
+                        && l <= d + tol + c.half_len + c.radius + 1e-4;
+                    let explains = in_range
+                        && span_of_all_samples(&f, c).is_some_and(|(near, far)| {
+                            near <= d + tol && d >= near - tol && d <= far + tol
+                        });
+                    if explains {
+                        explaining += 1;
+                        assert!(mask & (1 << i) != 0, "part {i} dropped: {c:?}, d {d}");
+                    }
+                    kept += (mask >> i) as usize & 1;
+                }
+                // A ring never ranges its own link: parts on link 1 are never candidates.
+                assert_eq!(lanes.candidates(&f, 1, d, tol), 0);
+            }
+        }
+        // The cull is a cull: it drops most parts, and the parts that explain are many.
+        assert!(
+            explaining > 100 && kept < 2_000 * 20 / 2,
+            "{explaining} {kept}"
+        );
+    }
+
+    #[test]
+    fn the_plane_lanes_are_the_scalar_plane_range_bit_for_bit() {
+        let cfg = EnvConfig::default();
+        let layout = cfg.sensors.layout();
+        let twin_cfg = TwinConfig {
+            cell: CellMap {
+                shapes: vec![
+                    CellShape::Plane {
+                        normal: [0.0, 0.0, 1.0],
+                        offset: 0.0,
+                    },
+                    // A wall 1.2 m in front of the base.
+                    CellShape::Plane {
+                        normal: [-1.0, 0.0, 0.0],
+                        offset: -1.2,
+                    },
+                ],
+            },
+            ..TwinConfig::default()
+        };
+        let twin = Twin::new(&layout, &cfg.robot, &twin_cfg).unwrap();
+        let mut rng = StdRng::seed_from_u64(8);
+        let (mut finite_field, mut touching) = (0, 0);
+        for _ in 0..200 {
+            // Readings from random apexes, some below the floor or behind the wall, along random
+            // directions of random length (one in 13 of length zero).
+            let chunk: Vec<Reading> = (0..LANES - 1 + rng.random_range(0..2))
+                .map(|k| Reading {
+                    origin: [
+                        rng.random_range(-0.5..1.5),
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-0.2..1.8),
+                    ],
+                    direction: if k == 2 && rng.random_range(0..4) == 0 {
+                        [0.0; 3]
+                    } else {
+                        (random_unit(&mut rng) * rng.random_range(0.5..2.0)).to_array()
+                    },
+                    ..Reading::default()
+                })
+                .collect();
+            let at = rng.random_range(0..layout.len() - LANES);
+            let cones = &twin.cones[at..at + chunk.len()];
+            let lanes = twin.plane_lanes(&chunk, cones);
+            for (l, (r, c)) in chunk.iter().zip(cones).enumerate() {
+                let field = Field::new(r.origin, r.direction, c.2);
+                let axis = Field::new(r.origin, r.direction, [1.0, 0.0]);
+                let scalar = |f: &Field| {
+                    twin.planes
+                        .iter()
+                        .map(|&(n, o)| f.plane_range(n, o))
+                        .fold(f32::INFINITY, f32::min)
+                };
+                let (want, want_axis) = (scalar(&field), scalar(&axis));
+                assert_eq!(lanes.u[l].map(f32::to_bits), field.u.map(f32::to_bits));
+                assert_eq!(lanes.field[l].to_bits(), want.to_bits(), "{r:?}");
+                assert_eq!(lanes.axis[l].to_bits(), want_axis.to_bits(), "{r:?}");
+                finite_field += (want.is_finite() && want > 0.0) as usize;
+                touching += (want == 0.0) as usize;
+            }
+        }
+        // Both branches of the range are exercised.
+        assert!(
+            finite_field > 200 && touching > 20,
+            "{finite_field} {touching}"
         );
     }
 
