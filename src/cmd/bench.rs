@@ -262,33 +262,54 @@ fn env_steps(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The twin's association of one frame (48 single-zone sensors, the kinematic paper arm), over
-/// 500 recorded frames in turn, and its share of a kinematic 48×9 env frame (measured above).
+/// The twin's association of one frame (48 single-zone sensors, the kinematic paper arm) and
+/// its share of a kinematic 48×9 env frame (`frames_per_s_kinematic_48x9`'s job), timed in
+/// the same loop: each frame is stepped, then associated as a robot would, the association
+/// timed alone. Ten rounds of a tenth of `secs` each; each figure is the median over the
+/// rounds, so that a busy machine slows both alike.
 fn association(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
     let mut cfg = EnvConfig::default();
     cfg.robot.mode = ArmMode::Kinematic;
+    cfg.sensors.floor_ray = false;
     let twin = Twin::new(&cfg.sensors.layout(), &cfg.robot, &TwinConfig::default())?;
     let mut env = Env::new(cfg)?;
     env.reset(Some(3));
-    let frames: Vec<Observation> = (0..500)
-        .map(|_| Ok(env.step(&Action::Auto)?.observation))
-        .collect::<anyhow::Result<_>>()?;
+    let mut step = Step::default();
     let mut assoc = Association::default();
-    let mut k = 0;
-    let per_s = rate(secs, || {
-        twin.associate(&frames[k % frames.len()], &mut assoc)?;
-        k += 1;
-        Ok(())
-    })?;
-    let us = 1e6 / per_s;
-    f.insert("assoc_us_per_frame".into(), json!(us));
-    if let Some(fps) = f.get("frames_per_s_kinematic_48x9").and_then(Value::as_f64) {
-        f.insert(
-            "assoc_share_of_kinematic_48x9_frame".into(),
-            json!(us * fps / 1e6),
-        );
+    let (mut us, mut share) = (Vec::new(), Vec::new());
+    for round in 0..=10 {
+        let budget = Duration::from_secs_f64(secs / 10.0);
+        let (start, mut in_twin, mut n) = (Instant::now(), Duration::ZERO, 0u32);
+        while start.elapsed() < budget {
+            if env.is_done() {
+                env.reset_in_place(None);
+            }
+            env.step_into(&Action::Auto, &mut step)?;
+            let t = Instant::now();
+            twin.associate(&step.observation, &mut assoc)?;
+            in_twin += t.elapsed();
+            n += 1;
+        }
+        // Round 0 warms the caches.
+        if round > 0 {
+            let twin_s = in_twin.as_secs_f64();
+            us.push(1e6 * twin_s / f64::from(n));
+            share.push(twin_s / (start.elapsed().as_secs_f64() - twin_s));
+        }
     }
+    f.insert("assoc_us_per_frame".into(), json!(median(&mut us)));
+    f.insert(
+        "assoc_share_of_kinematic_48x9_frame".into(),
+        json!(median(&mut share)),
+    );
     Ok(())
+}
+
+/// The median of `v` (not empty).
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    0.5 * (v[(n - 1) / 2] + v[n / 2])
 }
 
 fn filters(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
