@@ -959,6 +959,20 @@ fn bench(s: &Sources) -> Result<String, ReportError> {
         "—".into(),
         "—".into(),
     ]);
+    let share = b.num("assoc_share_of_kinematic_48x9_frame")?;
+    md.row([
+        "the twin's association of one kinematic 48 × 9 frame, timed in that frame's loop \
+         (`assoc_us_per_frame`, `assoc_share_of_kinematic_48x9_frame`)"
+            .into(),
+        format!(
+            "{:.2} µs, {:.1} % of the frame",
+            b.num("assoc_us_per_frame")?,
+            100.0 * share
+        ),
+        "—".into(),
+        "—".into(),
+        format!("< 20 % — {}", verdict(share < 0.2)),
+    ]);
     let one_frame = b.num("detector_batch1_us")?;
     md.row([
         "detector inference, batch 1 / 1024 (`detector_batch1_us`, `_batch1024_us`)".into(),
