@@ -127,18 +127,11 @@ fn eyes_that_see_nobody_score_violations_and_contacts_where_the_oracle_has_none(
 fn the_oracle_does_not_violate_where_its_servos_overshoot_the_cap() {
     // Episodes outside those `controller.speed_overshoot` was measured on (reset seeds 0-39)
     // where the oracle, judging scales at their caps alone, violated S_p while the dynamic
-    // arm's wrist overshot the cap; with the overshoot bound it must not.
-    // (Under the cap bound, which judges every joint at its cap plus the overshoot; the
-    // default reachable bound must not violate there either.)
-    let run = |bound: SpeedBound, overshoot: Option<[f32; 6]>| {
+    // arm's wrist overshot the cap; with the overshoot and the measured speeds in the bound it
+    // must not, under either bound.
+    let run = |bound: SpeedBound| {
         let mut cfg = SafetyConfig::default();
         cfg.controller.speed_bound = bound;
-        if bound == SpeedBound::Reachable {
-            cfg.controller.speed_overshoot = [0.40, 0.25, 0.65, 0.75, 0.30, 0.20];
-        }
-        if let Some(o) = overshoot {
-            cfg.controller.speed_overshoot = o;
-        }
         let env = &cfg.paper.env;
         let controller =
             SsmController::new(&cfg.ssm, &cfg.controller, &env.robot, &env.room).unwrap();
@@ -157,8 +150,12 @@ fn the_oracle_does_not_violate_where_its_servos_overshoot_the_cap() {
             r.frames.iter().filter(|f| f.violation()).count()
         })
     };
-    assert_eq!(run(SpeedBound::Reachable, None), [0, 0, 0]);
-    assert_eq!(run(SpeedBound::Cap, None), [0, 0, 0]);
-    let at_the_cap = run(SpeedBound::Cap, Some([0.0; 6]));
-    assert!(at_the_cap.iter().all(|v| *v > 0), "{at_the_cap:?}");
+    assert_eq!(run(SpeedBound::Reachable), [0, 0, 0]);
+    assert_eq!(run(SpeedBound::Cap), [0, 0, 0]);
+    // Until 2026-12-25 the cap bound with no overshoot violated in all three, the positive
+    // control of this test. Both bounds now also hold what each joint can reach from its
+    // measured speed before a cut takes hold, which alone keeps these three at 0 (measured:
+    // [0, 0, 0] for either bound with a zero overshoot); `tests/speed_bound.rs` checks every
+    // speed the arm runs at against the bounds directly (with the elbow's and wrist 1's
+    // overshoot at their former 0.50 and 0.70 rad/s, the default bound was exceeded there).
 }

@@ -7,7 +7,8 @@
 //! every 10 ms (an env whose frame is a third of the safety loop's; the physics step is the
 //! same 2 ms). The test also says how much tighter the bound is than the old
 //! [`SpeedBound::Cap`] (every joint at the cap, toward the person), in `S_p` at persons
-//! standing around the arm.
+//! standing around the arm, and checks the default controller's bound (the cap at the default
+//! overshoot) against every speed as well.
 
 use insideout::env::prelude::*;
 use insideout::env::{Body, NUM_JOINTS};
@@ -27,7 +28,6 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
     let ssm = SsmConfig::default();
     let reach_cfg = ControllerConfig {
         speed_bound: SpeedBound::Reachable,
-        speed_overshoot: [0.40, 0.25, 0.65, 0.75, 0.30, 0.20],
         ..ControllerConfig::default()
     };
     let cap_cfg = ControllerConfig {
@@ -36,6 +36,10 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
     };
     let reach = SsmController::new(&ssm, &reach_cfg, &cfg.robot, &cfg.room).unwrap();
     let cap = SsmController::new(&ssm, &cap_cfg, &cfg.robot, &cfg.room).unwrap();
+    // The default controller: the cap bound at the default overshoot.
+    let dflt_cfg = ControllerConfig::default();
+    assert_eq!(dflt_cfg.speed_bound, SpeedBound::Cap);
+    let dflt = SsmController::new(&ssm, &dflt_cfg, &cfg.robot, &cfg.room).unwrap();
     // The look-ahead in samples: T_r = 40 ms.
     let look = (ssm.reaction_time() / SAMPLE).round() as usize;
     assert_eq!(look, 4);
@@ -45,6 +49,7 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
     let mut env = Env::new(cfg.clone()).unwrap();
     let mut step = Step::default();
     let (mut states, mut tighter, mut looser, mut outside_cap) = (0usize, 0usize, 0usize, 0usize);
+    let mut outside_default = 0usize;
     let mut worst_excess = [0.0f32; NUM_JOINTS];
     // The measured acceleration bound: the largest |qd(t + u) - qd(t)| / u over the samples.
     let mut worst_accel = [0.0f32; NUM_JOINTS];
@@ -73,6 +78,7 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
                 };
                 let new = reach.speed_bounds(obs, previous, scale);
                 let old = cap.speed_bounds(obs, previous, scale);
+                let default = dflt.speed_bounds(obs, previous, scale);
                 if obs.joint_velocities.iter().any(|v| v.abs() > 1.0) {
                     fast += 1;
                 }
@@ -95,15 +101,15 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
                 states += 1;
                 tighter += all_less as usize;
                 looser += any_more as usize;
-                decided.push((speeds.len() - 1, new, old));
+                decided.push((speeds.len() - 1, new, old, default));
                 previous = scale;
             }
             env.step_into(&Action::AutoScaled(previous), &mut step)
                 .unwrap();
             speeds.push(step.observation.joint_velocities);
         }
-        for (i, new, old) in decided {
-            let mut out_of_cap = false;
+        for (i, new, old, default) in decided {
+            let (mut out_of_cap, mut out_of_default) = (false, false);
             for u in 1..=look {
                 let Some(qd) = speeds.get(i + u) else {
                     break;
@@ -115,8 +121,10 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
                     worst_accel[j] = worst_accel[j].max(rate);
                 }
                 out_of_cap |= !old.contains(qd, 1e-3);
+                out_of_default |= !default.contains(qd, 1e-3);
             }
             outside_cap += out_of_cap as usize;
+            outside_default += out_of_default as usize;
         }
     }
     let share = |n: usize| 100.0 * n as f32 / states as f32;
@@ -124,10 +132,11 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
         "{states} states ({fast} with a joint over 1 rad/s): worst speed beyond the reachable \
          bound {worst_excess:.4?} rad/s; worst |dqd| / dt {worst_accel:.2?} rad/s²; S_p tighter \
          than the cap's at every capsule in {:.1}% of states, looser at some capsule in {:.1}%; \
-         the cap bound exceeded in {:.1}%",
+         the cap bound exceeded in {:.1}%, the default controller's in {:.1}%",
         share(tighter),
         share(looser),
-        share(outside_cap)
+        share(outside_cap),
+        share(outside_default)
     );
     assert!(
         fast >= states / 10,
@@ -139,9 +148,21 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
             "joint {j} ran {e} rad/s outside the reachable bound"
         );
     }
-    // Measured: 37.4% tighter at every capsule, 50.8% looser at some (a joint running
-    // beyond its cap is allowed its overshoot beyond its speed now, where the cap bound
-    // allowed less and the arm exceeded that bound in 8.8% of these states).
+    // The cap bound holds the reachable one, so it holds every speed the arm ran at. (Until
+    // 2026-12-25 it floored a joint at the speed it could have braked to a frame later, and
+    // the arm ran outside it in 8.8 % of these states, by up to 0.10 rad/s.)
+    assert_eq!(
+        outside_cap, 0,
+        "the cap bound was exceeded in {outside_cap} states"
+    );
+    assert_eq!(
+        outside_default, 0,
+        "the default controller's bound was exceeded in {outside_default} states"
+    );
+    assert_eq!(
+        looser, 0,
+        "the reachable bound was looser than the cap in {looser} states"
+    );
     assert!(
         share(tighter) >= 30.0,
         "tighter in only {:.1}%",

@@ -70,15 +70,15 @@ pub struct ControllerConfig {
     /// by the next decision (rad/s, >= 0, base to wrist 3): the servos' tracking error while
     /// the arm speeds up, and the old override's last moments before a new one arrives. A
     /// scale is judged at its cap plus this ([`SpeedBound::Reachable`]: and a joint already
-    /// beyond the caps at its speed now plus this). Default `[0.40, 0.25, 0.50, 0.70, 0.30,
+    /// beyond the caps at its speed now plus this). Default `[0.40, 0.25, 0.65, 0.75, 0.30,
     /// 0.20]`: the worst excess the dynamic arm showed in 40 oracle episodes (reset seeds
     /// 0–39, none a held-out episode), with the 8 ms override delay (0.35, 0.16, 0.45, 0.60,
-    /// 0.24, 0.14 rad/s) and without it (0.23, 0.20, 0.43, 0.69, 0.29, 0.17), rounded up.
-    /// Without it the oracle violated `S_p` where the wrist overshot its cap by up to 0.69
-    /// rad/s. [`SpeedBound::Reachable`] was measured sound (`tests/speed_bound.rs`) only with
-    /// the elbow's and wrist 1's raised to 0.65 and 0.75: random overrides (a cut while the
-    /// joint still accelerates) exceeded 0.50 and 0.70 by 0.10 and 0.02 rad/s over the 40 ms
-    /// look-ahead; set them with it.
+    /// 0.24, 0.14 rad/s) and without it (0.23, 0.20, 0.43, 0.69, 0.29, 0.17), rounded up;
+    /// the elbow's and wrist 1's raised to what random overrides (a cut while the joint still
+    /// accelerates) showed over the 40 ms look-ahead in `tests/speed_bound.rs`, which asserts
+    /// every speed of its 20 000 states inside the bound (at 0.50 and 0.70 it saw them
+    /// exceeded by 0.10 and 0.02 rad/s). Without it the oracle violated `S_p` where the wrist
+    /// overshot its cap by up to 0.69 rad/s.
     pub speed_overshoot: [f32; NUM_JOINTS],
     /// Which bound on the arm's joint speeds over the look-ahead a scale is judged at
     /// ([`SpeedBound`]). Default [`SpeedBound::Cap`]: [`SpeedBound::Reachable`] keeps 0
@@ -105,9 +105,10 @@ pub struct ControllerConfig {
 #[serde(rename_all = "snake_case")]
 pub enum SpeedBound {
     /// Every joint at the scale's cap plus its overshoot (`scale × max_speed +
-    /// speed_overshoot`, or the least it can have slowed to from its measured speed, if
-    /// more), turning toward the person: sound whatever the arm does now, and the most
-    /// conservative. Default.
+    /// speed_overshoot`), or at the fastest it can run before the cut takes hold (the larger
+    /// end of [`SpeedBound::Reachable`]'s interval) if more, turning toward the person: it
+    /// holds `Reachable`'s interval whatever the arm does now, and is the most conservative.
+    /// Default.
     #[default]
     Cap,
     /// What the arm can reach from its measured speeds `qd` (the [`Observation`]'s joint
@@ -140,7 +141,7 @@ impl Default for ControllerConfig {
             },
             resume_margin: 0.10,
             min_scale: 0.05,
-            speed_overshoot: [0.40, 0.25, 0.50, 0.70, 0.30, 0.20],
+            speed_overshoot: [0.40, 0.25, 0.65, 0.75, 0.30, 0.20],
             speed_bound: SpeedBound::Cap,
             accel_bound: [22.0, 19.0, 43.0, 56.0, 38.0, 32.0],
         }
@@ -464,18 +465,6 @@ impl SsmController {
         closed >= then.s_p
     }
 
-    /// The least speed (rad/s) each joint can have turned down to by the next decision, from
-    /// `qd` now: the override's way to the arm and the stop model's delay, then braking at its
-    /// deceleration for the rest of a sensing period. A lower scale takes effect only as fast
-    /// as the joints can slow, so a scale is judged at no less than these speeds (without this floor the decision after a
-    /// cut still found the arm faster than the cut allowed, and the oracle violated `S_p`
-    /// by a few millimetres where the person came within the standard's 0.5 m).
-    fn reachable_floor(&self, qd: &[f32; NUM_JOINTS]) -> [f32; NUM_JOINTS] {
-        let stop = &self.ssm.stopping;
-        let braking = (self.ssm.sensor_period - self.override_delay - stop.delay).max(0.0);
-        std::array::from_fn(|j| (qd[j].abs() - stop.deceleration[j] * braking).max(0.0))
-    }
-
     /// Each joint's speed bound over the look-ahead if the arm is given the override `scale`
     /// now, `previous` being the override in force until it arrives (the last decision's),
     /// from the joint state in `robot` (angles unused), as [`ControllerConfig::speed_bound`]
@@ -484,19 +473,24 @@ impl SsmController {
     pub fn speed_bounds(&self, robot: &Observation, previous: f32, scale: f32) -> SpeedBounds {
         let qd = &robot.joint_velocities;
         let over = &self.cfg.speed_overshoot;
+        let (look, hold) = self.look_ahead(robot.time - robot.joints_time);
+        let mut reach = SpeedBounds::exact(qd);
+        for j in 0..NUM_JOINTS {
+            let (v, a, over) = (qd[j], self.cfg.accel_bound[j], over[j]);
+            let caps = (scale * self.max_speed[j], previous * self.max_speed[j]);
+            reach.hi[j] = reachable(v, a, (look, hold), caps, over);
+            reach.lo[j] = -reachable(-v, a, (look, hold), caps, over);
+        }
         match self.cfg.speed_bound {
-            SpeedBound::Cap => self.cap_bounds(scale, &self.reachable_floor(qd)),
-            SpeedBound::Reachable => {
-                let (look, hold) = self.look_ahead(robot.time - robot.joints_time);
-                let mut b = SpeedBounds::exact(qd);
-                for j in 0..NUM_JOINTS {
-                    let (v, a, over) = (qd[j], self.cfg.accel_bound[j], over[j]);
-                    let caps = (scale * self.max_speed[j], previous * self.max_speed[j]);
-                    b.hi[j] = reachable(v, a, (look, hold), caps, over);
-                    b.lo[j] = -reachable(-v, a, (look, hold), caps, over);
-                }
-                b
-            }
+            // The cap, or what the joint can run at before a cut takes hold, if more: a cut
+            // slows the arm only after the override's way and the servos' lag, and only as fast
+            // as it can brake (a floor of the speed a frame later left the bound exceeded in
+            // 8.8 % of `tests/speed_bound.rs`'s states, by up to 0.10 rad/s).
+            SpeedBound::Cap => self.cap_bounds(
+                scale,
+                &std::array::from_fn(|j| reach.hi[j].max(-reach.lo[j])),
+            ),
+            SpeedBound::Reachable => reach,
         }
     }
 
@@ -795,7 +789,9 @@ mod tests {
         let held = c.speed_bounds(&obs, 0.0, 0.0);
         assert!((held.hi[0] - 0.4).abs() < 1e-5, "{held:?}");
         assert!((held.lo[0] + 0.4).abs() < 1e-5, "{held:?}");
-        // The cap bound: every joint at the cap plus 0.4 either way (or what it has slowed to).
+        // The cap bound: every joint at half its cap plus 0.4 either way, or at the fastest it
+        // can run before the cut holds if more — the shoulder's 1.5 and the elbow's 2.5 above.
+        let reach_end = [0.0, 1.5, 2.5, 0.0, 0.0, 0.0];
         let old = SsmController::new(
             &SsmConfig::default(),
             &ControllerConfig {
@@ -807,8 +803,8 @@ mod tests {
         )
         .unwrap()
         .speed_bounds(&obs, 1.0, 0.5);
-        for (j, (c, v)) in cap.iter().zip(obs.joint_velocities).enumerate() {
-            let m = (0.5 * c + 0.4).max(v.abs() - 10.0 * 0.002);
+        for (j, (c, end)) in cap.iter().zip(reach_end).enumerate() {
+            let m = (0.5 * c + 0.4).max(end);
             assert!(
                 (old.hi[j] - m).abs() < 1e-5 && (old.lo[j] + m).abs() < 1e-5,
                 "{old:?}"
