@@ -88,12 +88,12 @@ fn a_person_walking_at_the_arm_stops_it_before_contact_and_it_resumes_after() {
         (prev, rate) = (c, now);
     }
     let stopped_at = stopped_at.expect("the arm never stopped");
-    // Measured: stopped at 1.95 s, the person still walking in (they arrive at 2.25 s); the
-    // arm never moved closer than 0.456 m to them; back at full speed at 6.57 s, the person
-    // 4.1 m out (the scale climbs from 4.65 s, at 0.76 m: at full speed the UR10's S_p, with
-    // the person taken at 1.6 m/s toward it, is about 4 m). Before the sound cap bound
-    // (2026-12-25) the same run stopped at 2.07 s, came within 0.362 m and was back at full
-    // speed at 6.48 s.
+    // Measured (the default reachable bound): stopped at 1.71 s, the person still walking in
+    // (they arrive at 2.25 s); the arm never moved closer than 0.492 m to them; back at full
+    // speed at 5.01 s, the person 1.6 m out. Under the sound cap bound the same run stops at
+    // 1.95 s, comes within 0.456 m and is back at full speed at 6.57 s, the person 4.1 m out
+    // (at full speed the cap bound's S_p, with the person taken at 1.6 m/s toward the arm, is
+    // about 4 m).
     assert!(stopped_at < 3.6 / 1.6, "stopped at {stopped_at} s");
     assert!(
         min_moving > 0.1,
@@ -102,7 +102,7 @@ fn a_person_walking_at_the_arm_stops_it_before_contact_and_it_resumes_after() {
     // Walking away (from t = 4.25 s), the person frees the arm again.
     let resumed_at = resumed_at.expect("the arm never resumed");
     assert!(
-        resumed_at > 3.6 / 1.6 + 2.0 && resumed_at < 7.0,
+        resumed_at > 3.6 / 1.6 + 2.0 && resumed_at < 6.0,
         "resumed at {resumed_at} s"
     );
 }

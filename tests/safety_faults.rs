@@ -14,12 +14,12 @@ const RESET_SEEDS: [u64; 8] = [3, 11, 27, 30, 41, 56, 62, 77];
 
 fn setup() -> (SafetyConfig, FaultsConfig) {
     let mut cfg = SafetyConfig::default();
-    // 24 s episodes, the fault from 7 s for 8 s (at 7 s the fault-free arm is moving in 4 of
-    // the 8 episodes; at 6 s, in 1).
+    // 24 s episodes, the fault from 5 s for 8 s: the braking check needs episodes whose
+    // fault-free arm moves at the onset (at 5 s, 4 of the 8; at 6 s, 1; at 7 s, none).
     cfg.paper.env.episode.max_steps = 800;
     let faults = FaultsConfig {
         eyes: EyesKind::Pf,
-        onset: 7.0,
+        onset: 5.0,
         duration: 8.0,
         ..FaultsConfig::default()
     };

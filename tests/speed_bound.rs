@@ -36,9 +36,8 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
     };
     let reach = SsmController::new(&ssm, &reach_cfg, &cfg.robot, &cfg.room).unwrap();
     let cap = SsmController::new(&ssm, &cap_cfg, &cfg.robot, &cfg.room).unwrap();
-    // The default controller: the cap bound at the default overshoot.
+    // The default controller, as it ships (the reachable bound).
     let dflt_cfg = ControllerConfig::default();
-    assert_eq!(dflt_cfg.speed_bound, SpeedBound::Cap);
     let dflt = SsmController::new(&ssm, &dflt_cfg, &cfg.robot, &cfg.room).unwrap();
     // The look-ahead in samples: T_r = 40 ms.
     let look = (ssm.reaction_time() / SAMPLE).round() as usize;

@@ -81,11 +81,12 @@ pub struct ControllerConfig {
     /// overshot its cap by up to 0.69 rad/s.
     pub speed_overshoot: [f32; NUM_JOINTS],
     /// Which bound on the arm's joint speeds over the look-ahead a scale is judged at
-    /// ([`SpeedBound`]). Default [`SpeedBound::Cap`]: [`SpeedBound::Reachable`] keeps 0
-    /// violating frames and 0 contacts for every eyes on seeds 1, 2 and 9137 and raises the
-    /// productivity of all (the oracle's from 46.8 % to 62.4 % of the unsupervised arm's on
-    /// seed 1, `ray_pf`'s from 38.2 % to 52.4 %), but under `--faults` on seed 1 the dark
-    /// ring scored 1 violating frame (0 with the cap bound), so it is not yet the default.
+    /// ([`SpeedBound`]). Default [`SpeedBound::Reachable`]: measured sound as the cap bound is
+    /// (`tests/speed_bound.rs`), and with `--faults` on seeds 1, 2 and 9137 0 violating frames
+    /// and 0 contacts for every eyes and every fault, the oracle's productivity 62.4 % of the
+    /// unsupervised arm's on seed 1 (44.2 % with the cap bound) and `ray_pf`'s 85.6 % of the
+    /// oracle's (79.5 %). (It had scored 1 violating frame under the dark ring before the
+    /// elbow's and wrist 1's overshoot were raised to where the bound is sound.)
     pub speed_bound: SpeedBound,
     /// The most each joint's actual speed can change per second (rad/s², >= the env's
     /// `robot.max_accel`, base to wrist 3), for [`SpeedBound::Reachable`]. The commanded
@@ -108,8 +109,6 @@ pub enum SpeedBound {
     /// speed_overshoot`), or at the fastest it can run before the cut takes hold (the larger
     /// end of [`SpeedBound::Reachable`]'s interval) if more, turning toward the person: it
     /// holds `Reachable`'s interval whatever the arm does now, and is the most conservative.
-    /// Default.
-    #[default]
     Cap,
     /// What the arm can reach from its measured speeds `qd` (the [`Observation`]'s joint
     /// velocities, sampled at `joints_time`): within the look-ahead `t` (the sample's age plus
@@ -118,7 +117,8 @@ pub enum SpeedBound {
     /// speed_overshoot_j)` except while the previous override still holds (the age, the
     /// override's way to the arm and the stop model's delay): until then it may keep on
     /// toward the previous cap, by `a_j` times that time at most. `v_r` takes each joint at
-    /// the end of its interval that closes on the person, `S_s` the faster end.
+    /// the end of its interval that closes on the person, `S_s` the faster end. Default.
+    #[default]
     Reachable,
 }
 
@@ -142,7 +142,7 @@ impl Default for ControllerConfig {
             resume_margin: 0.10,
             min_scale: 0.05,
             speed_overshoot: [0.40, 0.25, 0.65, 0.75, 0.30, 0.20],
-            speed_bound: SpeedBound::Cap,
+            speed_bound: SpeedBound::Reachable,
             accel_bound: [22.0, 19.0, 43.0, 56.0, 38.0, 32.0],
         }
     }
