@@ -188,7 +188,7 @@ impl PartLanes {
             on_link[c.link] |= 1 << i;
         }
         let lane = |k: usize| -> [F; PART_REGS] {
-            std::array::from_fn(|r| F::new(std::array::from_fn(|l| v[k][r * LANES + l])))
+            std::array::from_fn(|r| F::from(std::array::from_fn(|l| v[k][r * LANES + l])))
         };
         PartLanes {
             x: lane(0),
@@ -431,7 +431,7 @@ impl Twin {
                 [v[3][l], v[4][l], v[5][l]] = r.direction;
                 [v[6][l], v[7][l]] = c.2;
             }
-            let [ox, oy, oz, dx, dy, dz, cos_a, sin_a] = v.map(F::new);
+            let [ox, oy, oz, dx, dy, dz, cos_a, sin_a] = v.map(F::from);
             let (o, d) = ([ox, oy, oz], [dx, dy, dz]);
             // Field::new's unit axis.
             let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
