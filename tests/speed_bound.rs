@@ -7,8 +7,8 @@
 //! every 10 ms (an env whose frame is a third of the safety loop's; the physics step is the
 //! same 2 ms). The test also says how much tighter the bound is than the old
 //! [`SpeedBound::Cap`] (every joint at the cap, toward the person), in `S_p` at persons
-//! standing around the arm, and checks the default controller's bound (the cap at the default
-//! overshoot) against every speed as well.
+//! standing around the arm, and checks the cap bound against every speed as well. The
+//! reachable controller is the default one, as it ships.
 
 use insideout::env::prelude::*;
 use insideout::env::{Body, NUM_JOINTS};
@@ -26,19 +26,14 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
     let mut cfg = EnvConfig::default();
     cfg.physics.sensor_period = SAMPLE;
     let ssm = SsmConfig::default();
-    let reach_cfg = ControllerConfig {
-        speed_bound: SpeedBound::Reachable,
-        ..ControllerConfig::default()
-    };
+    let reach_cfg = ControllerConfig::default();
+    assert_eq!(reach_cfg.speed_bound, SpeedBound::Reachable);
     let cap_cfg = ControllerConfig {
         speed_bound: SpeedBound::Cap,
         ..reach_cfg
     };
     let reach = SsmController::new(&ssm, &reach_cfg, &cfg.robot, &cfg.room).unwrap();
     let cap = SsmController::new(&ssm, &cap_cfg, &cfg.robot, &cfg.room).unwrap();
-    // The default controller, as it ships (the reachable bound).
-    let dflt_cfg = ControllerConfig::default();
-    let dflt = SsmController::new(&ssm, &dflt_cfg, &cfg.robot, &cfg.room).unwrap();
     // The look-ahead in samples: T_r = 40 ms.
     let look = (ssm.reaction_time() / SAMPLE).round() as usize;
     assert_eq!(look, 4);
@@ -48,7 +43,6 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
     let mut env = Env::new(cfg.clone()).unwrap();
     let mut step = Step::default();
     let (mut states, mut tighter, mut looser, mut outside_cap) = (0usize, 0usize, 0usize, 0usize);
-    let mut outside_default = 0usize;
     let mut worst_excess = [0.0f32; NUM_JOINTS];
     // The measured acceleration bound: the largest |qd(t + u) - qd(t)| / u over the samples.
     let mut worst_accel = [0.0f32; NUM_JOINTS];
@@ -77,7 +71,6 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
                 };
                 let new = reach.speed_bounds(obs, previous, scale);
                 let old = cap.speed_bounds(obs, previous, scale);
-                let default = dflt.speed_bounds(obs, previous, scale);
                 if obs.joint_velocities.iter().any(|v| v.abs() > 1.0) {
                     fast += 1;
                 }
@@ -100,15 +93,15 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
                 states += 1;
                 tighter += all_less as usize;
                 looser += any_more as usize;
-                decided.push((speeds.len() - 1, new, old, default));
+                decided.push((speeds.len() - 1, new, old));
                 previous = scale;
             }
             env.step_into(&Action::AutoScaled(previous), &mut step)
                 .unwrap();
             speeds.push(step.observation.joint_velocities);
         }
-        for (i, new, old, default) in decided {
-            let (mut out_of_cap, mut out_of_default) = (false, false);
+        for (i, new, old) in decided {
+            let mut out_of_cap = false;
             for u in 1..=look {
                 let Some(qd) = speeds.get(i + u) else {
                     break;
@@ -120,10 +113,8 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
                     worst_accel[j] = worst_accel[j].max(rate);
                 }
                 out_of_cap |= !old.contains(qd, 1e-3);
-                out_of_default |= !default.contains(qd, 1e-3);
             }
             outside_cap += out_of_cap as usize;
-            outside_default += out_of_default as usize;
         }
     }
     let share = |n: usize| 100.0 * n as f32 / states as f32;
@@ -131,11 +122,10 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
         "{states} states ({fast} with a joint over 1 rad/s): worst speed beyond the reachable \
          bound {worst_excess:.4?} rad/s; worst |dqd| / dt {worst_accel:.2?} rad/s²; S_p tighter \
          than the cap's at every capsule in {:.1}% of states, looser at some capsule in {:.1}%; \
-         the cap bound exceeded in {:.1}%, the default controller's in {:.1}%",
+         the cap bound exceeded in {:.1}%",
         share(tighter),
         share(looser),
-        share(outside_cap),
-        share(outside_default)
+        share(outside_cap)
     );
     assert!(
         fast >= states / 10,
@@ -153,10 +143,6 @@ fn the_dynamic_arm_stays_inside_the_reachable_speed_bound_and_it_is_tighter_than
     assert_eq!(
         outside_cap, 0,
         "the cap bound was exceeded in {outside_cap} states"
-    );
-    assert_eq!(
-        outside_default, 0,
-        "the default controller's bound was exceeded in {outside_default} states"
     );
     assert_eq!(
         looser, 0,

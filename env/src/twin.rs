@@ -416,54 +416,53 @@ impl Twin {
         near
     }
 
-    /// For up to four readings and their cones: each field's unit axis,
-    /// and the nearest range of the cell's planes in its field of view and along its axis
-    /// (m; infinite when none), lane by lane: the operations of the scalar `Field::plane_range` (a test holds the two equal bit for bit) in its order.
+    /// For up to four readings and their cones: each field's unit axis, and the nearest range
+    /// of the cell's planes in its field of view and along its axis (m; infinite when none),
+    /// lane by lane — the scalar `Field::plane_range`'s operations in its order (a test holds
+    /// the two equal bit for bit).
     fn plane_lanes(&self, chunk: &[Reading], cones: &[(usize, Cone, [f32; 2])]) -> PlaneLanes {
         let s = F::splat;
         let (zero, one, inf) = (s(0.0), s(1.0), s(f32::INFINITY));
-        {
-            // Lanes past the last reading: a benign field, never read.
-            let mut v = [[0.0f32; LANES]; 8];
-            (v[5], v[6]) = ([1.0; LANES], [1.0; LANES]);
-            for (l, (r, c)) in chunk.iter().zip(cones).enumerate() {
-                [v[0][l], v[1][l], v[2][l]] = r.origin;
-                [v[3][l], v[4][l], v[5][l]] = r.direction;
-                [v[6][l], v[7][l]] = c.2;
-            }
-            let [ox, oy, oz, dx, dy, dz, cos_a, sin_a] = v.map(F::from);
-            let (o, d) = ([ox, oy, oz], [dx, dy, dz]);
-            // Field::new's unit axis.
-            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let pos = n.simd_gt(zero);
-            let u = [
-                pos.bitselect(d[0] / n, zero),
-                pos.bitselect(d[1] / n, zero),
-                pos.bitselect(d[2] / n, one),
-            ];
-            let (mut near, mut near_axis) = (inf, inf);
-            for &([nx, ny, nz], offset) in &self.planes {
-                let h = s(nx) * o[0] + s(ny) * o[1] + s(nz) * o[2] - s(offset);
-                let cos_phi = -(s(nx) * u[0] + s(ny) * u[1] + s(nz) * u[2]);
-                let sin_phi = (one - cos_phi * cos_phi).fast_max(zero).sqrt();
-                let steep = cos_phi
-                    .simd_ge(cos_a)
-                    .bitselect(one, cos_phi * cos_a + sin_phi * sin_a);
-                // Along the axis (half-angle 0): cos_phi itself, at most 1.
-                let steep_axis = cos_phi.simd_ge(one).bitselect(one, cos_phi);
-                let range = |c: F| {
-                    let ahead = c.simd_le(s(1e-6)).bitselect(inf, h / c);
-                    h.simd_le(zero).bitselect(zero, ahead)
-                };
-                near = near.fast_min(range(steep));
-                near_axis = near_axis.fast_min(range(steep_axis));
-            }
-            let [ux, uy, uz] = u.map(F::to_array);
-            PlaneLanes {
-                u: std::array::from_fn(|l| [ux[l], uy[l], uz[l]]),
-                field: near.to_array(),
-                axis: near_axis.to_array(),
-            }
+        // Lanes past the last reading: a benign field, never read.
+        let mut v = [[0.0f32; LANES]; 8];
+        (v[5], v[6]) = ([1.0; LANES], [1.0; LANES]);
+        for (l, (r, c)) in chunk.iter().zip(cones).enumerate() {
+            [v[0][l], v[1][l], v[2][l]] = r.origin;
+            [v[3][l], v[4][l], v[5][l]] = r.direction;
+            [v[6][l], v[7][l]] = c.2;
+        }
+        let [ox, oy, oz, dx, dy, dz, cos_a, sin_a] = v.map(F::from);
+        let (o, d) = ([ox, oy, oz], [dx, dy, dz]);
+        // Field::new's unit axis.
+        let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let pos = n.simd_gt(zero);
+        let u = [
+            pos.bitselect(d[0] / n, zero),
+            pos.bitselect(d[1] / n, zero),
+            pos.bitselect(d[2] / n, one),
+        ];
+        let (mut near, mut near_axis) = (inf, inf);
+        for &([nx, ny, nz], offset) in &self.planes {
+            let h = s(nx) * o[0] + s(ny) * o[1] + s(nz) * o[2] - s(offset);
+            let cos_phi = -(s(nx) * u[0] + s(ny) * u[1] + s(nz) * u[2]);
+            let sin_phi = (one - cos_phi * cos_phi).fast_max(zero).sqrt();
+            let steep = cos_phi
+                .simd_ge(cos_a)
+                .bitselect(one, cos_phi * cos_a + sin_phi * sin_a);
+            // Along the axis (half-angle 0): cos_phi itself, at most 1.
+            let steep_axis = cos_phi.simd_ge(one).bitselect(one, cos_phi);
+            let range = |c: F| {
+                let ahead = c.simd_le(s(1e-6)).bitselect(inf, h / c);
+                h.simd_le(zero).bitselect(zero, ahead)
+            };
+            near = near.fast_min(range(steep));
+            near_axis = near_axis.fast_min(range(steep_axis));
+        }
+        let [ux, uy, uz] = u.map(F::to_array);
+        PlaneLanes {
+            u: std::array::from_fn(|l| [ux[l], uy[l], uz[l]]),
+            field: near.to_array(),
+            axis: near_axis.to_array(),
         }
     }
 

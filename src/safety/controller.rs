@@ -9,9 +9,10 @@
 //! a speed override `s` is *safe* when, at every link capsule, after closing for `T_r` at the
 //! person's `v_h` and the arm's worst approach speed under it, the capsule's separation still
 //! exceeds the worst `S_p` of joint speeds the arm can have under it
-//! ([`SsmController::speed_bounds`]: by default every joint at `s × max_speed` plus its
-//! overshoot turned toward the person at that capsule, [`SpeedBound::Cap`]; or what it can
-//! reach from its measured joint speeds within the look-ahead, [`SpeedBound::Reachable`]). The
+//! ([`SsmController::speed_bounds`]: by default what it can reach from its measured joint
+//! speeds within the look-ahead, [`SpeedBound::Reachable`]; or every joint at `s × max_speed`
+//! plus its overshoot, or that reach if more, turned toward the person at that capsule,
+//! [`SpeedBound::Cap`]). The
 //! controller commands the largest safe scale: full speed when 1 is safe, a reduced speed
 //! below that; a **protective stop** when even stopping from the arm's *current* joint
 //! speeds is not safe any more, or no scale above `min_scale` is; and it **resumes** (or
