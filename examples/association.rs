@@ -1,7 +1,8 @@
 //! The twin's association against the truth labels on freshly generated episodes (their own
-//! seed, never the paper's held-out ones), for a sweep of foreground margins `twin.k_sigma`:
-//! what each margin keeps of the person and lets through of the background. (The default was
-//! chosen by the trackers' validation RMSE, see `TwinConfig::k_sigma`.) The floor ray (`sensors.floor_ray`) ranges the floor
+//! seed, never the paper's held-out ones), for a sweep of foreground margins `twin.k_sigma`
+//! with the support rule off, then of the support rule's margin `twin.support_sigma` at the
+//! default `k_sigma`: what each keeps of the person and lets through of the background. (The
+//! defaults were chosen by the detector's and trackers' validation RMSE, see `TwinConfig`.) The floor ray (`sensors.floor_ray`) ranges the floor
 //! at its nearest point in each field, so a floor return is that range plus the sensor's noise
 //! and the margin trades the two confusions as the noise's tail does.
 //!
@@ -27,26 +28,40 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         truth.len()
     );
     println!(
-        "{:>7} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8}",
-        "k_sigma", "person P", "person R", "arm P", "arm R", "p->bg", "bg->p", "p->arm", "arm->p"
+        "{:>7} {:>7} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8}",
+        "k_sigma",
+        "support",
+        "person P",
+        "person R",
+        "arm P",
+        "arm R",
+        "p->bg",
+        "bg->p",
+        "p->arm",
+        "arm->p"
     );
-    for k in [2.5f32, 3.0, 3.25, 3.5, 3.75, 4.0] {
+    // The foreground margin alone (the support rule off: its margin at the full one), then
+    // the default margin with the support rule's margin swept.
+    let plain = [2.5f32, 3.0, 3.5, 4.0, 4.5].map(|k| (k, k));
+    let support = [2.0f32, 2.5, 3.0].map(|s| (4.5, s));
+    for (k, s) in plain.into_iter().chain(support) {
         let cfg = TwinConfig {
             k_sigma: k,
+            support_sigma: s,
             ..TwinConfig::default()
         };
         let twin = Twin::new(&env.sensors.layout(), &env.robot, &cfg)?;
-        let s = AssociationScore::new(&truth, &data.associate(&twin)?);
+        let sc = AssociationScore::new(&truth, &data.associate(&twin)?);
         println!(
-            "{k:>7.2} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>8} {:>8} {:>8} {:>8}",
-            s.person.precision,
-            s.person.recall,
-            s.arm.precision,
-            s.arm.recall,
-            s.person_as_background,
-            s.background_as_person,
-            s.person_as_arm,
-            s.arm_as_person
+            "{k:>7.2} {s:>7.2} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>8} {:>8} {:>8} {:>8}",
+            sc.person.precision,
+            sc.person.recall,
+            sc.arm.precision,
+            sc.arm.recall,
+            sc.person_as_background,
+            sc.background_as_person,
+            sc.person_as_arm,
+            sc.arm_as_person
         );
     }
     Ok(())

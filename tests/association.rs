@@ -1,5 +1,6 @@
 //! The robot's own association (the background twin) against the simulator's truth, case by
-//! case: a person standing where a tilted cone meets the floor is the person, a link inside
+//! case: a person standing where a tilted cone meets the floor is the person, a foot near the
+//! floor is the person beside the person the robot sees and the floor alone, a link inside
 //! part of a cone is the arm, a cone that grazes the floor at its range edge is the floor; and
 //! the safety eyes never read the truth labels they are handed (only the `oracle_labels`
 //! baseline does).
@@ -171,6 +172,55 @@ fn a_person_standing_where_a_tilted_cone_meets_the_floor_is_the_person() {
     }
     assert!(tested >= 10, "only {tested} cases");
     assert!(legs >= 3, "only {legs} cases hit the legs");
+}
+
+#[test]
+fn a_foot_beside_the_person_the_robot_sees_is_the_person_and_alone_is_floor() {
+    let cfg = kinematic();
+    let half = cfg.sensors.fov / 2.0;
+    let sigma = |d: f32| cfg.sensors.noise_abs + cfg.sensors.noise_rel * d;
+    // Reading 7 looks down from 0.5 m so that its cone's steepest ray meets the floor at 1 m
+    // (x = 3.87); its return lies 3.5 sigmas short of that: inside the full margin (4.5), past
+    // the support margin (2.5).
+    let (h, b) = (0.5f32, 1.0f32);
+    let e = (h / b).asin() - half;
+    let down = [e.cos(), 0.0, -e.sin()];
+    let foot = b - 3.5 * sigma(b);
+    // Reading 8, level at 1 m height: a clear return from a person standing at (3.9, y).
+    let seen = |y: f32| {
+        let mut obs = empty_observation(&cfg);
+        set(&mut obs, 7, [3.0, 0.0, h], down, foot, &cfg);
+        if y.is_finite() {
+            set(&mut obs, 8, [2.7, y, 1.0], [1.0, 0.0, 0.0], 1.0, &cfg);
+        }
+        obs
+    };
+    let classes = |twin: &Twin, obs: &Observation| {
+        let mut assoc = Association::default();
+        twin.associate(obs, &mut assoc).unwrap();
+        (assoc.labels[7], assoc.labels[8])
+    };
+    let twin = twin_of(&cfg);
+    // Alone, the foot is the floor's noise; beside the person, it is the person.
+    assert_eq!(classes(&twin, &seen(f32::NAN)).0, Label::Static);
+    assert_eq!(
+        classes(&twin, &seen(0.0)),
+        (Label::Human, Label::Human),
+        "a foot where the person seen stands"
+    );
+    // A person 1.5 m to the side does not reach the cone: the return stays the floor.
+    assert_eq!(classes(&twin, &seen(1.5)), (Label::Static, Label::Human));
+    // A return nearer the floor than the support margin stays the floor even beside the person.
+    let mut obs = seen(0.0);
+    set(&mut obs, 7, [3.0, 0.0, h], down, b - 2.0 * sigma(b), &cfg);
+    assert_eq!(classes(&twin, &obs).0, Label::Static);
+    // The rule off (its margin at the full one): the floor.
+    let off = TwinConfig {
+        support_sigma: 4.5,
+        ..TwinConfig::default()
+    };
+    let twin = Twin::new(&cfg.sensors.layout(), &cfg.robot, &off).unwrap();
+    assert_eq!(classes(&twin, &seen(0.0)).0, Label::Static);
 }
 
 #[test]

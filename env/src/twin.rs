@@ -22,7 +22,16 @@
 //! - it is at or beyond the static background, less `k_sigma` sigmas plus `margin` →
 //!   [`Label::Static`];
 //! - otherwise, in front of every surface that could explain it → [`Label::Human`]
-//!   (foreground: with one person in the cell, the person).
+//!   (foreground: with one person in the cell, the person);
+//! - support: a return classed static that lies at least `support_sigma` sigmas (plus
+//!   `margin`) in front of the static background is foreground after all when its field of
+//!   view meets, at or in front of that background, the person that one of the frame's clear
+//!   foreground returns implies: a vertical capsule of the `person` body standing on the
+//!   floor just behind the return (its axis one radius beyond the return's point on the
+//!   cone's axis, horizontally). Feet and shins near the floor fall within `k_sigma` sigmas
+//!   of the floor's nearest point in a tilted cone, where range alone cannot tell them from
+//!   the floor's noise; beside a person the robot already sees, a smaller margin can. Only
+//!   clear returns seed a person, so a promoted return never promotes another.
 //!
 //! Geometry (exact for a sphere and a plane): the nearest point of a sphere of centre `c` and
 //! radius `r` inside a cone of apex `o`, axis `u`, half-angle `a` lies on the cone ray nearest in
@@ -38,6 +47,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::body::Body;
 use crate::cell::{CellMap, CellShape};
 use crate::error::{ConfigError, EnvError};
 use crate::label::Label;
@@ -67,6 +77,19 @@ pub struct TwinConfig {
     /// Extra tolerance (m) of the arm's own surfaces, on top of `k_sigma` sigmas and `margin`:
     /// a return this much short of a link's predicted range is still the link. Default 0.03.
     pub arm_margin: f32,
+    /// Foreground margin (reported range sigmas, plus `margin`) of a return beside a person
+    /// the frame's clear foreground returns imply (the support rule of the module docs).
+    /// Default 2.5: of 2.0, 2.5, 3.0 and off (4.5), the margin with the lowest validation
+    /// RMSE of the detector and the paper's filter (`paper --validation`: detector 0.1094,
+    /// 0.1077, 0.1083, 0.1093 m; the paper's filter 0.1033, 0.1022, 0.1048, 0.1044 m; the ray
+    /// filter 0.0831, 0.0824, 0.0826, 0.0821 m). At `k_sigma` or above, the rule changes
+    /// nothing.
+    pub support_sigma: f32,
+    /// The person the support rule assumes behind a clear foreground return. Default: the
+    /// nominal adult of [`Body`] (radius 0.2 m, height 1.75 m), the detectors' prior too. The
+    /// rule barely depends on it: on the paper's validation readings, radius 0.15 and 0.25 m
+    /// keep 98.11 % and 98.13 % of the person's returns (0.2 m: 98.12 %).
+    pub person: Body,
     /// The cell's static surfaces. Default: the floor.
     pub cell: CellMap,
 }
@@ -77,6 +100,8 @@ impl Default for TwinConfig {
             k_sigma: 4.5,
             margin: 0.0,
             arm_margin: 0.03,
+            support_sigma: 2.5,
+            person: Body::default(),
             cell: CellMap::default(),
         }
     }
@@ -89,6 +114,8 @@ impl TwinConfig {
         check_finite("twin.margin", self.margin)?;
         check_range("twin.margin", self.margin, -0.5, 0.5)?;
         check_range("twin.arm_margin", self.arm_margin, 0.0, 0.5)?;
+        check_range("twin.support_sigma", self.support_sigma, 0.0, 20.0)?;
+        self.person.validate("twin.person")?;
         self.cell.validate()
     }
 }
@@ -256,6 +283,8 @@ pub struct Twin {
     k_sigma: f32,
     margin: f32,
     arm_margin: f32,
+    support_sigma: f32,
+    person: Body,
 }
 
 impl Twin {
@@ -315,6 +344,8 @@ impl Twin {
             k_sigma: cfg.k_sigma,
             margin: cfg.margin,
             arm_margin: cfg.arm_margin,
+            support_sigma: cfg.support_sigma,
+            person: cfg.person,
         })
     }
 
@@ -401,7 +432,73 @@ impl Twin {
                 };
             }
         }
+        if self.support_sigma < self.k_sigma {
+            self.support(obs, out);
+        }
         Ok(())
+    }
+
+    /// A valid, finite reading's range with the bias taken out, its sigma, and its foreground
+    /// tolerance (m): what [`Twin::classify`] decides with.
+    fn range_sigma(&self, r: &Reading, cone: &Cone) -> (f32, f32, f32) {
+        let d = cone.unbiased(r.distance);
+        let sigma = cone.sigma_of(r.sigma, d);
+        (d, sigma, self.k_sigma * sigma + self.margin)
+    }
+
+    /// The support rule (module docs) over one classified frame: promotes to the person each
+    /// static return close enough in front of its background whose field meets the person
+    /// behind a clear foreground return. A frame with no such return, or no clear one,
+    /// costs a scan of its labels.
+    fn support(&self, obs: &Observation, out: &mut Association) {
+        let n = out.labels.len();
+        for i in 0..n {
+            if out.labels[i] != Label::Static {
+                continue;
+            }
+            // A static label implies a valid, finite reading with a finite origin and axis.
+            let (r, (_, cone, half)) = (&obs.readings[i], &self.cones[i]);
+            let (d, sigma, _) = self.range_sigma(r, cone);
+            let stat = out.background[i];
+            if stat - d < self.support_sigma * sigma + self.margin {
+                continue;
+            }
+            let field = Field::new(r.origin, r.direction, *half);
+            let supported = (0..n).any(|j| {
+                out.labels[j] == Label::Human
+                    && self
+                        .clear_person(&obs.readings[j], &self.cones[j].1, out.background[j])
+                        .is_some_and(|body| {
+                            field
+                                .capsule_span(&body, stat)
+                                .is_some_and(|(near, _)| near <= stat)
+                        })
+            });
+            if supported {
+                out.labels[i] = Label::Human;
+            }
+        }
+    }
+
+    /// The person a foreground return implies (module docs), when the return is clear of its
+    /// background by the full foreground tolerance; `None` for one the support rule promoted.
+    fn clear_person(&self, r: &Reading, cone: &Cone, background: f32) -> Option<Capsule> {
+        let (d, _, tol) = self.range_sigma(r, cone);
+        if d >= background - tol {
+            return None;
+        }
+        let u = unit(r.direction);
+        let p = [r.origin[0] + u[0] * d, r.origin[1] + u[1] * d];
+        let h = (u[0] * u[0] + u[1] * u[1]).sqrt();
+        let rho = self.person.radius;
+        // A return from straight above gives no direction to stand back along.
+        let (cx, cy) = if h > 1e-3 {
+            (p[0] + rho * u[0] / h, p[1] + rho * u[1] / h)
+        } else {
+            (p[0], p[1])
+        };
+        let top = (self.person.height - rho).max(rho);
+        Some(Capsule::new(usize::MAX, [cx, cy, rho], [cx, cy, top], rho))
     }
 
     /// The nearest range in `field` of the cell's planes, `planes` (from
@@ -484,9 +581,7 @@ impl Twin {
             Status::Invalid | Status::Dropout => Label::Dropout,
             Status::Valid if !r.distance.is_finite() => Label::Dropout,
             Status::Valid => {
-                let d = cone.unbiased(r.distance);
-                let sigma = cone.sigma_of(r.sigma, d);
-                let tol = self.k_sigma * sigma + self.margin;
+                let (d, _, tol) = self.range_sigma(r, cone);
                 let arm_tol = tol + self.arm_margin;
                 // An arm part explains the return when the return lies in its range span in
                 // the cone ([nearest, farthest front point]) widened by the tolerance; only
@@ -545,20 +640,24 @@ fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// `v` scaled to unit length; straight up for a zero vector (never a sensor's axis).
+fn unit(v: [f32; 3]) -> [f32; 3] {
+    let n = dot(v, v).sqrt();
+    if n > 0.0 {
+        [v[0] / n, v[1] / n, v[2] / n]
+    } else {
+        [0.0, 0.0, 1.0]
+    }
+}
+
 impl Field {
     /// The field of apex `o`, axis `dir` and a half-angle of cosine and sine `half` (the
-    /// twin builds its fields in [`Twin::plane_lanes`]; this is their scalar reference).
-    #[cfg(test)]
+    /// main pass builds its fields in [`Twin::plane_lanes`], whose scalar reference this is
+    /// too; the support rule builds the few it needs here).
     fn new(o: [f32; 3], dir: [f32; 3], half: [f32; 2]) -> Field {
-        let n = dot(dir, dir).sqrt();
-        let u = if n > 0.0 {
-            [dir[0] / n, dir[1] / n, dir[2] / n]
-        } else {
-            [0.0, 0.0, 1.0]
-        };
         Field {
             o,
-            u,
+            u: unit(dir),
             cos_a: half[0],
             sin_a: half[1],
         }
@@ -1034,5 +1133,24 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("twin.k_sigma"), "{e}");
+        let bad = TwinConfig {
+            support_sigma: -1.0,
+            ..TwinConfig::default()
+        };
+        let e = Twin::new(&layout, &cfg.robot, &bad)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("twin.support_sigma"), "{e}");
+        let bad = TwinConfig {
+            person: Body {
+                radius: 0.0,
+                height: 1.75,
+            },
+            ..TwinConfig::default()
+        };
+        let e = Twin::new(&layout, &cfg.robot, &bad)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("twin.person.radius"), "{e}");
     }
 }

@@ -44,8 +44,9 @@ pub fn build(cfg: &EnvConfig, twin: &TwinConfig) -> PyResult<Twin> {
     Twin::new(&cfg.sensors.layout(), &cfg.robot, twin).map_err(|e| config_err(&e))
 }
 
-/// A Python dict of twin settings (`k_sigma`, `margin`, `cell`; missing fields keep their
-/// defaults) as a [`TwinConfig`]; errors name the field (`twin_config.k_sigma`).
+/// A Python dict of twin settings (`k_sigma`, `margin`, `support_sigma`, `person`, `cell`;
+/// missing fields keep their defaults) as a [`TwinConfig`]; errors name the field
+/// (`twin_config.k_sigma`).
 pub fn twin_config(d: Option<&Bound<'_, PyDict>>) -> PyResult<TwinConfig> {
     let Some(d) = d else {
         return Ok(TwinConfig::default());

@@ -57,9 +57,9 @@ def test_classes_from_the_observation_dict_equal_the_rust_twins_on_the_same_obse
 def test_twin_person_class_agrees_with_the_truth_labels():
     """Every live step of the 10 episodes the Rust twin was scored on (examples/association.rs:
     seed 4242, kinematic arm; sub-env i is episode i), the readings the twin classes as the
-    person against the truth info["labels"] == 1. Measured here with the default twin
-    (k_sigma 4.5, the floor ray on): precision 0.99995, recall 0.9769 of 57,689 person returns
-    (the dynamic arm: 0.99995, 0.9769 of 57,600).
+    person against the truth info["labels"] == 1. With the default twin (k_sigma 4.5, the
+    support rule at 2.5 sigmas, the floor ray on) examples/association.rs measures precision
+    0.9984, recall 0.9856 on those episodes (the support rule off: 0.9999, 0.9769).
 
     Not fewer steps: the person's recall over one 200-step window ranged from 0.73 to 0.99
     across seeds 0-3 and windows at steps 0, 200 and 1000 (precision 0.986-1.0), so a short
@@ -80,7 +80,7 @@ def test_twin_person_class_agrees_with_the_truth_labels():
         ended = term | trunc
     assert tp + fn >= 10_000, (tp, fp, fn)  # enough person returns to measure
     precision, recall = tp / (tp + fp), tp / (tp + fn)
-    assert precision > 0.999 and recall > 0.97, (precision, recall, tp, fp, fn)
+    assert precision > 0.997 and recall > 0.98, (precision, recall, tp, fp, fn)
 
 
 def test_a_batch_and_a_dataset_class_as_their_frames_one_by_one():

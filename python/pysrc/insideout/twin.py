@@ -61,7 +61,9 @@ class Twin:
     for :class:`insideout.InsideoutEnv` (the twin uses the sensor layout and arm geometry
     of that config); ``twin_config`` a dict of the twin's settings, each optional:
     ``k_sigma`` (foreground margin in reported range sigmas, default 4.5), ``margin`` (m added
-    to it, default 0) and ``cell`` (``{"shapes": [...]}``, each ``{"shape": "plane", "normal":
+    to it, default 0), ``support_sigma`` (the smaller margin of a return beside a person the
+    frame's clear returns imply, default 2.5), ``person`` (``{"radius": r, "height": h}``, the
+    body that rule assumes) and ``cell`` (``{"shapes": [...]}``, each ``{"shape": "plane", "normal":
     [x, y, z], "offset": d}`` or ``{"shape": "capsule", "a": [...], "b": [...], "radius":
     r}``; default the floor). Bad values raise :class:`insideout.ConfigError` naming the field.
     """
@@ -92,7 +94,8 @@ class Twin:
 
     @property
     def config(self) -> dict[str, Any]:
-        """The twin settings (``k_sigma``, ``margin``, ``cell``) as a nested dict."""
+        """The twin settings (``k_sigma``, ``margin``, ``support_sigma``, ``person``, ``cell``)
+        as a nested dict."""
         return json.loads(self._core.config_json())
 
     def __repr__(self) -> str:
