@@ -128,25 +128,26 @@ fn small_paper_run_matches_its_recorded_numbers() {
     );
     // Recorded on 2026-12-25 with `cargo test --release --test paper -- --nocapture` (this
     // run, seed 3, on the paper's default kinematic arm, every estimator on the robot twin's
-    // classes, with the floor ray; the JSON is printed above the assertions). Every figure of the README's
-    // tables: each tracker on the three frame sets, every detector row, the association.
+    // classes, with the floor ray and the support rule; the JSON is printed above the
+    // assertions). Every figure of the README's tables: each tracker on the three frame sets,
+    // every detector row, the association.
     for (key, recorded) in [
-        ("nn_rmse", 0.1163),
-        ("pf_rmse", 0.1156),
-        ("kf_rmse", 0.1123),
-        ("ray_pf_rmse", 0.0859),
+        ("nn_rmse", 0.1156),
+        ("pf_rmse", 0.1131),
+        ("kf_rmse", 0.1112),
+        ("ray_pf_rmse", 0.0849),
         ("ray_pf_exact_rmse", 0.0430),
-        ("pf_rmse_gap1s", 0.5919),
-        ("kf_rmse_gap1s", 0.5410),
-        ("ray_pf_rmse_gap1s", 0.2960),
-        ("ray_pf_exact_rmse_gap1s", 0.2418),
-        ("pf_rmse_all", 0.2593),
-        ("kf_rmse_all", 0.2381),
-        ("ray_pf_rmse_all", 0.1357),
-        ("ray_pf_exact_rmse_all", 0.1038),
-        ("detector_circle_fit_rmse", 0.1200),
-        ("detector_pushed_out_rmse", 0.1196),
-        ("detector_oracle_circle_fit_rmse", 0.0283),
+        ("pf_rmse_gap1s", 0.5879),
+        ("kf_rmse_gap1s", 0.5320),
+        ("ray_pf_rmse_gap1s", 0.2996),
+        ("ray_pf_exact_rmse_gap1s", 0.2347),
+        ("pf_rmse_all", 0.2570),
+        ("kf_rmse_all", 0.2355),
+        ("ray_pf_rmse_all", 0.1365),
+        ("ray_pf_exact_rmse_all", 0.1016),
+        ("detector_circle_fit_rmse", 0.1192),
+        ("detector_pushed_out_rmse", 0.1188),
+        ("detector_oracle_circle_fit_rmse", 0.0352),
         ("coverage", 0.8856),
     ] {
         let v = j[key].as_f64().unwrap_or(f64::NAN);
@@ -156,7 +157,7 @@ fn small_paper_run_matches_its_recorded_numbers() {
         );
     }
     // The chosen detector by number of returns classed as the person (1, 2, ..., ≥ 6).
-    for (k, recorded) in [0.1646f32, 0.1253, 0.1168, 0.0984, 0.0824, 0.0774]
+    for (k, recorded) in [0.1648f32, 0.1226, 0.1178, 0.0963, 0.0826, 0.0781]
         .into_iter()
         .enumerate()
     {
@@ -167,12 +168,12 @@ fn small_paper_run_matches_its_recorded_numbers() {
             k + 1
         );
     }
-    // The twin's association of the held-out readings: precision 0.9999, recall 0.9675.
+    // The twin's association of the held-out readings: precision 0.9985, recall 0.9787.
     for (key, recorded) in [
-        ("assoc_person_precision", 0.9999),
-        ("assoc_person_recall", 0.9675),
+        ("assoc_person_precision", 0.9985),
+        ("assoc_person_recall", 0.9787),
         ("assoc_arm_recall", 1.0000),
-        ("assoc_background_recall", 0.9966),
+        ("assoc_background_recall", 0.9963),
     ] {
         let v = j[key].as_f64().unwrap_or(f64::NAN);
         assert!(
@@ -182,10 +183,10 @@ fn small_paper_run_matches_its_recorded_numbers() {
     }
     // Calibration: how often each tracker's 95 % region held the truth, within 3 points.
     for (key, recorded) in [
-        ("pf_cover95", 0.952),
-        ("kf_cover95", 0.953),
-        ("ray_pf_cover95", 0.981),
-        ("ray_pf_exact_cover95", 0.984),
+        ("pf_cover95", 0.954),
+        ("kf_cover95", 0.955),
+        ("ray_pf_cover95", 0.983),
+        ("ray_pf_exact_cover95", 0.981),
     ] {
         let v = j[key].as_f64().unwrap_or(f64::NAN);
         assert!(
