@@ -126,8 +126,18 @@ def test_twin_settings_are_used_and_checked():
     assert len(walled.config["cell"]["shapes"]) == 2
     twin = insideout.Twin(sensors={"rays_per_sensor": 1}, twin_config={"k_sigma": 5.0, "margin": 0.05})
     assert twin.config["k_sigma"] == 5.0 and twin.config["margin"] == pytest.approx(0.05)
+    # The support rule only ever adds person returns, and on two episodes it adds some: its
+    # margin at the full one turns it off.
+    ds = insideout.generate(2, seed=1)
+    off = insideout.Twin.of(env, twin_config={"support_sigma": 4.5})
+    on_person = default.associate(ds)["labels"] == insideout.LABELS["Human"]
+    off_person = off.associate(ds)["labels"] == insideout.LABELS["Human"]
+    assert np.all(on_person >= off_person) and on_person.sum() > off_person.sum()
+    assert default.config["support_sigma"] == 2.5 and default.config["person"]["radius"] == 0.2
     for bad, field in [({"k_sigma": -1.0}, "twin.k_sigma"), ({"margin": float("nan")}, "twin.margin"),
-                       ({"k_sgima": 1.0}, "k_sgima"), ({"k_sigma": "big"}, "twin_config.k_sigma")]:
+                       ({"k_sgima": 1.0}, "k_sgima"), ({"k_sigma": "big"}, "twin_config.k_sigma"),
+                       ({"support_sigma": -1.0}, "twin.support_sigma"),
+                       ({"person": {"radius": 0.0}}, "twin.person.radius")]:
         with pytest.raises(insideout.ConfigError, match=field):
             insideout.Twin(twin_config=bad)
     with pytest.raises(insideout.ConfigError, match="twin_config"):
