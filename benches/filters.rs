@@ -61,6 +61,7 @@ fn bench(c: &mut Criterion) {
     let twin = Twin::new(
         &env_cfg.sensors.layout(),
         &env_cfg.robot,
+        &env_cfg.cell,
         &TwinConfig::default(),
     )
     .unwrap();

@@ -51,7 +51,13 @@ fn detector() -> &'static Detector {
 
 /// The robot's own association for `cfg`'s arm and sensors.
 fn twin(cfg: &EnvConfig) -> Twin {
-    Twin::new(&cfg.sensors.layout(), &cfg.robot, &TwinConfig::default()).unwrap()
+    Twin::new(
+        &cfg.sensors.layout(),
+        &cfg.robot,
+        &cfg.cell,
+        &TwinConfig::default(),
+    )
+    .unwrap()
 }
 
 /// What one tracker reports on one frame.

@@ -20,7 +20,13 @@ fn trained(
     s: &insideout::data::Splits,
     tc: &TrainConfig,
 ) -> Detector {
-    let twin = Twin::new(&env.sensors.layout(), &env.robot, &TwinConfig::default()).unwrap();
+    let twin = Twin::new(
+        &env.sensors.layout(),
+        &env.robot,
+        &env.cell,
+        &TwinConfig::default(),
+    )
+    .unwrap();
     let (lt, lv) = (
         s.train.associate(&twin).unwrap(),
         s.val.associate(&twin).unwrap(),

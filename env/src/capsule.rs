@@ -8,6 +8,13 @@ use rapier3d::prelude::Vector;
 /// Closest distance between segments `[p1, q1]` and `[p2, q2]` (Ericson, *Real-Time Collision
 /// Detection*, 5.1.9), robust to degenerate (point) segments.
 pub fn segment_distance(p1: Vector, q1: Vector, p2: Vector, q2: Vector) -> f32 {
+    let (c1, c2) = segment_closest(p1, q1, p2, q2);
+    (c1 - c2).length()
+}
+
+/// The closest points of segments `[p1, q1]` and `[p2, q2]`, one on each (see
+/// [`segment_distance`]).
+pub(crate) fn segment_closest(p1: Vector, q1: Vector, p2: Vector, q2: Vector) -> (Vector, Vector) {
     let d1 = q1 - p1;
     let d2 = q2 - p2;
     let r = p1 - p2;
@@ -42,7 +49,7 @@ pub fn segment_distance(p1: Vector, q1: Vector, p2: Vector, q2: Vector) -> f32 {
             (s, t)
         }
     };
-    ((p1 + d1 * s) - (p2 + d2 * t)).length()
+    (p1 + d1 * s, p2 + d2 * t)
 }
 
 /// Distance along the ray `origin + t·dir` (`dir` a unit vector, `t ≥ 0`) to the first point of

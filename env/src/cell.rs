@@ -1,8 +1,9 @@
 //! [`CellMap`]: the static surfaces of the work cell as the robot's integrator describes them
-//! (the floor, a fence, a pillar: what a CAD export or a commissioning survey gives), the
-//! background the [`crate::Twin`] predicts each sensor's reading from. It is a description
-//! handed to the robot, never the simulator's colliders: a twin built from it knows only what
-//! a real cell's integrator would enter. World frame, metres.
+//! (the floor, a wall or a fence, a pillar: what a CAD export or a commissioning survey gives).
+//! One description, two readers: the simulator builds its fixtures from it (`EnvConfig::cell`:
+//! rays hit them, the walker keeps clear of them, [`crate::Footprints`]), and the robot's
+//! [`crate::Twin`] predicts each sensor's background from it — handed to the twin explicitly,
+//! never read from the simulator's colliders. World frame, metres.
 
 use serde::{Deserialize, Serialize};
 
@@ -41,6 +42,12 @@ impl CellShape {
         normal: [0.0, 0.0, 1.0],
         offset: 0.0,
     };
+
+    /// Whether this is the floor: the plane z = 0, facing up.
+    pub fn is_floor(&self) -> bool {
+        matches!(*self, CellShape::Plane { normal, offset }
+            if (normal[2] - 1.0).abs() <= 1e-3 && offset == 0.0)
+    }
 }
 
 /// The cell's static surfaces. `Default` is the paper's cell: the floor and nothing else (its

@@ -9,7 +9,10 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::body::Body;
+use crate::cell::{CellMap, CellShape};
 use crate::error::ConfigError;
+use crate::footprint::Footprints;
 use crate::human::HumanConfig;
 use crate::physics::PhysicsConfig;
 use crate::robot::RobotConfig;
@@ -28,6 +31,10 @@ pub struct EnvConfig {
     pub room: Room,
     /// The walking person.
     pub human: HumanConfig,
+    /// The cell's static surfaces: the floor, and the fixtures rays hit and the person walks
+    /// around (walls, pillars, pipes). Default: the floor alone, the paper's cell. The robot's
+    /// twin is handed the same map ([`crate::Twin::new`]).
+    pub cell: CellMap,
     /// The ToF rings.
     pub sensors: TofConfig,
     /// Episode settings.
@@ -73,6 +80,7 @@ impl EnvConfig {
                 ),
             ));
         }
+        validate_cell(&self.cell, &self.room, &self.human.body)?;
         self.sensors.validate()?;
         if self.robot.override_delay >= self.physics.sensor_period {
             return Err(ConfigError::invalid(
@@ -154,6 +162,54 @@ impl EnvConfig {
         // Every field is a plain number, bool, array or table: serialisation cannot fail.
         toml::to_string_pretty(self).expect("EnvConfig serialises to TOML")
     }
+}
+
+/// [`CellMap::validate`], and what the simulated cell needs on top: the floor is listed (the
+/// world always has it, and the robot's twin must know it), every other plane is a wall (a
+/// horizontal normal: the person walks on the floor only), and the fixtures leave the person
+/// of `body` some floor to stand on inside `room`. Errors name the field.
+fn validate_cell(cell: &CellMap, room: &Room, body: &Body) -> Result<(), ConfigError> {
+    cell.validate()?;
+    if !cell.shapes.iter().any(CellShape::is_floor) {
+        return Err(ConfigError::invalid(
+            "cell.shapes",
+            cell.shapes.len(),
+            "must list the floor ({ shape = \"plane\", normal = [0, 0, 1], offset = 0 }): the simulated world always has it, and the robot's twin ranges it",
+        ));
+    }
+    for (k, s) in cell.shapes.iter().enumerate() {
+        if let CellShape::Plane { normal, .. } = *s
+            && !s.is_floor()
+            && normal[2].abs() > 1e-3
+        {
+            return Err(ConfigError::invalid(
+                format!("cell.shapes[{k}].normal"),
+                normal,
+                "a plane other than the floor is a wall: its normal must be horizontal (z = 0)",
+            ));
+        }
+    }
+    let free = Footprints::new(cell, body);
+    if !free.is_empty() {
+        // A grid over the room, 2 cm or 401 points a side at most: the person must fit
+        // somewhere.
+        let step = (room.half / 200.0).max(0.02);
+        let n = (room.half / step).ceil() as i32;
+        let fits = (-n..=n).any(|i| {
+            (-n..=n).any(|j| {
+                let p = [i as f32 * step, j as f32 * step];
+                room.contains(p) && free.contains(p)
+            })
+        });
+        if !fits {
+            return Err(ConfigError::invalid(
+                "cell.shapes",
+                cell.shapes.len(),
+                "the fixtures leave the person no floor to stand on in the room",
+            ));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -62,6 +62,7 @@ use crate::capsule::segment_distance;
 use crate::caster::{Caster, CasterKind};
 use crate::config::EnvConfig;
 use crate::error::{ConfigError, EnvError};
+use crate::footprint::Footprints;
 use crate::human::{HumanPose, Walker};
 use crate::info::{Info, RobotState};
 use crate::label::Label;
@@ -114,6 +115,8 @@ pub struct Env {
     /// spare an allocation per step).
     returns: Vec<Option<Return>>,
     walker: Walker,
+    /// Where the cell's fixtures leave the person no room: what the walker keeps out of.
+    footprints: Footprints,
     walk_step: WalkStep,
     targets: TargetGenerator,
     automatic: bool,
@@ -148,8 +151,9 @@ impl Env {
             .collect();
         let mut rng = StdRng::seed_from_u64(0);
         let q0 = std::array::from_fn(|j| (cfg.robot.joint_low[j] + cfg.robot.joint_high[j]) / 2.0);
-        let walker = Walker::start(&cfg.human.walk, &cfg.room, &mut rng);
-        let world = World::new(
+        let footprints = Footprints::new(&cfg.cell, &cfg.human.body);
+        let walker = Walker::start(&cfg.human.walk, &cfg.room, &footprints, &mut rng);
+        let mut world = World::new(
             &cfg.physics,
             &cfg.robot,
             &cfg.human.body,
@@ -157,6 +161,7 @@ impl Env {
             walker.pose.x,
             walker.pose.y,
         );
+        world.add_fixtures(&cfg.cell);
         let targets = TargetGenerator::new(&cfg.robot, q0, &mut rng);
         let n = sensors.len();
         Ok(Env {
@@ -167,6 +172,7 @@ impl Env {
             caster: Caster::default(),
             returns: vec![None; n],
             walker,
+            footprints,
             walk_step: cfg.human.walk.step(cfg.physics.dt),
             targets,
             automatic: true,
@@ -246,7 +252,12 @@ impl Env {
         self.targets = TargetGenerator::new(r, q0, &mut self.robot_rng);
         self.automatic = true;
         self.pending_scale = None;
-        self.walker = Walker::start(&self.cfg.human.walk, &self.cfg.room, &mut self.human_rng);
+        self.walker = Walker::start(
+            &self.cfg.human.walk,
+            &self.cfg.room,
+            &self.footprints,
+            &mut self.human_rng,
+        );
         // A fresh world: no broad-phase, island or warm-start state carries over between episodes.
         self.world = World::new(
             &self.cfg.physics,
@@ -256,6 +267,7 @@ impl Env {
             self.walker.pose.x,
             self.walker.pose.y,
         );
+        self.world.add_fixtures(&self.cfg.cell);
         // One physics step at rest so the query pipeline sees the scene (rapier's queries lag a step).
         self.world.command(r, &q0, &[0.0; NUM_JOINTS]);
         self.world.step();
@@ -331,11 +343,15 @@ impl Env {
     ) -> Result<&Observation, EnvError> {
         check_targets(&self.cfg.robot, &q)?;
         let r = &self.cfg.robot;
-        if !(x.is_finite() && y.is_finite() && self.cfg.room.contains([x, y])) {
+        if !(x.is_finite()
+            && y.is_finite()
+            && self.cfg.room.contains([x, y])
+            && self.footprints.contains([x, y]))
+        {
             return Err(EnvError::Config(ConfigError::invalid(
                 "human position",
                 (x, y),
-                "must lie inside the room and outside the keep-out disc",
+                "must lie inside the room, outside the keep-out disc and clear of the cell's fixtures",
             )));
         }
         self.targets.goal = q;
@@ -438,8 +454,13 @@ impl Env {
                     &self.targets.commanded_rate,
                 );
             }
-            self.walker
-                .advance(&self.walk_step, &self.cfg.room, dt, &mut self.human_rng);
+            self.walker.advance(
+                &self.walk_step,
+                &self.cfg.room,
+                &self.footprints,
+                dt,
+                &mut self.human_rng,
+            );
             if dynamic {
                 self.world.set_human(self.walker.pose.x, self.walker.pose.y);
                 self.world.step();
@@ -458,7 +479,16 @@ impl Env {
 
     /// Casts the rays and fills the observation and ground truth from the current world.
     fn sense(&mut self) {
-        if self.cfg.sensors.caster == CasterKind::Rapier {
+        // Rapier's queries cast for the rapier caster, and for the analytic one where the
+        // scene is more than it holds (it then hands every cast to rapier).
+        let rapier = match self.cfg.sensors.caster {
+            CasterKind::Rapier => true,
+            CasterKind::Analytic => {
+                self.caster.analytic.gather(&self.world);
+                !self.caster.analytic.supports_scene()
+            }
+        };
+        if rapier {
             self.world.refresh_queries();
         }
         let poses = self.world.link_poses();

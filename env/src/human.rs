@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::body::Body;
 use crate::error::ConfigError;
+use crate::footprint::Footprints;
 use crate::robot::uniform;
 use crate::room::Room;
 use crate::walk::{WalkStats, WalkStep};
@@ -56,21 +57,34 @@ pub(crate) struct Walker {
 }
 
 impl Walker {
-    /// A random legal start: uniform in the room, random heading, mean speed.
-    pub fn start(walk: &WalkStats, room: &Room, rng: &mut StdRng) -> Self {
+    /// A random legal start: uniform over the room's floor clear of the cell's fixtures,
+    /// random heading, mean speed.
+    pub fn start(walk: &WalkStats, room: &Room, fixtures: &Footprints, rng: &mut StdRng) -> Self {
         let h = room.half;
         let (mut x, mut y) = (h, h);
-        // Rejection sampling; a valid room is never empty, and the square's corners are always
-        // legal, so fall back there.
+        let legal = |p: [f32; 2]| room.contains(p) && fixtures.contains(p);
+        // Rejection sampling. A valid room is never empty and its square's corners are legal
+        // without fixtures, so fall back there; with fixtures, to the first legal point of a
+        // grid (a valid cell config has one, `EnvConfig::validate`).
         for _ in 0..1000 {
             x = uniform(rng, -h, h);
             y = uniform(rng, -h, h);
-            if room.contains([x, y]) {
+            if legal([x, y]) {
                 break;
             }
         }
-        if !room.contains([x, y]) {
+        if !legal([x, y]) {
             (x, y) = (h, h);
+        }
+        if !legal([x, y]) {
+            let step = (h / 200.0).max(0.02);
+            let n = (h / step).ceil() as i32;
+            if let Some(p) = (-n..=n)
+                .flat_map(|i| (-n..=n).map(move |j| [i as f32 * step, j as f32 * step]))
+                .find(|p| legal(*p))
+            {
+                [x, y] = p;
+            }
         }
         let heading = uniform(rng, -std::f32::consts::PI, std::f32::consts::PI);
         let speed = walk.speed_mean.clamp(walk.speed_min, walk.speed_max);
@@ -85,7 +99,15 @@ impl Walker {
     }
 
     /// Advances the walk by one step of `dt` seconds of the law `step` (see [`WalkStats::step`]).
-    pub fn advance(&mut self, step: &WalkStep, room: &Room, dt: f32, rng: &mut StdRng) {
+    /// At a fixture the velocity component pointing into it is reflected, as at the walls.
+    pub fn advance(
+        &mut self,
+        step: &WalkStep,
+        room: &Room,
+        fixtures: &Footprints,
+        dt: f32,
+        rng: &mut StdRng,
+    ) {
         let n1: f32 = StandardNormal.sample(rng);
         let n2: f32 = StandardNormal.sample(rng);
         let (uy, ux) = self.pose.heading.sin_cos();
@@ -108,14 +130,29 @@ impl Walker {
                 vy -= 2.0 * vr * uy;
             }
         }
+        if let Some((clear, [ax, ay])) = fixtures.nearest([nx, ny])
+            && clear < 0.0
+        {
+            let va = vx * ax + vy * ay;
+            if va < 0.0 {
+                vx -= 2.0 * va * ax;
+                vy -= 2.0 * va * ay;
+            }
+        }
         // At rest the heading is kept (atan2 of a zero vector would reset it).
         let heading = if self.speed > 0.0 {
             vy.atan2(vx)
         } else {
             self.pose.heading
         };
-        // A reflected step can still graze a boundary (corner of square and disc): project back.
-        let [x, y] = room.project([self.pose.x + vx * dt, self.pose.y + vy * dt]);
+        // A reflected step can still graze a boundary (corner of square and disc, a fixture
+        // beside a wall): project back.
+        let next = [self.pose.x + vx * dt, self.pose.y + vy * dt];
+        let [x, y] = if fixtures.is_empty() {
+            room.project(next)
+        } else {
+            room.project(fixtures.project(next))
+        };
         self.pose = HumanPose {
             x,
             y,
@@ -136,11 +173,11 @@ mod tests {
         let (walk, room) = (WalkStats::default(), Room::default());
         let step = walk.step(0.002);
         let mut rng = StdRng::seed_from_u64(7);
-        let mut w = Walker::start(&walk, &room, &mut rng);
+        let mut w = Walker::start(&walk, &room, &Footprints::default(), &mut rng);
         let mut speed_sum = 0.0f64;
         let n = 200_000;
         for _ in 0..n {
-            w.advance(&step, &room, 0.002, &mut rng);
+            w.advance(&step, &room, &Footprints::default(), 0.002, &mut rng);
             assert!(
                 room.contains([w.pose.x, w.pose.y]),
                 "left the room: {:?}",
@@ -169,14 +206,14 @@ mod tests {
         let mut rng = StdRng::seed_from_u64(3);
         let (mut s2, n) = (0.0f64, 2000);
         for _ in 0..n {
-            let mut w = Walker::start(&walk, &room, &mut rng);
+            let mut w = Walker::start(&walk, &room, &Footprints::default(), &mut rng);
             w.pose.x = 0.0;
             w.pose.y = 0.0;
             let h0 = w.pose.heading;
             let mut unwrapped = 0.0f32;
             let mut last = h0;
             for _ in 0..100 {
-                w.advance(&step, &room, dt, &mut rng);
+                w.advance(&step, &room, &Footprints::default(), dt, &mut rng);
                 let mut d = w.pose.heading - last;
                 d = (d + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
                     - std::f32::consts::PI;

@@ -1,8 +1,9 @@
 //! The env's frame drawn from above ([`render_frame`]) for the README and for debugging: the
-//! room, the keep-out disc, the person, the arm's links and every sensor's ray coloured by what
-//! it hit ([`label_color`]). The drawing is the env's; the figure it makes and its writers are
+//! room, the keep-out disc, the cell's fixtures, the person, the arm's links and every sensor's
+//! ray coloured by what it hit ([`label_color`]). The drawing is the env's; the figure it makes and its writers are
 //! the plotting module's ([`crate::plot`]), which draws the project's other figures too.
 
+use crate::cell::CellShape;
 use crate::env::Env;
 use crate::label::Label;
 use crate::plot::{Figure, LegendEntry, Rgba, Shape, Swatch};
@@ -45,6 +46,50 @@ pub fn render_frame(env: &Env, px: u32) -> Figure {
         stroke: Some(keep_out_color),
         width: 1.0,
     });
+    let fixture = Rgba(90, 70, 50, 200);
+    let fixtures = cfg.cell.shapes.iter().filter(|s| !s.is_floor()).count();
+    for shape in cfg.cell.shapes.iter().filter(|s| !s.is_floor()) {
+        match *shape {
+            CellShape::Plane { normal, offset } => {
+                // The wall's trace on the floor, clipped to the plot.
+                let h = normal[0].hypot(normal[1]);
+                let (n, o) = ([normal[0] / h, normal[1] / h], offset / h);
+                let p0 = [n[0] * o, n[1] * o];
+                let t = [-n[1], n[0]];
+                if let Some((a, b)) = clip_line(p0, t, half) {
+                    fig.shapes.push(Shape::Line {
+                        a,
+                        b,
+                        color: fixture,
+                        width: 4.0,
+                    });
+                }
+            }
+            CellShape::Capsule { a, b, radius } => {
+                // From above: a disc (a pillar), or a band as wide with rounded ends.
+                let ends: &[[f32; 3]] = if (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-4 {
+                    &[a]
+                } else {
+                    fig.shapes.push(Shape::Line {
+                        a: [a[0], a[1]],
+                        b: [b[0], b[1]],
+                        color: fixture,
+                        width: 2.0 * radius * fig.scale(),
+                    });
+                    &[a, b]
+                };
+                for c in ends {
+                    fig.shapes.push(Shape::Circle {
+                        c: [c[0], c[1]],
+                        r: radius,
+                        fill: Some(fixture),
+                        stroke: None,
+                        width: 0.0,
+                    });
+                }
+            }
+        }
+    }
     let info = env.info();
     let person = Rgba::rgb(214, 39, 40);
     fig.shapes.push(Shape::Circle {
@@ -98,7 +143,14 @@ pub fn render_frame(env: &Env, px: u32) -> Figure {
     fig.legend([
         LegendEntry::line("ray hit the person", label_color(Label::Human)),
         LegendEntry::line("ray hit the arm", label_color(Label::Robot)),
-        LegendEntry::line("ray hit the floor", label_color(Label::Static)),
+        LegendEntry::line(
+            if fixtures > 0 {
+                "ray hit the floor or a fixture"
+            } else {
+                "ray hit the floor"
+            },
+            label_color(Label::Static),
+        ),
         LegendEntry::line(
             format!("nothing within {} m", cfg.sensors.max_range),
             label_color(Label::NoReturn),
@@ -123,6 +175,13 @@ pub fn render_frame(env: &Env, px: u32) -> Figure {
         ),
         LegendEntry::new("room", border_color, Swatch::Line { width: 1.5 }),
     ]);
+    if fixtures > 0 {
+        fig.legend([LegendEntry::new(
+            "fixtures (walls, capsules)",
+            fixture,
+            Swatch::Line { width: 4.0 },
+        )]);
+    }
     fig.caption(format!(
         "t = {:.2} s, {} human returns, separation {:.2} m",
         info.time,
@@ -130,6 +189,27 @@ pub fn render_frame(env: &Env, px: u32) -> Figure {
         info.min_separation
     ));
     fig
+}
+
+/// The part of the line `p0 + s·t` (`t` a unit vector) inside the square of half side `half`
+/// centred on the origin (Liang–Barsky), `None` where it misses the square.
+fn clip_line(p0: [f32; 2], t: [f32; 2], half: f32) -> Option<([f32; 2], [f32; 2])> {
+    let (mut lo, mut hi) = (f32::NEG_INFINITY, f32::INFINITY);
+    for k in 0..2 {
+        if t[k].abs() < 1e-9 {
+            if p0[k].abs() > half {
+                return None;
+            }
+        } else {
+            let (a, b) = ((-half - p0[k]) / t[k], (half - p0[k]) / t[k]);
+            lo = lo.max(a.min(b));
+            hi = hi.min(a.max(b));
+        }
+    }
+    (lo < hi).then(|| {
+        let at = |s: f32| [p0[0] + s * t[0], p0[1] + s * t[1]];
+        (at(lo), at(hi))
+    })
 }
 
 /// A frame to test figures with: the default env 20 steps into seed 3.

@@ -60,8 +60,8 @@ use crate::status::Status;
 use crate::validate::{check_finite, check_range};
 
 /// The twin's settings: how far in front of the background a return must be to count as
-/// foreground, and the cell it predicts the background from. `Default` is the paper's cell
-/// (the floor) with the margin tuned on validation episodes.
+/// foreground. `Default`: the margins tuned on validation episodes. (The cell it predicts the
+/// background from is the robot's map of it, handed to [`Twin::new`].)
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TwinConfig {
@@ -90,8 +90,6 @@ pub struct TwinConfig {
     /// rule barely depends on it: on the paper's validation readings, radius 0.15 and 0.25 m
     /// keep 98.11 % and 98.13 % of the person's returns (0.2 m: 98.12 %).
     pub person: Body,
-    /// The cell's static surfaces. Default: the floor.
-    pub cell: CellMap,
 }
 
 impl Default for TwinConfig {
@@ -102,7 +100,6 @@ impl Default for TwinConfig {
             arm_margin: 0.03,
             support_sigma: 2.5,
             person: Body::default(),
-            cell: CellMap::default(),
         }
     }
 }
@@ -115,8 +112,7 @@ impl TwinConfig {
         check_range("twin.margin", self.margin, -0.5, 0.5)?;
         check_range("twin.arm_margin", self.arm_margin, 0.0, 0.5)?;
         check_range("twin.support_sigma", self.support_sigma, 0.0, 20.0)?;
-        self.person.validate("twin.person")?;
-        self.cell.validate()
+        self.person.validate("twin.person")
     }
 }
 
@@ -290,17 +286,20 @@ pub struct Twin {
 impl Twin {
     /// The twin of a robot with sensor `layout` (each sensor's link and cone, as the robot's
     /// integrator knows them) and the arm geometry of `robot` (its link radii and base: the
-    /// published dimensions, not the simulator's live world), in the cell of `cfg`.
+    /// published dimensions, not the simulator's live world), in the cell its integrator
+    /// mapped as `cell`, with the settings `cfg`.
     ///
     /// # Errors
-    /// [`ConfigError::Invalid`] naming the bad field of `cfg` or `robot`.
+    /// [`ConfigError::Invalid`] naming the bad field of `cfg`, `robot` or `cell`.
     pub fn new(
         layout: &SensorLayout,
         robot: &RobotConfig,
+        cell: &CellMap,
         cfg: &TwinConfig,
     ) -> Result<Twin, ConfigError> {
         cfg.validate()?;
         robot.validate()?;
+        cell.validate()?;
         let mut parts = vec![ArmPart {
             link: 0,
             // The base cylinder as a capsule whose top reaches the cylinder's top.
@@ -328,7 +327,7 @@ impl Twin {
             })
             .collect();
         let (mut planes, mut fixtures) = (Vec::new(), Vec::new());
-        for shape in &cfg.cell.shapes {
+        for shape in &cell.shapes {
             match *shape {
                 CellShape::Plane { normal, offset } => planes.push((normal, offset)),
                 CellShape::Capsule { a, b, radius } => {
@@ -1032,23 +1031,20 @@ mod tests {
     fn the_plane_lanes_are_the_scalar_plane_range_bit_for_bit() {
         let cfg = EnvConfig::default();
         let layout = cfg.sensors.layout();
-        let twin_cfg = TwinConfig {
-            cell: CellMap {
-                shapes: vec![
-                    CellShape::Plane {
-                        normal: [0.0, 0.0, 1.0],
-                        offset: 0.0,
-                    },
-                    // A wall 1.2 m in front of the base.
-                    CellShape::Plane {
-                        normal: [-1.0, 0.0, 0.0],
-                        offset: -1.2,
-                    },
-                ],
-            },
-            ..TwinConfig::default()
+        let cell = CellMap {
+            shapes: vec![
+                CellShape::Plane {
+                    normal: [0.0, 0.0, 1.0],
+                    offset: 0.0,
+                },
+                // A wall 1.2 m in front of the base.
+                CellShape::Plane {
+                    normal: [-1.0, 0.0, 0.0],
+                    offset: -1.2,
+                },
+            ],
         };
-        let twin = Twin::new(&layout, &cfg.robot, &twin_cfg).unwrap();
+        let twin = Twin::new(&layout, &cfg.robot, &cell, &TwinConfig::default()).unwrap();
         let mut rng = StdRng::seed_from_u64(8);
         let (mut finite_field, mut touching) = (0, 0);
         for _ in 0..200 {
@@ -1100,7 +1096,7 @@ mod tests {
     fn statuses_class_without_geometry() {
         let cfg = EnvConfig::default();
         let layout = cfg.sensors.layout();
-        let twin = Twin::new(&layout, &cfg.robot, &TwinConfig::default()).unwrap();
+        let twin = Twin::new(&layout, &cfg.robot, &cfg.cell, &TwinConfig::default()).unwrap();
         let mut obs = Observation {
             readings: vec![Reading::default(); layout.len()],
             ..Observation::default()
@@ -1129,7 +1125,7 @@ mod tests {
             k_sigma: f32::NAN,
             ..TwinConfig::default()
         };
-        let e = Twin::new(&layout, &cfg.robot, &bad)
+        let e = Twin::new(&layout, &cfg.robot, &cfg.cell, &bad)
             .unwrap_err()
             .to_string();
         assert!(e.contains("twin.k_sigma"), "{e}");
@@ -1137,7 +1133,7 @@ mod tests {
             support_sigma: -1.0,
             ..TwinConfig::default()
         };
-        let e = Twin::new(&layout, &cfg.robot, &bad)
+        let e = Twin::new(&layout, &cfg.robot, &cfg.cell, &bad)
             .unwrap_err()
             .to_string();
         assert!(e.contains("twin.support_sigma"), "{e}");
@@ -1148,7 +1144,7 @@ mod tests {
             },
             ..TwinConfig::default()
         };
-        let e = Twin::new(&layout, &cfg.robot, &bad)
+        let e = Twin::new(&layout, &cfg.robot, &cfg.cell, &bad)
             .unwrap_err()
             .to_string();
         assert!(e.contains("twin.person.radius"), "{e}");

@@ -40,6 +40,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use rapier3d::prelude::*;
 
 use crate::body::Body;
+use crate::cell::{CellMap, CellShape};
 use crate::label::Label;
 use crate::physics::PhysicsConfig;
 use crate::robot::{
@@ -161,6 +162,41 @@ impl World {
         };
         world.set_joint_angles(q0);
         world
+    }
+
+    /// Adds the fixtures of `cell` (every shape but the floor, which the world always has) as
+    /// static colliders labelled [`Label::Static`], after every other collider so that a world
+    /// without fixtures is the world it always was: a wall as a slab 16 m square and 0.1 m thick
+    /// whose face is its plane (beyond any ranger's reach, like the floor's), a capsule as
+    /// itself. Up to three fixtures keep the analytic caster; with more the casts go to
+    /// rapier's query pipeline (the same hits, slower). Call it before the first scan: a
+    /// caster reads a world's layout once.
+    pub fn add_fixtures(&mut self, cell: &CellMap) {
+        if cell.shapes.iter().all(CellShape::is_floor) {
+            return;
+        }
+        let fixed = self.physics.bodies.insert(RigidBodyBuilder::fixed());
+        for shape in cell.shapes.iter().filter(|s| !s.is_floor()) {
+            let builder = match *shape {
+                CellShape::Plane { normal, offset } => {
+                    let n = Vector::from(normal).normalize();
+                    ColliderBuilder::cuboid(8.0, 8.0, 0.05)
+                        .rotation(Rotation::from_rotation_arc(Vector::Z, n).to_scaled_axis())
+                        .translation(n * (offset - 0.05))
+                }
+                CellShape::Capsule { a, b, radius } => {
+                    ColliderBuilder::capsule_from_endpoints(a.into(), b.into(), radius)
+                }
+            };
+            let collider = builder
+                .collision_groups(groups(Group::GROUP_3))
+                .user_data(USER_STATIC);
+            self.physics
+                .colliders
+                .insert_with_parent(collider, fixed, &mut self.physics.bodies);
+        }
+        self.queries_stale = true;
+        self.touch();
     }
 
     /// How the arm moves.

@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use insideout_env::{Twin, TwinConfig};
+use insideout_env::{CellMap, Twin, TwinConfig};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -21,6 +21,8 @@ use crate::vec_env::CoreVecEnv;
 pub struct CoreTwin {
     twin: Twin,
     cfg: TwinConfig,
+    /// The cell map it was built with (its env config's).
+    cell: CellMap,
 }
 
 #[pymethods]
@@ -39,6 +41,7 @@ impl CoreTwin {
         Ok(CoreTwin {
             twin: twin::build(&env, &cfg)?,
             cfg,
+            cell: env.cell,
         })
     }
 
@@ -47,17 +50,21 @@ impl CoreTwin {
     #[pyo3(signature = (env, twin_config=None))]
     fn of_env(env: &Bound<'_, PyAny>, twin_config: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let cfg = twin::twin_config(twin_config)?;
-        let twin = if let Ok(e) = env.cast::<CoreEnv>() {
-            twin::build(e.borrow().config(), &cfg)?
+        let env_cfg = if let Ok(e) = env.cast::<CoreEnv>() {
+            e.borrow().config().clone()
         } else if let Ok(v) = env.cast::<CoreVecEnv>() {
-            twin::build(v.borrow().config(), &cfg)?
+            v.borrow().config().clone()
         } else {
             return Err(pyo3::exceptions::PyTypeError::new_err(format!(
                 "Twin.of_env takes an InsideoutEnv or InsideoutVectorEnv, got {}",
                 twin::describe(env)
             )));
         };
-        Ok(CoreTwin { twin, cfg })
+        Ok(CoreTwin {
+            twin: twin::build(&env_cfg, &cfg)?,
+            cfg,
+            cell: env_cfg.cell,
+        })
     }
 
     /// `{"labels", "background"}` of the observation (or batch) `obs`; see the module docs.
@@ -72,6 +79,11 @@ impl CoreTwin {
     /// The twin settings as JSON.
     fn config_json(&self) -> PyResult<String> {
         serde_json::to_string(&self.cfg).map_err(|e| InsideoutError::new_err(e.to_string()))
+    }
+
+    /// The cell map it ranges the background from, as JSON.
+    fn cell_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.cell).map_err(|e| InsideoutError::new_err(e.to_string()))
     }
 
     /// Readings per frame S.

@@ -118,12 +118,12 @@ def test_twin_settings_are_used_and_checked():
     assert default.config["k_sigma"] > 0 and default.config["margin"] == 0
     # A wall at x = -0.5 (free space x > -0.5) is a background the default twin lacks: no
     # predicted range grows, and the sensors facing it see it nearer.
-    wall = {"cell": {"shapes": [{"shape": "plane", "normal": [0, 0, 1], "offset": 0},
-                                {"shape": "plane", "normal": [1, 0, 0], "offset": -0.5}]}}
-    walled = insideout.Twin.of(env, twin_config=wall)
+    wall = {"shapes": [{"shape": "plane", "normal": [0, 0, 1], "offset": 0},
+                       {"shape": "plane", "normal": [1, 0, 0], "offset": -0.5}]}
+    walled = insideout.Twin(cell=wall)
     a, b = default.associate(obs)["background"], walled.associate(obs)["background"]
     assert np.all(b <= a) and np.any(b < a)
-    assert len(walled.config["cell"]["shapes"]) == 2
+    assert len(walled.cell["shapes"]) == 2 and len(default.cell["shapes"]) == 1
     twin = insideout.Twin(sensors={"rays_per_sensor": 1}, twin_config={"k_sigma": 5.0, "margin": 0.05})
     assert twin.config["k_sigma"] == 5.0 and twin.config["margin"] == pytest.approx(0.05)
     # The support rule only ever adds person returns, and on two episodes it adds some: its

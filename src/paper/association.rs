@@ -9,19 +9,20 @@ use serde::Serialize;
 use super::config::PaperConfig;
 use crate::error::Result;
 
-/// The twin of the experiment's robot: its sensor layout, its arm's dimensions and the cell
-/// map of `cfg.twin`.
+/// The twin of the experiment's robot: its sensor layout, its arm's dimensions and its cell
+/// map (the env's: the integrator's map of the simulated cell), with the settings `cfg.twin`.
 pub fn twin(cfg: &PaperConfig, layout: &SensorLayout) -> Result<Twin> {
-    Ok(Twin::new(layout, &cfg.env.robot, &cfg.twin)?)
+    Ok(Twin::new(layout, &cfg.env.robot, &cfg.env.cell, &cfg.twin)?)
 }
 
 /// The default twin of the robot a dataset was recorded on (its sensor layout and arm from
-/// the dataset's env config, the paper's cell map): for the commands that take a dataset.
+/// the dataset's env config, its cell map too): for the commands that take a dataset.
 pub fn dataset_twin(data: &Dataset) -> Result<Twin> {
     let env = &data.meta.env;
     Ok(Twin::new(
         &env.sensors.layout(),
         &env.robot,
+        &env.cell,
         &insideout_env::TwinConfig::default(),
     )?)
 }

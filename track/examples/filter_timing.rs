@@ -59,6 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let twin = Twin::new(
         &env_cfg.sensors.layout(),
         &env_cfg.robot,
+        &env_cfg.cell,
         &TwinConfig::default(),
     )?;
     let mut env = Env::new(env_cfg)?;

@@ -62,10 +62,11 @@ class Twin:
     of that config); ``twin_config`` a dict of the twin's settings, each optional:
     ``k_sigma`` (foreground margin in reported range sigmas, default 4.5), ``margin`` (m added
     to it, default 0), ``support_sigma`` (the smaller margin of a return beside a person the
-    frame's clear returns imply, default 2.5), ``person`` (``{"radius": r, "height": h}``, the
-    body that rule assumes) and ``cell`` (``{"shapes": [...]}``, each ``{"shape": "plane", "normal":
-    [x, y, z], "offset": d}`` or ``{"shape": "capsule", "a": [...], "b": [...], "radius":
-    r}``; default the floor). Bad values raise :class:`insideout.ConfigError` naming the field.
+    frame's clear returns imply, default 2.5) and ``person`` (``{"radius": r, "height": h}``,
+    the body that rule assumes). The cell map is the env config's ``cell`` (``cell={"shapes":
+    [...]}`` among the overrides, each ``{"shape": "plane", "normal": [x, y, z], "offset": d}``
+    or ``{"shape": "capsule", "a": [...], "b": [...], "radius": r}``; default the floor). Bad
+    values raise :class:`insideout.ConfigError` naming the field.
     """
 
     def __init__(
@@ -94,13 +95,19 @@ class Twin:
 
     @property
     def config(self) -> dict[str, Any]:
-        """The twin settings (``k_sigma``, ``margin``, ``support_sigma``, ``person``, ``cell``)
-        as a nested dict."""
+        """The twin settings (``k_sigma``, ``margin``, ``support_sigma``, ``person``) as a
+        nested dict."""
         return json.loads(self._core.config_json())
+
+    @property
+    def cell(self) -> dict[str, Any]:
+        """The cell map it ranges the background from (its env config's ``cell``):
+        ``{"shapes": [...]}``."""
+        return json.loads(self._core.cell_json())
 
     def __repr__(self) -> str:
         c = self.config
         return (
             f"Twin({self.num_sensors} sensors, k_sigma={c['k_sigma']}, margin={c['margin']}, "
-            f"{len(c['cell']['shapes'])} cell shapes)"
+            f"{len(self.cell['shapes'])} cell shapes)"
         )
