@@ -192,12 +192,14 @@ fn caster_mismatches(cfg: &EnvConfig, steps: usize) -> (usize, usize) {
     let (mut readings, mut differ) = (0, 0);
     for _ in 0..steps {
         let [a, b] = &mut envs;
-        let (sa, sb) = (a.step(&Action::Auto).unwrap(), b.step(&Action::Auto).unwrap());
+        let (sa, sb) = (
+            a.step(&Action::Auto).unwrap(),
+            b.step(&Action::Auto).unwrap(),
+        );
         for k in 0..sa.info.labels.len() {
             readings += 1;
             let (ra, rb) = (&sa.observation.readings[k], &sb.observation.readings[k]);
-            if sa.info.labels[k] != sb.info.labels[k] || (ra.distance - rb.distance).abs() > 1e-4
-            {
+            if sa.info.labels[k] != sb.info.labels[k] || (ra.distance - rb.distance).abs() > 1e-4 {
                 differ += 1;
             }
         }
