@@ -32,7 +32,7 @@ pub struct Footprints {
 
 impl Footprints {
     /// The footprints of `cell`'s fixtures for a person of `body`. A plane with a vertical
-    /// normal is the floor and keeps nothing; [`CellMap::validate_for_env`] rejects tilted ones.
+    /// normal is the floor and keeps nothing; [`crate::EnvConfig::validate`] rejects tilted ones.
     pub fn new(cell: &CellMap, body: &Body) -> Footprints {
         let (mut walls, mut posts) = (Vec::new(), Vec::new());
         for shape in &cell.shapes {
