@@ -34,6 +34,16 @@ pub enum CellShape {
         /// Radius (m), > 0.
         radius: f32,
     },
+    /// An upright box: a table, a cart, a cabinet, a fence panel.
+    Box {
+        /// Centre (m).
+        center: [f32; 3],
+        /// Half extents along the box's own x, y and z (m), each > 0.
+        half_extents: [f32; 3],
+        /// Its turn about the vertical (rad, from +x toward +y). Default 0.
+        #[serde(default)]
+        yaw: f32,
+    },
 }
 
 impl CellShape {
@@ -102,6 +112,19 @@ impl CellMap {
                         check_finite(&f("b"), v)?;
                     }
                     check_positive(&f("radius"), radius)?;
+                }
+                CellShape::Box {
+                    center,
+                    half_extents,
+                    yaw,
+                } => {
+                    for v in center {
+                        check_finite(&f("center"), v)?;
+                    }
+                    for v in half_extents {
+                        check_positive(&f("half_extents"), v)?;
+                    }
+                    check_finite(&f("yaw"), yaw)?;
                 }
             }
         }

@@ -7,6 +7,8 @@
 //! - A capsule keeps the person's capsule clear of it: the distance between the two segments
 //!   (the person's axis from one radius above the floor to one radius below its top) stays
 //!   above the sum of the radii. A pipe overhead, above the person's height, keeps nothing.
+//! - A box that reaches into the person's height keeps the person's axis a body radius from
+//!   its footprint on the floor (a low step is kept clear of by the full radius too).
 //! - The floor itself keeps nothing.
 //!
 //! The room's square and keep-out disc are the [`crate::Room`]'s, not these.
@@ -26,6 +28,11 @@ pub struct Footprints {
     /// Capsules: segment ends and the least distance the person's axis keeps from the
     /// segment (the two radii).
     posts: Vec<(Vector, Vector, f32)>,
+    /// Boxes that reach into the person's height: centre, unit x axis and half extents on the
+    /// floor.
+    boxes: Vec<([f32; 2], [f32; 2], [f32; 2])>,
+    /// The body radius (m).
+    radius: f32,
     /// The person's axis, bottom and top heights (m).
     axis: (f32, f32),
 }
@@ -34,7 +41,7 @@ impl Footprints {
     /// The footprints of `cell`'s fixtures for a person of `body`. A plane with a vertical
     /// normal is the floor and keeps nothing; [`crate::EnvConfig::validate`] rejects tilted ones.
     pub fn new(cell: &CellMap, body: &Body) -> Footprints {
-        let (mut walls, mut posts) = (Vec::new(), Vec::new());
+        let (mut walls, mut posts, mut boxes) = (Vec::new(), Vec::new(), Vec::new());
         for shape in &cell.shapes {
             match *shape {
                 CellShape::Plane { normal, offset } => {
@@ -46,19 +53,31 @@ impl Footprints {
                 CellShape::Capsule { a, b, radius } => {
                     posts.push((Vector::from(a), Vector::from(b), radius + body.radius));
                 }
+                CellShape::Box {
+                    center,
+                    half_extents: h,
+                    yaw,
+                } => {
+                    if center[2] - h[2] < body.height && center[2] + h[2] > 0.0 {
+                        let (s, c) = yaw.sin_cos();
+                        boxes.push(([center[0], center[1]], [c, s], [h[0], h[1]]));
+                    }
+                }
             }
         }
         let (bottom, top) = body.axis_ends();
         Footprints {
             walls,
             posts,
+            boxes,
+            radius: body.radius,
             axis: (bottom, top),
         }
     }
 
     /// Whether no fixture keeps the person anywhere.
     pub fn is_empty(&self) -> bool {
-        self.walls.is_empty() && self.posts.is_empty()
+        self.walls.is_empty() && self.posts.is_empty() && self.boxes.is_empty()
     }
 
     /// Whether a person standing at `p` (floor position, m) overlaps no fixture.
@@ -94,6 +113,23 @@ impl Footprints {
                 [1.0, 0.0]
             };
             keep(d.length() - reach, dir);
+        }
+        for &(c, [ux, uy], h) in &self.boxes {
+            let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+            let (lx, ly) = (dx * ux + dy * uy, -dx * uy + dy * ux);
+            let (ex, ey) = (lx.abs() - h[0], ly.abs() - h[1]);
+            let to_world = |x: f32, y: f32| [x * ux - y * uy, x * uy + y * ux];
+            if ex > 0.0 || ey > 0.0 {
+                // Outside the box's footprint: from its nearest point.
+                let (ox, oy) = (ex.max(0.0) * lx.signum(), ey.max(0.0) * ly.signum());
+                let d = ox.hypot(oy);
+                keep(d - self.radius, to_world(ox / d, oy / d));
+            } else if ex > ey {
+                // Inside: out through the nearer side.
+                keep(ex - self.radius, to_world(lx.signum(), 0.0));
+            } else {
+                keep(ey - self.radius, to_world(0.0, ly.signum()));
+            }
         }
         best
     }
@@ -166,5 +202,30 @@ mod tests {
         assert!((clear + 0.15).abs() < 1e-5 && (away[0] - 1.0).abs() < 1e-6);
         let p = f.project([1.2, 1.0]);
         assert!(f.contains(p) && (p[0] - 1.35).abs() < 1e-4, "{p:?}");
+    }
+
+    #[test]
+    fn a_table_keeps_the_body_radius_from_its_footprint_and_a_shelf_overhead_nothing() {
+        let body = Body::default();
+        let table = CellShape::Box {
+            center: [0.0, -1.3, 0.375],
+            half_extents: [0.6, 0.3, 0.375],
+            yaw: 0.0,
+        };
+        let shelf = CellShape::Box {
+            center: [0.0, 1.5, 2.1],
+            half_extents: [1.0, 0.2, 0.1],
+            yaw: 0.4,
+        };
+        let f = Footprints::new(&cell(vec![table, shelf]), &body);
+        assert!(f.contains([0.0, -0.79]) && !f.contains([0.0, -0.81]));
+        // Off a corner: the distance to the corner, along the diagonal.
+        let (clear, away) = f.nearest([0.75, -0.85]).unwrap();
+        let want = 0.15f32.hypot(0.15) - 0.2;
+        assert!((clear - want).abs() < 1e-5 && (away[0] - away[1]).abs() < 1e-5);
+        // From its middle, out through the nearer long side.
+        let p = f.project([0.0, -1.25]);
+        assert!(f.contains(p) && (p[1] + 0.8).abs() < 1e-4, "{p:?}");
+        assert!(f.contains([0.0, 1.5]));
     }
 }

@@ -54,6 +54,7 @@ mod body;
 mod capsule;
 mod caster;
 mod cell;
+mod cone_range;
 mod config;
 mod env;
 mod error;

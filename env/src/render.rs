@@ -88,6 +88,31 @@ pub fn render_frame(env: &Env, px: u32) -> Figure {
                     });
                 }
             }
+            CellShape::Box {
+                center,
+                half_extents: h,
+                yaw,
+            } => {
+                // Its outline from above.
+                let (s, c) = yaw.sin_cos();
+                let corner = |x: f32, y: f32| {
+                    [
+                        center[0] + x * h[0] * c - y * h[1] * s,
+                        center[1] + x * h[0] * s + y * h[1] * c,
+                    ]
+                };
+                fig.shapes.push(Shape::Polyline {
+                    points: vec![
+                        corner(-1.0, -1.0),
+                        corner(1.0, -1.0),
+                        corner(1.0, 1.0),
+                        corner(-1.0, 1.0),
+                        corner(-1.0, -1.0),
+                    ],
+                    color: fixture,
+                    width: 3.0,
+                });
+            }
         }
     }
     let info = env.info();
@@ -177,7 +202,7 @@ pub fn render_frame(env: &Env, px: u32) -> Figure {
     ]);
     if fixtures > 0 {
         fig.legend([LegendEntry::new(
-            "fixtures (walls, capsules)",
+            "fixtures (walls, capsules, boxes)",
             fixture,
             Swatch::Line { width: 4.0 },
         )]);

@@ -49,6 +49,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::body::Body;
 use crate::cell::{CellMap, CellShape};
+use crate::cone_range::OrientedBox;
 use crate::error::{ConfigError, EnvError};
 use crate::label::Label;
 use crate::observation::Observation;
@@ -276,6 +277,7 @@ pub struct Twin {
     /// ranged four readings at a time ([`Twin::plane_lanes`]).
     planes: Vec<([f32; 3], f32)>,
     fixtures: Vec<Capsule>,
+    boxes: Vec<OrientedBox>,
     k_sigma: f32,
     margin: f32,
     arm_margin: f32,
@@ -326,13 +328,18 @@ impl Twin {
                 (s.link, s.cone, [half.cos(), half.sin()])
             })
             .collect();
-        let (mut planes, mut fixtures) = (Vec::new(), Vec::new());
+        let (mut planes, mut fixtures, mut boxes) = (Vec::new(), Vec::new(), Vec::new());
         for shape in &cell.shapes {
             match *shape {
                 CellShape::Plane { normal, offset } => planes.push((normal, offset)),
                 CellShape::Capsule { a, b, radius } => {
                     fixtures.push(Capsule::new(usize::MAX, a, b, radius))
                 }
+                CellShape::Box {
+                    center,
+                    half_extents,
+                    yaw,
+                } => boxes.push(OrientedBox::upright(center, half_extents, yaw)),
             }
         }
         Ok(Twin {
@@ -340,6 +347,7 @@ impl Twin {
             parts,
             planes,
             fixtures,
+            boxes,
             k_sigma: cfg.k_sigma,
             margin: cfg.margin,
             arm_margin: cfg.arm_margin,
@@ -501,11 +509,21 @@ impl Twin {
     }
 
     /// The nearest range in `field` of the cell's planes, `planes` (from
-    /// [`Twin::plane_lanes`]), and of its capsules (m).
+    /// [`Twin::plane_lanes`]), and of its capsules and boxes (m).
     fn fixture_range(&self, field: &Field, planes: f32) -> f32 {
         let mut near = planes;
         for c in &self.fixtures {
             if let Some((range, _)) = field.capsule_span(c, f32::INFINITY) {
+                near = near.min(range);
+            }
+        }
+        for b in &self.boxes {
+            // A box wholly beyond the nearest surface so far cannot be nearer.
+            let v = sub(b.centre, field.o);
+            if dot(v, v).sqrt() - b.bounding_radius() >= near {
+                continue;
+            }
+            if let Some(range) = b.range_in_cone(field.o, field.u, field.cos_a, field.sin_a) {
                 near = near.min(range);
             }
         }

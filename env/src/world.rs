@@ -167,8 +167,8 @@ impl World {
     /// Adds the fixtures of `cell` (every shape but the floor, which the world always has) as
     /// static colliders labelled [`Label::Static`], after every other collider so that a world
     /// without fixtures is the world it always was: a wall as a slab 16 m square and 0.1 m thick
-    /// whose face is its plane (beyond any ranger's reach, like the floor's), a capsule as
-    /// itself. Up to three fixtures keep the analytic caster; with more the casts go to
+    /// whose face is its plane (beyond any ranger's reach, like the floor's), a capsule and a
+    /// box as themselves. Up to three fixtures keep the analytic caster; with more the casts go to
     /// rapier's query pipeline (the same hits, slower). Call it before the first scan: a
     /// caster reads a world's layout once.
     pub fn add_fixtures(&mut self, cell: &CellMap) {
@@ -187,6 +187,13 @@ impl World {
                 CellShape::Capsule { a, b, radius } => {
                     ColliderBuilder::capsule_from_endpoints(a.into(), b.into(), radius)
                 }
+                CellShape::Box {
+                    center,
+                    half_extents: h,
+                    yaw,
+                } => ColliderBuilder::cuboid(h[0], h[1], h[2])
+                    .rotation(Vector::new(0.0, 0.0, yaw))
+                    .translation(center.into()),
             };
             let collider = builder
                 .collision_groups(groups(Group::GROUP_3))

@@ -1,4 +1,4 @@
-//! Fixtures (`EnvConfig::cell`): a wall and a pillar in the cell are surfaces the rays hit,
+//! Fixtures (`EnvConfig::cell`): a wall, a pillar and a table in the cell are surfaces the rays hit,
 //! labelled static truth; the person walks around them and never into them; the robot's twin,
 //! handed the same cell map, classes their returns as the background (and without the map,
 //! as the person); and a cell the simulator cannot build is an error that names its field.
@@ -10,6 +10,8 @@ use insideout_env::{ArmMode, CasterKind, CellMap, CellShape, Footprints, Label};
 const WALL_X: f32 = 1.2;
 const PILLAR: [f32; 2] = [-1.0, 1.0];
 const PILLAR_RADIUS: f32 = 0.15;
+/// A table beside the base, turned 0.3 rad: centre, half extents.
+const TABLE: ([f32; 3], [f32; 3], f32) = ([0.3, -1.3, 0.375], [0.5, 0.25, 0.375], 0.3);
 
 fn cell() -> CellMap {
     CellMap {
@@ -23,6 +25,11 @@ fn cell() -> CellMap {
                 a: [PILLAR[0], PILLAR[1], 0.0],
                 b: [PILLAR[0], PILLAR[1], 2.5],
                 radius: PILLAR_RADIUS,
+            },
+            CellShape::Box {
+                center: TABLE.0,
+                half_extents: TABLE.1,
+                yaw: TABLE.2,
             },
         ],
     }
@@ -41,16 +48,27 @@ enum Surface {
     Floor,
     Wall,
     Pillar,
+    Table,
 }
 
 fn surface(hit: [f32; 3]) -> Option<Surface> {
     let d = (hit[0] - PILLAR[0]).hypot(hit[1] - PILLAR[1]);
+    // The hit in the table's frame, and how far outside its box (0 on its surface).
+    let (c, h, _) = TABLE;
+    let (s, co) = TABLE.2.sin_cos();
+    let (dx, dy) = (hit[0] - c[0], hit[1] - c[1]);
+    let local = [dx * co + dy * s, -dx * s + dy * co, hit[2] - c[2]];
+    let out = (0..3)
+        .map(|k| local[k].abs() - h[k])
+        .fold(f32::MIN, f32::max);
     if hit[2].abs() < 1e-3 {
         Some(Surface::Floor)
     } else if (hit[0] - WALL_X).abs() < 1e-3 {
         Some(Surface::Wall)
     } else if (d - PILLAR_RADIUS).abs() < 1e-3 || hit[2] > 2.5 - 1e-3 {
         Some(Surface::Pillar)
+    } else if out.abs() < 1e-3 {
+        Some(Surface::Table)
     } else {
         None
     }
@@ -71,7 +89,7 @@ fn rays_hit_the_fixtures_the_person_walks_around_them_and_the_twin_knows_them() 
     let free = Footprints::new(&cfg.cell, &cfg.human.body);
     let mut env = Env::new(cfg).unwrap();
     let (mut assoc, mut plain) = (Association::default(), Association::default());
-    let (mut wall, mut pillar, mut unknown) = (0, 0, 0);
+    let (mut wall, mut pillar, mut table, mut unknown) = (0, 0, 0, 0);
     let (mut fixture_as_person, mut blind_as_person) = (0, 0);
     let mut closest = f32::INFINITY;
     for seed in 0..4 {
@@ -96,6 +114,7 @@ fn rays_hit_the_fixtures_the_person_walks_around_them_and_the_twin_knows_them() 
                 match on {
                     Some(Surface::Wall) => wall += 1,
                     Some(Surface::Pillar) => pillar += 1,
+                    Some(Surface::Table) => table += 1,
                     Some(Surface::Floor) => continue,
                     None => unknown += 1,
                 }
@@ -105,19 +124,20 @@ fn rays_hit_the_fixtures_the_person_walks_around_them_and_the_twin_knows_them() 
         }
     }
     println!(
-        "wall {wall}, pillar {pillar} returns; classed person with the map {fixture_as_person}, \
+        "wall {wall}, pillar {pillar}, table {table} returns; classed person with the map \
+         {fixture_as_person}, \
          without {blind_as_person}; closest approach {closest:.4} m"
     );
     // The body's radius (0.2 m) is the least the person's axis keeps from either fixture.
     assert!(closest >= 0.2 - 1e-3, "closest approach {closest} m");
     assert_eq!(unknown, 0, "static returns off the floor, wall and pillar");
     assert!(
-        wall > 50_000 && pillar > 10_000,
-        "wall {wall}, pillar {pillar} returns"
+        wall > 50_000 && pillar > 10_000 && table > 5_000,
+        "wall {wall}, pillar {pillar}, table {table} returns"
     );
-    let n = (wall + pillar) as f64;
-    // The twin with the map takes almost none of them for the person (3 of 118,713 when
-    // written); without it, nearly all (116,702).
+    let n = (wall + pillar + table) as f64;
+    // The twin with the map takes almost none of them for the person (7 of 143,385 when
+    // written); without it, nearly all (140,976).
     assert!(
         (fixture_as_person as f64) < 0.001 * n,
         "{fixture_as_person} of {n} fixture returns classed person with the map"

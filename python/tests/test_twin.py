@@ -188,3 +188,28 @@ def test_malformed_observations_raise_observation_error_naming_the_key():
         fresh.associate()
     with pytest.raises(insideout.ResetNeeded):
         insideout.InsideoutVectorEnv(2, threads=1).associate()
+
+
+def test_fixtures_set_from_python_are_hit_and_the_envs_twin_knows_them():
+    """A wall and a table in the env config (`cell=`): rays hit them (truth label static, true
+    hits off the floor), and the env's own twin, which ranges the same map, classes those
+    returns as the background, where a twin of the bare floor takes them for the person."""
+    cell = {"shapes": [{"shape": "plane", "normal": [0, 0, 1], "offset": 0},
+                       {"shape": "plane", "normal": [-1, 0, 0], "offset": -1.2},
+                       {"shape": "box", "center": [0.3, -1.3, 0.375],
+                        "half_extents": [0.5, 0.25, 0.375], "yaw": 0.3}]}
+    env = insideout.InsideoutEnv(action_mode="auto", cell=cell, robot={"mode": "kinematic"})
+    twin, bare = insideout.Twin.of(env), insideout.Twin(robot={"mode": "kinematic"})
+    assert len(twin.cell["shapes"]) == 3 and len(bare.cell["shapes"]) == 1
+    static = insideout.LABELS["Static"]
+    human = insideout.LABELS["Human"]
+    obs, info = env.reset(seed=0)
+    fixture = known = blind = 0
+    for _ in range(500):
+        obs, _, _, _, info = env.step(None)
+        on_fixture = (info["labels"] == static) & (info["true_hits"][:, 2] > 1e-3)
+        fixture += int(on_fixture.sum())
+        known += int((twin.associate(obs)["labels"][on_fixture] == human).sum())
+        blind += int((bare.associate(obs)["labels"][on_fixture] == human).sum())
+    assert fixture > 1000, fixture
+    assert known < 0.001 * fixture and blind > 0.9 * fixture, (fixture, known, blind)
