@@ -37,7 +37,8 @@
 //! radius `r` inside a cone of apex `o`, axis `u`, half-angle `a` lies on the cone ray nearest in
 //! angle to `c − o`; a plane's nearest point lies on the cone ray steepest toward it. A capsule is
 //! the union of spheres along its segment, sampled every half radius, its nearest range made
-//! conservative by the sampling's largest gap (3 % of the radius).
+//! conservative by the sampling's largest gap (3 % of the radius). A box is ranged in closed
+//! form (`cone_range.rs`).
 //!
 //! Cost (it runs on every frame of every estimate): the planes are ranged four readings at a
 //! time ([`Twin::plane_lanes`]); each valid reading culls all of the arm's parts at once by
