@@ -69,6 +69,13 @@ pub struct PaperConfig {
     /// Tell the detectors and trackers the simulated person's body and walk statistics
     /// exactly (the simulator's own values), instead of their own priors. Default false.
     pub matched_priors: bool,
+    /// The particle filters keep their clouds clear of the cell's fixtures (`env.cell`: walls,
+    /// pillars, tables, where no person can stand), as they keep them inside the room.
+    /// Default true: on the validation episodes of `docs/paper_cell.toml` (seed 1) it lowers
+    /// every particle filter's RMSE on every frame set (`ray_pf` with input 0.1075 → 0.0990 m,
+    /// gaps ≤ 1 s 0.3598 → 0.3145 m, all frames 0.2085 → 0.1806 m; `pf` 0.1484 → 0.1429,
+    /// 0.6245 → 0.5694, 0.4239 → 0.3764 m). Without fixtures it changes nothing.
+    pub tracker_fixtures: bool,
     /// Which episodes the trackers run on and are scored over. Default
     /// [`TrackSplit::Test`] (the held-out table); [`TrackSplit::Validation`] is for tuning a
     /// tracker's parameters without looking at the test episodes.
@@ -137,6 +144,7 @@ impl Default for PaperConfig {
             twin: TwinConfig::default(),
             oracle_labels: false,
             matched_priors: false,
+            tracker_fixtures: true,
             track_split: TrackSplit::Test,
             meas_sigma_per_detector_rmse: None,
         }

@@ -26,4 +26,4 @@ pub use run::{
     EstimatedEpisode, EstimatedFrame, Progress, Trained, estimate, kind_name, monitored, run,
     simulate_and_train,
 };
-pub use trackers::{build_trackers, tracker_room};
+pub use trackers::{build_trackers, tracker_fixtures, tracker_room};

@@ -1,6 +1,6 @@
 //! The trackers the paper experiment compares, by name. Adding one is one line here.
 
-use insideout_env::{Room, SensorLayout};
+use insideout_env::{Body, Footprints, Room, SensorLayout};
 use insideout_track::{KalmanFilter, ParticleFilter, RayParticleFilter, RayPfConfig, Tracker};
 
 use super::config::PaperConfig;
@@ -52,21 +52,54 @@ pub fn build_trackers(
     };
     let s = |k: u64| seed.wrapping_add(k);
     let exact = ray(&cfg.ray_pf_exact);
+    let fixtures = if cfg.tracker_fixtures {
+        tracker_fixtures(cfg)
+    } else {
+        Footprints::default()
+    };
+    // A cell without fixtures leaves each filter as it was built (its prior is not redrawn).
+    let clear = |f: RayParticleFilter| {
+        if fixtures.is_empty() {
+            f
+        } else {
+            f.with_fixtures(fixtures.clone())
+        }
+    };
+    let pf = ParticleFilter::new(pf, room, s(0))?;
+    let pf = if fixtures.is_empty() {
+        pf
+    } else {
+        pf.with_fixtures(fixtures.clone())
+    };
     Ok(vec![
-        ("pf", Box::new(ParticleFilter::new(pf, room, s(0))?)),
+        ("pf", Box::new(pf)),
         ("kf", Box::new(KalmanFilter::new(kf, room)?)),
         (
             "ray_pf",
-            Box::new(RayParticleFilter::new(
+            Box::new(clear(RayParticleFilter::new(
                 ray(&cfg.ray_pf),
                 room,
                 layout,
                 s(1),
-            )?),
+            )?)),
         ),
         (
             "ray_pf_exact",
-            Box::new(RayParticleFilter::new(exact, room, layout, s(2))?),
+            Box::new(clear(RayParticleFilter::new(exact, room, layout, s(2))?)),
         ),
     ])
+}
+
+/// The cell's fixtures as the particle filters keep clear of them: the env's cell map (what
+/// the robot's integrator entered, the map the twin ranges too), for the smallest body the
+/// ray filter's prior allows (a slimmer person could stand nearer).
+pub fn tracker_fixtures(cfg: &PaperConfig) -> Footprints {
+    let b = &cfg.ray_pf.model.body;
+    Footprints::new(
+        &cfg.env.cell,
+        &Body {
+            radius: b.radius_min,
+            height: b.height,
+        },
+    )
 }

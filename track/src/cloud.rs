@@ -4,7 +4,7 @@
 //! the moments), resample. Work is split into [`CHUNK`]-sized chunks, each with its own
 //! generator, so results do not depend on the thread count.
 
-use insideout_env::Room;
+use insideout_env::{Footprints, Room};
 use rand::RngExt;
 
 use crate::chunk::{CHUNK, chunk_rng, map_chunks};
@@ -16,7 +16,7 @@ use crate::moments::{ChunkMoments, LANES, chunk_moments, combine_moments};
 use crate::motion::MotionStep;
 use crate::normal;
 use crate::resampling::{Resampling, resample_into};
-use crate::room::reflect;
+use crate::room::{keep_clear, reflect};
 
 /// Particle states, structure of arrays, world frame.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -99,6 +99,8 @@ pub(crate) struct Cloud {
     idx: Vec<u32>,
     cum: Vec<f64>,
     room: Room,
+    /// The cell's fixtures, which no particle may stand in (empty by default).
+    fixtures: Footprints,
     radius: Option<RadiusPrior>,
 }
 
@@ -126,8 +128,15 @@ impl Cloud {
             idx: vec![0; n],
             cum: Vec::with_capacity(n),
             room,
+            fixtures: Footprints::default(),
             radius,
         }
+    }
+
+    /// Confines the cloud to the floor clear of `fixtures` too; takes effect at the next
+    /// initialisation and move.
+    pub fn set_fixtures(&mut self, fixtures: Footprints) {
+        self.fixtures = fixtures;
     }
 
     pub fn len(&self) -> usize {
@@ -186,6 +195,8 @@ impl Cloud {
         seed: u64,
     ) {
         let (room, radius) = (self.room, self.radius);
+        // Moved out for the chunks' closure, which borrows the particles; put back below.
+        let fixtures = std::mem::take(&mut self.fixtures);
         map_chunks(self.chunks(), |c, ch| {
             let mut rng = chunk_rng(seed, c);
             normal::fill_pairs(&mut rng, ch.x, ch.y);
@@ -197,10 +208,12 @@ impl Cloud {
                 ch.vy[i] *= vel_sigma;
             }
             reflect(&room, ch.x, ch.y, ch.vx, ch.vy);
+            keep_clear(&fixtures, ch.x, ch.y, ch.vx, ch.vy);
             if !keep_radius {
                 init_radius(radius, &mut rng, ch.r);
             }
         });
+        self.fixtures = fixtures;
         self.reset_weights();
     }
 
@@ -208,6 +221,7 @@ impl Cloud {
     /// prior.
     pub fn init_uniform(&mut self, vel_sigma: f32, seed: u64) {
         let (room, radius) = (self.room, self.radius);
+        let fixtures = std::mem::take(&mut self.fixtures);
         map_chunks(self.chunks(), |c, ch| {
             let mut rng = chunk_rng(seed, c);
             normal::fill_pairs(&mut rng, ch.vx, ch.vy);
@@ -217,11 +231,15 @@ impl Cloud {
                 // Rejection from the square; the disc covers under 10% of it by default.
                 for _ in 0..64 {
                     p = [rng.random_range(-h..=h), rng.random_range(-h..=h)];
-                    if room.contains(p) {
+                    if room.contains(p) && fixtures.contains(p) {
                         break;
                     }
                 }
-                let p = room.project(p);
+                let p = if fixtures.is_empty() {
+                    room.project(p)
+                } else {
+                    room.project(fixtures.project(p))
+                };
                 ch.x[i] = p[0];
                 ch.y[i] = p[1];
                 ch.vx[i] *= vel_sigma;
@@ -229,6 +247,7 @@ impl Cloud {
             }
             init_radius(radius, &mut rng, ch.r);
         });
+        self.fixtures = fixtures;
         self.reset_weights();
     }
 
@@ -243,6 +262,7 @@ impl Cloud {
         ll: Option<&L>,
     ) -> Weighing {
         let room = self.room;
+        let fixtures = std::mem::take(&mut self.fixtures);
         let jitter = self
             .radius
             .filter(|r| r.jitter > 0.0 && dt > 0.0 && motion.is_some())
@@ -263,6 +283,7 @@ impl Cloud {
                     [&mut *n0, &mut *n1, &mut *n2, &mut *n3],
                 );
                 reflect(&room, ch.x, ch.y, ch.vx, ch.vy);
+                keep_clear(&fixtures, ch.x, ch.y, ch.vx, ch.vy);
             }
             if let Some((prior, sd)) = jitter {
                 let k = ch.r.len();
@@ -286,6 +307,7 @@ impl Cloud {
             let (lmax, nan) = max_and_nan(ch.logw);
             (gate, if nan { f32::NAN } else { lmax }, moments)
         });
+        self.fixtures = fixtures;
         let estimate = ll
             .is_none()
             .then(|| combine_moments(parts.iter().filter_map(|p| p.2.as_ref()), r, self.wsum));

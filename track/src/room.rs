@@ -1,10 +1,11 @@
 //! The fenced cell as the particle loops need it: [`reflect`] keeps every particle inside the
-//! env's [`Room`] (a square minus the keep-out disc around the base), and [`validate_room`]
+//! env's [`Room`] (a square minus the keep-out disc around the base), [`keep_clear`] out of the
+//! cell's fixtures (the env's [`Footprints`]: walls, pillars, tables), and [`validate_room`]
 //! turns the room's own check into this crate's error. The room itself is defined once, in
 //! `insideout-env`; trackers are given it as a constructor argument, because an installer knows
 //! the fence, not because the simulator told them.
 
-use insideout_env::Room;
+use insideout_env::{Footprints, Room};
 
 use crate::error::TrackError;
 use crate::validate::from_env;
@@ -42,6 +43,35 @@ pub fn reflect(room: &Room, x: &mut [f32], y: &mut [f32], vx: &mut [f32], vy: &m
             );
         }
         start = end;
+    }
+}
+
+/// Moves particles in place out of every fixture they entered, turning the velocity component
+/// that points into it (a person at a pillar turns as at a wall, as the env's walker does).
+/// A per-particle loop, unlike [`reflect`]: a cell with fixtures is the rarer case, and the
+/// empty cell's loops are untouched.
+pub fn keep_clear(
+    fixtures: &Footprints,
+    x: &mut [f32],
+    y: &mut [f32],
+    vx: &mut [f32],
+    vy: &mut [f32],
+) {
+    if fixtures.is_empty() {
+        return;
+    }
+    let n = x.len().min(y.len()).min(vx.len()).min(vy.len());
+    for i in 0..n {
+        if let Some((clear, [ax, ay])) = fixtures.nearest([x[i], y[i]])
+            && clear < 0.0
+        {
+            let va = vx[i] * ax + vy[i] * ay;
+            if va < 0.0 {
+                vx[i] -= 2.0 * va * ax;
+                vy[i] -= 2.0 * va * ay;
+            }
+            [x[i], y[i]] = fixtures.project([x[i], y[i]]);
+        }
     }
 }
 
@@ -125,6 +155,43 @@ mod tests {
             x[5],
             vx[5]
         );
+    }
+
+    #[test]
+    fn keep_clear_moves_particles_out_of_a_pillar_and_turns_them() {
+        use insideout_env::{Body, CellMap, CellShape};
+        let cell = CellMap {
+            shapes: vec![
+                CellShape::FLOOR,
+                CellShape::Capsule {
+                    a: [1.0, 0.0, 0.0],
+                    b: [1.0, 0.0, 2.5],
+                    radius: 0.1,
+                },
+            ],
+        };
+        let f = Footprints::new(&cell, &Body::default());
+        // Inside, moving in; inside, moving out; outside: only the first two move, only the
+        // first turns.
+        let (mut x, mut y) = (vec![0.8, 1.2, 0.0], vec![0.0, 0.0, 0.0]);
+        let (mut vx, mut vy) = (vec![1.0, 1.0, 1.0], vec![0.0, 0.0, 0.0]);
+        keep_clear(&f, &mut x, &mut y, &mut vx, &mut vy);
+        assert!(
+            (x[0] - 0.7).abs() < 1e-4 && vx[0] == -1.0,
+            "{} {}",
+            x[0],
+            vx[0]
+        );
+        assert!(
+            (x[1] - 1.3).abs() < 1e-4 && vx[1] == 1.0,
+            "{} {}",
+            x[1],
+            vx[1]
+        );
+        assert_eq!((x[2], vx[2]), (0.0, 1.0));
+        for i in 0..3 {
+            assert!(f.contains([x[i], y[i]]));
+        }
     }
 
     #[test]

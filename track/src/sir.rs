@@ -12,7 +12,7 @@
 //! resamples below the ESS threshold. It never hands out NaN: a non-finite estimate restarts
 //! the cloud around the last good one.
 
-use insideout_env::Room;
+use insideout_env::{Footprints, Room};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 
@@ -161,6 +161,17 @@ impl<M: MeasurementModel> SirFilter<M> {
     /// The fenced cell the cloud is confined to.
     pub fn room(&self) -> &Room {
         self.cloud.room()
+    }
+
+    /// This filter with its cloud kept clear of the cell's fixtures too (walls, pillars,
+    /// tables: where no person can stand; the env's [`Footprints`] of the cell map the robot's
+    /// integrator entered, for the smallest body the prior allows), its prior drawn again from
+    /// the filter's own generator. The paper's trackers get the env's cell map.
+    pub fn with_fixtures(mut self, fixtures: Footprints) -> Self {
+        self.cloud.set_fixtures(fixtures);
+        let seed = self.rng.next_u64();
+        Tracker::reset(&mut self, seed);
+        self
     }
 
     /// The particles (structure of arrays).

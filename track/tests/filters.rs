@@ -278,3 +278,40 @@ fn stats_count_every_outcome_the_steps_return() {
         assert_eq!(want.resampled == 0, !resamples, "{want:?}");
     }
 }
+
+#[test]
+fn a_filter_given_the_cells_fixtures_keeps_every_particle_out_of_them() {
+    use insideout_env::{Body, CellMap, CellShape, Footprints};
+    let cell = CellMap {
+        shapes: vec![
+            CellShape::FLOOR,
+            CellShape::Plane {
+                normal: [-1.0, 0.0, 0.0],
+                offset: -1.2,
+            },
+            CellShape::Box {
+                center: [0.0, -1.3, 0.375],
+                half_extents: [0.6, 0.3, 0.375],
+                yaw: 0.0,
+            },
+        ],
+    };
+    let fixtures = Footprints::new(&cell, &Body::default());
+    let inside = |f: &ParticleFilter| {
+        let p = f.particles();
+        (0..p.x.len())
+            .filter(|&i| !fixtures.contains([p.x[i], p.y[i]]))
+            .count()
+    };
+    let free = ParticleFilter::new(pf_cfg(Resampling::Systematic), Room::default(), 3).unwrap();
+    // Without them, the uniform prior puts about a fifth of the cloud behind the wall or in
+    // the table; with them, none, before and after a walk of detections and gaps beside both.
+    assert!(inside(&free) > free.particles().x.len() / 10);
+    let mut f = free.with_fixtures(fixtures.clone());
+    assert_eq!(inside(&f), 0);
+    for k in 0..300 {
+        let z = (k % 50 < 30).then_some([0.9, -0.7 + 0.002 * k as f32]);
+        f.step(&det(z)).unwrap();
+        assert_eq!(inside(&f), 0, "step {k}");
+    }
+}
