@@ -18,13 +18,7 @@ fn bench(c: &mut Criterion) {
         epochs: 1,
         ..TrainConfig::default()
     };
-    let twin = Twin::new(
-        &cfg.sensors.layout(),
-        &cfg.robot,
-        &cfg.cell,
-        &TwinConfig::default(),
-    )
-    .expect("twin");
+    let twin = Twin::of_env(&cfg, &TwinConfig::default()).expect("twin");
     let (lt, lv) = (
         s.train.associate(&twin).expect("associate"),
         s.val.associate(&twin).expect("associate"),

@@ -58,13 +58,7 @@ fn bench(c: &mut Criterion) {
     });
 
     let env_cfg = EnvConfig::default();
-    let twin = Twin::new(
-        &env_cfg.sensors.layout(),
-        &env_cfg.robot,
-        &env_cfg.cell,
-        &TwinConfig::default(),
-    )
-    .unwrap();
+    let twin = Twin::of_env(&env_cfg, &TwinConfig::default()).unwrap();
     let mut env = Env::new(env_cfg).unwrap();
     env.reset(Some(3));
     let mut a = Association::default();

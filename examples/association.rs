@@ -50,7 +50,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             support_sigma: s,
             ..TwinConfig::default()
         };
-        let twin = Twin::new(&env.sensors.layout(), &env.robot, &env.cell, &cfg)?;
+        let twin = Twin::of_env(&env, &cfg)?;
         let sc = AssociationScore::new(&truth, &data.associate(&twin)?);
         println!(
             "{k:>7.2} {s:>7.2} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>8} {:>8} {:>8} {:>8}",

@@ -16,12 +16,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => 20_000,
     };
     let cfg = EnvConfig::default();
-    let twin = Twin::new(
-        &cfg.sensors.layout(),
-        &cfg.robot,
-        &cfg.cell,
-        &TwinConfig::default(),
-    )?;
+    let twin = Twin::of_env(&cfg, &TwinConfig::default())?;
     let mut assoc = Association::default();
     let mut env = Env::new(cfg)?;
     let mut step = Step::default();

@@ -19,13 +19,7 @@ fn kinematic() -> EnvConfig {
 }
 
 fn twin_of(cfg: &EnvConfig) -> Twin {
-    Twin::new(
-        &cfg.sensors.layout(),
-        &cfg.robot,
-        &cfg.cell,
-        &TwinConfig::default(),
-    )
-    .unwrap()
+    Twin::of_env(cfg, &TwinConfig::default()).unwrap()
 }
 
 /// The circle-fit detector (no training) for `cfg`, built on `episodes` short episodes of
@@ -225,7 +219,7 @@ fn a_foot_beside_the_person_the_robot_sees_is_the_person_and_alone_is_floor() {
         support_sigma: 4.5,
         ..TwinConfig::default()
     };
-    let twin = Twin::new(&cfg.sensors.layout(), &cfg.robot, &cfg.cell, &off).unwrap();
+    let twin = Twin::of_env(&cfg, &off).unwrap();
     assert_eq!(classes(&twin, &seen(0.0)).0, Label::Static);
 }
 

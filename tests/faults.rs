@@ -51,13 +51,7 @@ fn detector() -> &'static Detector {
 
 /// The robot's own association for `cfg`'s arm and sensors.
 fn twin(cfg: &EnvConfig) -> Twin {
-    Twin::new(
-        &cfg.sensors.layout(),
-        &cfg.robot,
-        &cfg.cell,
-        &TwinConfig::default(),
-    )
-    .unwrap()
+    Twin::of_env(cfg, &TwinConfig::default()).unwrap()
 }
 
 /// What one tracker reports on one frame.

@@ -20,13 +20,7 @@ fn trained(
     s: &insideout::data::Splits,
     tc: &TrainConfig,
 ) -> Detector {
-    let twin = Twin::new(
-        &env.sensors.layout(),
-        &env.robot,
-        &env.cell,
-        &TwinConfig::default(),
-    )
-    .unwrap();
+    let twin = Twin::of_env(env, &TwinConfig::default()).unwrap();
     let (lt, lv) = (
         s.train.associate(&twin).unwrap(),
         s.val.associate(&twin).unwrap(),

@@ -10,7 +10,7 @@ use insideout_env::prelude::*;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let cfg = EnvConfig::default();
     // The robot's own association: its arm's geometry, its cell map, its sensors' noise model.
-    let twin = Twin::new(&cfg.sensors.layout(), &cfg.robot, &cfg.cell, &TwinConfig::default())?;
+    let twin = Twin::of_env(&cfg, &TwinConfig::default())?;
     let mut assoc = Association::default();
     let paper = PaperConfig::default();
     let mut ray_pf = RayParticleFilter::new(

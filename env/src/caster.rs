@@ -27,6 +27,23 @@ pub(crate) struct Caster {
 }
 
 impl Caster {
+    /// Readies `world` for a scan by `kind`: gathers the analytic caster's scene, and refits
+    /// rapier's queries wherever rapier will cast — for the rapier caster, and for the
+    /// analytic one when the scene is more than it holds (it then hands every cast to rapier,
+    /// which must not see a stale broad phase).
+    pub fn prepare(&mut self, kind: CasterKind, world: &mut World) {
+        let rapier = match kind {
+            CasterKind::Rapier => true,
+            CasterKind::Analytic => {
+                self.analytic.gather(world);
+                !self.analytic.supports_scene()
+            }
+        };
+        if rapier {
+            world.refresh_queries();
+        }
+    }
+
     /// The noise-free nearest return of every sensor against `world` as of its last physics
     /// step (`poses`: the links' world poses), cast by `kind`; `f(i, return)` per sensor.
     pub fn scan(

@@ -190,24 +190,12 @@ fn validate_cell(cell: &CellMap, room: &Room, body: &Body) -> Result<(), ConfigE
         }
     }
     let free = Footprints::new(cell, body);
-    if !free.is_empty() {
-        // A grid over the room, 2 cm or 401 points a side at most: the person must fit
-        // somewhere.
-        let step = (room.half / 200.0).max(0.02);
-        let n = (room.half / step).ceil() as i32;
-        let fits = (-n..=n).any(|i| {
-            (-n..=n).any(|j| {
-                let p = [i as f32 * step, j as f32 * step];
-                room.contains(p) && free.contains(p)
-            })
-        });
-        if !fits {
-            return Err(ConfigError::invalid(
-                "cell.shapes",
-                cell.shapes.len(),
-                "the fixtures leave the person no floor to stand on in the room",
-            ));
-        }
+    if !free.is_empty() && free.free_point(room).is_none() {
+        return Err(ConfigError::invalid(
+            "cell.shapes",
+            cell.shapes.len(),
+            "the fixtures leave the person no floor to stand on in the room",
+        ));
     }
     Ok(())
 }

@@ -59,7 +59,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::action::{Action, check_scale, check_targets};
 use crate::capsule::segment_distance;
-use crate::caster::{Caster, CasterKind};
+use crate::caster::Caster;
 use crate::config::EnvConfig;
 use crate::error::{ConfigError, EnvError};
 use crate::footprint::Footprints;
@@ -479,18 +479,8 @@ impl Env {
 
     /// Casts the rays and fills the observation and ground truth from the current world.
     fn sense(&mut self) {
-        // Rapier's queries cast for the rapier caster, and for the analytic one where the
-        // scene is more than it holds (it then hands every cast to rapier).
-        let rapier = match self.cfg.sensors.caster {
-            CasterKind::Rapier => true,
-            CasterKind::Analytic => {
-                self.caster.analytic.gather(&self.world);
-                !self.caster.analytic.supports_scene()
-            }
-        };
-        if rapier {
-            self.world.refresh_queries();
-        }
+        self.caster
+            .prepare(self.cfg.sensors.caster, &mut self.world);
         let poses = self.world.link_poses();
         let (sensors, layout, obs, info, rng) = (
             &self.sensors,

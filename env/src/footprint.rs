@@ -18,6 +18,7 @@ use rapier3d::prelude::Vector;
 use crate::body::Body;
 use crate::capsule::segment_closest;
 use crate::cell::{CellMap, CellShape};
+use crate::room::Room;
 
 /// The fixtures' keep-out regions for one body; see the module docs.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -132,6 +133,17 @@ impl Footprints {
             }
         }
         best
+    }
+
+    /// The first point, row by row, of a grid over `room` (2 cm, or 401 points a side at the
+    /// most) where a person fits: inside the room and clear of every fixture. `None` when the
+    /// fixtures leave no such point.
+    pub fn free_point(&self, room: &Room) -> Option<[f32; 2]> {
+        let step = (room.half / 200.0).max(0.02);
+        let n = (room.half / step).ceil() as i32;
+        (-n..=n)
+            .flat_map(|i| (-n..=n).map(move |j| [i as f32 * step, j as f32 * step]))
+            .find(|p| room.contains(*p) && self.contains(*p))
     }
 
     /// `p` moved out of every fixture it overlaps, along the way out of the nearest, a few

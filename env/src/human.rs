@@ -76,15 +76,10 @@ impl Walker {
         if !legal([x, y]) {
             (x, y) = (h, h);
         }
-        if !legal([x, y]) {
-            let step = (h / 200.0).max(0.02);
-            let n = (h / step).ceil() as i32;
-            if let Some(p) = (-n..=n)
-                .flat_map(|i| (-n..=n).map(move |j| [i as f32 * step, j as f32 * step]))
-                .find(|p| legal(*p))
-            {
-                [x, y] = p;
-            }
+        if !legal([x, y])
+            && let Some(p) = fixtures.free_point(room)
+        {
+            [x, y] = p;
         }
         let heading = uniform(rng, -std::f32::consts::PI, std::f32::consts::PI);
         let speed = walk.speed_mean.clamp(walk.speed_min, walk.speed_max);
@@ -147,12 +142,7 @@ impl Walker {
         };
         // A reflected step can still graze a boundary (corner of square and disc, a fixture
         // beside a wall): project back.
-        let next = [self.pose.x + vx * dt, self.pose.y + vy * dt];
-        let [x, y] = if fixtures.is_empty() {
-            room.project(next)
-        } else {
-            room.project(fixtures.project(next))
-        };
+        let [x, y] = room.project(fixtures.project([self.pose.x + vx * dt, self.pose.y + vy * dt]));
         self.pose = HumanPose {
             x,
             y,

@@ -175,7 +175,7 @@ mod tests {
         let mut env = Env::new(cfg.clone()).unwrap();
         env.reset(Some(5));
         let layout = env.sensor_layout().clone();
-        let twin = Twin::new(&layout, &cfg.robot, &cfg.cell, &TwinConfig::default()).unwrap();
+        let twin = Twin::of_env(&cfg, &TwinConfig::default()).unwrap();
         let mut assoc = Association::default();
         let mut mon = SensorMonitor::new(&layout);
         let (mut honest_marks, mut expected, mut caught, mut late) = (0, 0, 0, 0);

@@ -51,6 +51,7 @@ use serde::{Deserialize, Serialize};
 use crate::body::Body;
 use crate::cell::{CellMap, CellShape};
 use crate::cone_range::OrientedBox;
+use crate::config::EnvConfig;
 use crate::error::{ConfigError, EnvError};
 use crate::label::Label;
 use crate::observation::Observation;
@@ -355,6 +356,16 @@ impl Twin {
             support_sigma: cfg.support_sigma,
             person: cfg.person,
         })
+    }
+
+    /// The twin of the robot an env config describes: its sensor layout, its arm's dimensions
+    /// and its cell map ([`Twin::new`] with `env`'s `sensors`, `robot` and `cell`: what the
+    /// robot's integrator enters; nothing of the simulated person or walk is read).
+    ///
+    /// # Errors
+    /// As [`Twin::new`].
+    pub fn of_env(env: &EnvConfig, cfg: &TwinConfig) -> Result<Twin, ConfigError> {
+        Twin::new(&env.sensors.layout(), &env.robot, &env.cell, cfg)
     }
 
     /// Readings per frame the twin expects.
@@ -1115,7 +1126,7 @@ mod tests {
     fn statuses_class_without_geometry() {
         let cfg = EnvConfig::default();
         let layout = cfg.sensors.layout();
-        let twin = Twin::new(&layout, &cfg.robot, &cfg.cell, &TwinConfig::default()).unwrap();
+        let twin = Twin::of_env(&cfg, &TwinConfig::default()).unwrap();
         let mut obs = Observation {
             readings: vec![Reading::default(); layout.len()],
             ..Observation::default()
@@ -1140,32 +1151,35 @@ mod tests {
                 got: 47
             })
         ));
-        let bad = TwinConfig {
-            k_sigma: f32::NAN,
-            ..TwinConfig::default()
+        let person = Body {
+            radius: 0.0,
+            height: 1.75,
         };
-        let e = Twin::new(&layout, &cfg.robot, &cfg.cell, &bad)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("twin.k_sigma"), "{e}");
-        let bad = TwinConfig {
-            support_sigma: -1.0,
-            ..TwinConfig::default()
-        };
-        let e = Twin::new(&layout, &cfg.robot, &cfg.cell, &bad)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("twin.support_sigma"), "{e}");
-        let bad = TwinConfig {
-            person: Body {
-                radius: 0.0,
-                height: 1.75,
-            },
-            ..TwinConfig::default()
-        };
-        let e = Twin::new(&layout, &cfg.robot, &cfg.cell, &bad)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("twin.person.radius"), "{e}");
+        for (bad, field) in [
+            (
+                TwinConfig {
+                    k_sigma: f32::NAN,
+                    ..TwinConfig::default()
+                },
+                "twin.k_sigma",
+            ),
+            (
+                TwinConfig {
+                    support_sigma: -1.0,
+                    ..TwinConfig::default()
+                },
+                "twin.support_sigma",
+            ),
+            (
+                TwinConfig {
+                    person,
+                    ..TwinConfig::default()
+                },
+                "twin.person.radius",
+            ),
+        ] {
+            let e = Twin::of_env(&cfg, &bad).unwrap_err().to_string();
+            assert!(e.contains(field), "{e}");
+        }
     }
 }

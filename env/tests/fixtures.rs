@@ -78,7 +78,7 @@ fn surface(hit: [f32; 3]) -> Option<Surface> {
 fn rays_hit_the_fixtures_the_person_walks_around_them_and_the_twin_knows_them() {
     let cfg = config();
     let layout = cfg.sensors.layout();
-    let twin = Twin::new(&layout, &cfg.robot, &cfg.cell, &TwinConfig::default()).unwrap();
+    let twin = Twin::of_env(&cfg, &TwinConfig::default()).unwrap();
     let blind = Twin::new(
         &layout,
         &cfg.robot,

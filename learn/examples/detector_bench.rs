@@ -38,12 +38,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..TrainConfig::default()
     };
     let fit = CircleFitConfig::default();
-    let twin = Twin::new(
-        &cfg.sensors.layout(),
-        &cfg.robot,
-        &cfg.cell,
-        &TwinConfig::default(),
-    )?;
+    let twin = Twin::of_env(&cfg, &TwinConfig::default())?;
     let (lt, lv) = (s.train.associate(&twin)?, s.val.associate(&twin)?);
     let (train, val) = (Classed::new(&s.train, &lt)?, Classed::new(&s.val, &lv)?);
     let det = Detector::train(DetectorKind::BEST, &fit, train, val, &one_epoch, 0)?;

@@ -25,7 +25,7 @@
 //! let data = Dataset::generate(&env, 20, 1, 0, |_, _| {})?;
 //! let s = data.split(&SplitConfig::default())?;
 //! // The robot's own association: its arm, its cell map, its sensors' noise model.
-//! let twin = Twin::new(&env.sensors.layout(), &env.robot, &env.cell, &TwinConfig::default())?;
+//! let twin = Twin::of_env(&env, &TwinConfig::default())?;
 //! let (lt, lv, lx) = (s.train.associate(&twin)?, s.val.associate(&twin)?, s.test.associate(&twin)?);
 //! let fit = CircleFitConfig::default();
 //! let (train, val) = (Classed::new(&s.train, &lt)?, Classed::new(&s.val, &lv)?);

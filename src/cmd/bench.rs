@@ -271,12 +271,7 @@ fn association(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
     let mut cfg = EnvConfig::default();
     cfg.robot.mode = ArmMode::Kinematic;
     cfg.sensors.floor_ray = false;
-    let twin = Twin::new(
-        &cfg.sensors.layout(),
-        &cfg.robot,
-        &cfg.cell,
-        &TwinConfig::default(),
-    )?;
+    let twin = Twin::of_env(&cfg, &TwinConfig::default())?;
     let mut env = Env::new(cfg)?;
     env.reset(Some(3));
     let mut step = Step::default();
@@ -358,12 +353,7 @@ fn detector(f: &mut Map<String, Value>, secs: f64) -> anyhow::Result<()> {
         ..TrainConfig::default()
     };
     let fit = CircleFitConfig::default();
-    let twin = Twin::new(
-        &cfg.sensors.layout(),
-        &cfg.robot,
-        &cfg.cell,
-        &TwinConfig::default(),
-    )?;
+    let twin = Twin::of_env(&cfg, &TwinConfig::default())?;
     let (lt, lv) = (train.associate(&twin)?, val.associate(&twin)?);
     let (train, val) = (Classed::new(&train, &lt)?, Classed::new(&val, &lv)?);
     let det = Detector::train(DetectorKind::BEST, &fit, train, val, &tc, 5)?;

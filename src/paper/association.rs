@@ -19,12 +19,7 @@ pub fn twin(cfg: &PaperConfig, layout: &SensorLayout) -> Result<Twin> {
 /// the dataset's env config, its cell map too): for the commands that take a dataset.
 pub fn dataset_twin(data: &Dataset) -> Result<Twin> {
     let env = &data.meta.env;
-    Ok(Twin::new(
-        &env.sensors.layout(),
-        &env.robot,
-        &env.cell,
-        &insideout_env::TwinConfig::default(),
-    )?)
+    Ok(Twin::of_env(env, &insideout_env::TwinConfig::default())?)
 }
 
 /// The classes the estimators get for every reading of `data` (N·S, frame-major): the twin's,

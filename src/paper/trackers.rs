@@ -57,22 +57,12 @@ pub fn build_trackers(
     } else {
         Footprints::default()
     };
-    // A cell without fixtures leaves each filter as it was built (its prior is not redrawn).
-    let clear = |f: RayParticleFilter| {
-        if fixtures.is_empty() {
-            f
-        } else {
-            f.with_fixtures(fixtures.clone())
-        }
-    };
-    let pf = ParticleFilter::new(pf, room, s(0))?;
-    let pf = if fixtures.is_empty() {
-        pf
-    } else {
-        pf.with_fixtures(fixtures.clone())
-    };
+    let clear = |f: RayParticleFilter| f.with_fixtures(fixtures.clone());
     Ok(vec![
-        ("pf", Box::new(pf)),
+        (
+            "pf",
+            Box::new(ParticleFilter::new(pf, room, s(0))?.with_fixtures(fixtures.clone())),
+        ),
         ("kf", Box::new(KalmanFilter::new(kf, room)?)),
         (
             "ray_pf",

@@ -56,12 +56,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         0.5,
     );
     println!("kf: {:.3} us/update", t * 1e6);
-    let twin = Twin::new(
-        &env_cfg.sensors.layout(),
-        &env_cfg.robot,
-        &env_cfg.cell,
-        &TwinConfig::default(),
-    )?;
+    let twin = Twin::of_env(&env_cfg, &TwinConfig::default())?;
     let mut env = Env::new(env_cfg)?;
     env.reset(Some(3));
     let (mut frame, mut a) = (None, Association::default());

@@ -146,12 +146,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let matched = std::env::var("MATCHED").is_ok();
     let oracle_labels = std::env::var("ORACLE_LABELS").is_ok();
-    let twin = Twin::new(
-        &cfg.sensors.layout(),
-        &cfg.robot,
-        &cfg.cell,
-        &TwinConfig::default(),
-    )?;
+    let twin = Twin::of_env(&cfg, &TwinConfig::default())?;
     let mut assoc = Association::default();
     let dt = cfg.physics.sensor_period;
     let mut env = Env::new(cfg.clone())?;

@@ -235,11 +235,7 @@ impl Cloud {
                         break;
                     }
                 }
-                let p = if fixtures.is_empty() {
-                    room.project(p)
-                } else {
-                    room.project(fixtures.project(p))
-                };
+                let p = room.project(fixtures.project(p));
                 ch.x[i] = p[0];
                 ch.y[i] = p[1];
                 ch.vx[i] *= vel_sigma;

@@ -166,8 +166,12 @@ impl<M: MeasurementModel> SirFilter<M> {
     /// This filter with its cloud kept clear of the cell's fixtures too (walls, pillars,
     /// tables: where no person can stand; the env's [`Footprints`] of the cell map the robot's
     /// integrator entered, for the smallest body the prior allows), its prior drawn again from
-    /// the filter's own generator. The paper's trackers get the env's cell map.
+    /// the filter's own generator. The paper's trackers get the env's cell map. Without
+    /// fixtures the filter is returned as it was (its prior not redrawn).
     pub fn with_fixtures(mut self, fixtures: Footprints) -> Self {
+        if fixtures.is_empty() {
+            return self;
+        }
         self.cloud.set_fixtures(fixtures);
         let seed = self.rng.next_u64();
         Tracker::reset(&mut self, seed);
