@@ -17,7 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let data = Dataset::load(dir)?;
     let val = data.split(&SplitConfig::default())?.val;
     let env = &val.meta.env;
-    let twin = Twin::of_env(&env, &TwinConfig::default())?;
+    let twin = Twin::of_env(env, &TwinConfig::default())?;
     let labels = val.associate(&twin)?;
     let classed = Classed::new(&val, &labels)?;
     let base = CircleFitConfig::default();

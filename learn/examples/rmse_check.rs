@@ -36,7 +36,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .unwrap_or_else(|| vec![7]);
     let s = data.split(&SplitConfig::default())?;
     let env = &data.meta.env;
-    let twin = Twin::of_env(&env, &TwinConfig::default())?;
+    let twin = Twin::of_env(env, &TwinConfig::default())?;
     let (lt, lv, lx) = (
         s.train.associate(&twin)?,
         s.val.associate(&twin)?,

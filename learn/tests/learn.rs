@@ -28,7 +28,7 @@ fn small(episodes: usize, seed: u64) -> Dataset {
 /// Every reading of `data` classed by the default twin of the robot it was recorded on.
 fn twin_classes(data: &Dataset) -> Vec<Label> {
     let env = &data.meta.env;
-    let twin = Twin::of_env(&env, &TwinConfig::default()).unwrap();
+    let twin = Twin::of_env(env, &TwinConfig::default()).unwrap();
     data.associate(&twin).unwrap()
 }
 

@@ -41,7 +41,7 @@ const CHUNK: usize = 256;
 
 /// The twin of `cfg`'s sensor layout and arm, with the twin settings `twin`.
 pub fn build(cfg: &EnvConfig, twin: &TwinConfig) -> PyResult<Twin> {
-    Twin::of_env(&cfg, twin).map_err(|e| config_err(&e))
+    Twin::of_env(cfg, twin).map_err(|e| config_err(&e))
 }
 
 /// A Python dict of twin settings (`k_sigma`, `margin`, `support_sigma`, `person`, `cell`;

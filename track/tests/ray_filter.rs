@@ -10,7 +10,7 @@ use synthetic::{DT, layout, ring_at, ring_readings, rmse, walk};
 
 /// The default twin of `cfg`'s robot.
 fn twin(cfg: &EnvConfig) -> Twin {
-    Twin::of_env(&cfg, &TwinConfig::default()).unwrap()
+    Twin::of_env(cfg, &TwinConfig::default()).unwrap()
 }
 
 #[test]
