@@ -65,7 +65,15 @@ impl Arm {
             ..PhysicsConfig::default()
         };
         let (q0, _) = command(&robot, 0.0);
-        let mut world = World::new(&physics, &robot, &Body::default(), &q0, 3.0, 3.0);
+        let mut world = World::new(
+            &physics,
+            &robot,
+            &insideout_env::RobotModel::ur10(&robot),
+            &Body::default(),
+            &q0,
+            3.0,
+            3.0,
+        );
         let handles = setup.impulse.then(|| {
             let joints = world.joints.expect("a dynamic world has joints");
             for h in joints.iter().rev() {

@@ -70,9 +70,8 @@ use crate::info::{Info, PersonTruth, RobotState};
 use crate::label::Label;
 use crate::observation::Observation;
 use crate::reading::Reading;
-use crate::robot::{
-    ArmMode, LinkCapsule, NUM_JOINTS, TargetGenerator, forward_kinematics, link_capsules, uniform,
-};
+use crate::robot::{ArmMode, LinkCapsule, NUM_JOINTS, TargetGenerator, uniform};
+use crate::robot_model::RobotModel;
 use crate::sensor::{Return, Sensor, SensorLayout};
 use crate::space::BoxSpace;
 use crate::tof::make_reading;
@@ -112,6 +111,8 @@ pub struct Env {
     cfg: EnvConfig,
     layout: SensorLayout,
     pub(crate) sensors: Vec<Sensor>,
+    /// The arm's published model (built in, or the config's URDF), read once.
+    model: RobotModel,
     capsules: Vec<LinkCapsule>,
     pub(crate) world: World,
     pub(crate) caster: Caster,
@@ -149,18 +150,23 @@ pub struct Env {
 
 /// The world poses of the arm's links (0 = base) at joint angles `q`: where the kinematic
 /// arm is posed, from the same forward kinematics.
-fn link_poses_at(q: &[f32; NUM_JOINTS]) -> [Pose; NUM_JOINTS + 1] {
-    let fk = forward_kinematics(q);
+fn link_poses_at(model: &RobotModel, q: &[f32; NUM_JOINTS]) -> [Pose; NUM_JOINTS + 1] {
+    let fk = model.forward_kinematics(q);
     std::array::from_fn(|i| if i == 0 { Pose::IDENTITY } else { fk[i - 1] })
 }
 
 /// A fresh world of `cfg`: the arm at `q0`, the fixtures, and every person where their walker
 /// stands (person 0 before the fixtures, the others after them, so that a cell of one person
 /// is the world it always was).
-fn build_world(cfg: &EnvConfig, walkers: &[Walker], q0: &[f32; NUM_JOINTS]) -> World {
+fn build_world(
+    cfg: &EnvConfig,
+    model: &RobotModel,
+    walkers: &[Walker],
+    q0: &[f32; NUM_JOINTS],
+) -> World {
     let first = &walkers[0];
     let (x, y) = (first.pose.x, first.pose.y);
-    let mut world = World::new(&cfg.physics, &cfg.robot, &first.body, q0, x, y);
+    let mut world = World::new(&cfg.physics, &cfg.robot, model, &first.body, q0, x, y);
     world.add_fixtures(&cfg.cell);
     let others: Vec<(Body, [f32; 2])> = walkers[1..]
         .iter()
@@ -189,12 +195,12 @@ fn stream_seed(seed: u64, stream: u64) -> u64 {
 
 impl Env {
     /// Builds an environment after validating `cfg`. Call [`Env::reset`] before stepping.
-    pub fn new(cfg: EnvConfig) -> Result<Env, ConfigError> {
+    pub fn new(mut cfg: EnvConfig) -> Result<Env, ConfigError> {
         cfg.validate()?;
-        let sensors = cfg.sensors.place(&cfg.robot.link_radius);
-        let capsules = (1..=NUM_JOINTS)
-            .flat_map(|i| link_capsules(i, cfg.robot.link_radius[i - 1]))
-            .collect();
+        let model = RobotModel::from_config(&cfg.robot)?;
+        cfg.robot = model.limit(&cfg.robot)?;
+        let sensors = cfg.sensors.place(&model);
+        let capsules = model.capsules().to_vec();
         let mut rng = StdRng::seed_from_u64(0);
         let q0 = std::array::from_fn(|j| (cfg.robot.joint_low[j] + cfg.robot.joint_high[j]) / 2.0);
         let footprints: Vec<Footprints> = cfg
@@ -207,7 +213,7 @@ impl Env {
             .zip(&footprints)
             .map(|(p, f)| Walker::start(p, p.body, &cfg.room, f, &Crowd::default(), &mut rng))
             .collect();
-        let world = build_world(&cfg, &walkers, &q0);
+        let world = build_world(&cfg, &model, &walkers, &q0);
         let watch_arm = cfg.persons().any(|p| p.avoid_arm);
         let targets = TargetGenerator::new(&cfg.robot, q0, &mut rng);
         let n = sensors.len();
@@ -215,6 +221,7 @@ impl Env {
         Ok(Env {
             layout: cfg.sensors.layout(),
             sensors,
+            model,
             capsules,
             world,
             caster: Caster::default(),
@@ -269,6 +276,12 @@ impl Env {
         &self.info
     }
 
+    /// The arm's model: its chain, capsules, masses and limits (the config's `robot.model` or
+    /// `robot.urdf`, read when the env was built).
+    pub fn robot_model(&self) -> &RobotModel {
+        &self.model
+    }
+
     /// The arm's link capsules (link frames): for rendering and separation monitoring.
     pub fn capsules(&self) -> &[LinkCapsule] {
         &self.capsules
@@ -310,7 +323,7 @@ impl Env {
         self.pending_scale = None;
         self.start_people(&q0);
         // A fresh world: no broad-phase, island or warm-start state carries over between episodes.
-        self.world = build_world(&self.cfg, &self.walkers, &q0);
+        self.world = build_world(&self.cfg, &self.model, &self.walkers, &q0);
         let r = &self.cfg.robot;
         // One physics step at rest so the query pipeline sees the scene (rapier's queries lag a step).
         self.world.command(r, &q0, &[0.0; NUM_JOINTS]);
@@ -334,7 +347,11 @@ impl Env {
         self.crowd.people.clear();
         self.crowd.links.clear();
         if self.watch_arm {
-            fill_links(&mut self.crowd, &self.capsules, &link_poses_at(q0));
+            fill_links(
+                &mut self.crowd,
+                &self.capsules,
+                &link_poses_at(&self.model, q0),
+            );
         }
         for (k, person) in self.cfg.persons().enumerate() {
             let rng = &mut self.human_rngs[k];
@@ -575,7 +592,7 @@ impl Env {
             let poses = if dynamic {
                 self.world.link_poses()
             } else {
-                link_poses_at(&self.targets.commanded)
+                link_poses_at(&self.model, &self.targets.commanded)
             };
             fill_links(&mut self.crowd, &self.capsules, &poses);
         }

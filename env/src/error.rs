@@ -32,6 +32,15 @@ pub enum ConfigError {
         /// The parser's message (it names the line and the field).
         message: String,
     },
+    /// A robot description (`robot.urdf`, or a shipped `robot.model`) that cannot drive the
+    /// env: not valid URDF, not a serial chain of six revolute joints, or too many shapes.
+    #[error("robot description {source_name}: {message}")]
+    Robot {
+        /// The file, or `model "<name>"` for a shipped one.
+        source_name: String,
+        /// What is wrong and what to do about it.
+        message: String,
+    },
     /// The file name ends in neither `.toml` nor `.json`.
     #[error("config file {path}: unknown format, use a .toml or .json file")]
     Format {

@@ -49,6 +49,16 @@ pub const LINK_NAMES: [&str; NUM_JOINTS + 1] = [
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RobotConfig {
+    /// Which shipped robot: `"ur10"` (default: the paper's, built in from Universal Robots' DH
+    /// table) or `"ur5e"` (from Universal Robots' description, `env/robots/ur5e.urdf`). See
+    /// [`crate::RobotModel`].
+    pub model: String,
+    /// A URDF file of the user's own six-joint arm (path relative to the working directory),
+    /// instead of `model`: its chain, collision shapes (as capsules), masses and joint limits
+    /// ([`crate::RobotModel`] says what it may hold). The joint ranges and speeds below are
+    /// then cut to the file's limits. Default none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<std::path::PathBuf>,
     /// Lower bound of the random (and of explicit) joint targets (rad). Default: base ±π,
     /// shoulder −130°, elbow −70°, wrists −π.
     pub joint_low: [f32; NUM_JOINTS],
@@ -109,6 +119,8 @@ impl Default for RobotConfig {
         use std::f32::consts::PI;
         let deg = PI / 180.0;
         RobotConfig {
+            model: "ur10".into(),
+            urdf: None,
             joint_low: [-PI, -130.0 * deg, -70.0 * deg, -PI, -PI, -PI],
             joint_high: [PI, -50.0 * deg, 70.0 * deg, PI, PI, PI],
             max_speed: [
@@ -136,6 +148,26 @@ impl Default for RobotConfig {
 impl RobotConfig {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        if !crate::robot_model::SHIPPED_MODELS.contains(&self.model.as_str()) {
+            return Err(ConfigError::invalid(
+                "robot.model",
+                &self.model,
+                format!(
+                    "a shipped robot is one of {} (or give your own with robot.urdf = \"FILE\")",
+                    crate::robot_model::SHIPPED_MODELS.join(", ")
+                ),
+            ));
+        }
+        if self.urdf.is_some() && self.model != "ur10" {
+            return Err(ConfigError::invalid(
+                "robot.urdf",
+                &self.urdf,
+                format!(
+                    "set either robot.model (here {:?}) or robot.urdf, not both",
+                    self.model
+                ),
+            ));
+        }
         for j in 0..NUM_JOINTS {
             let (lo, hi) = (self.joint_low[j], self.joint_high[j]);
             check_finite(&format!("robot.joint_low[{j}]"), lo)?;

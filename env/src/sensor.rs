@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::field::Field;
 use crate::label::Label;
-use crate::robot::{NUM_JOINTS, link_axis};
+use crate::robot_model::RobotModel;
 use crate::simd::{F, LANES};
 use crate::zones::ZoneCell;
 
@@ -239,11 +239,11 @@ pub(crate) fn place(
     per_ring: usize,
     standoff: f32,
     cone: &Cone,
-    link_radius: &[f32; NUM_JOINTS],
+    model: &RobotModel,
 ) -> Vec<Sensor> {
     rings
         .iter()
-        .flat_map(|&(link, position)| ring_mounts(link, position, per_ring, standoff, link_radius))
+        .flat_map(|&(link, position)| ring_mounts(model, link, position, per_ring, standoff))
         .map(|m| {
             Sensor::new(
                 m.link,
@@ -272,13 +272,14 @@ pub(crate) struct Mount {
 /// The `per_ring` mounts of a ring at `position` along `link`, evenly spaced, pointing
 /// radially outward, `standoff` (m) off the capsule surface.
 pub(crate) fn ring_mounts(
+    model: &RobotModel,
     link: usize,
     position: f32,
     per_ring: usize,
     standoff: f32,
-    link_radius: &[f32; NUM_JOINTS],
 ) -> impl Iterator<Item = Mount> {
-    let (a, b) = link_axis(link);
+    let main = model.main_capsule(link);
+    let (a, b) = (main.a, main.b);
     let axis = (b - a).normalize();
     let centre = a.lerp(b, position);
     // Any vector not parallel to the axis seeds the ring's in-plane basis.
@@ -289,7 +290,7 @@ pub(crate) fn ring_mounts(
     };
     let u0 = (seed - axis * seed.dot(axis)).normalize();
     let u1 = axis.cross(u0);
-    let r = link_radius[link - 1] + standoff;
+    let r = main.radius + standoff;
     (0..per_ring).map(move |s| {
         let phi = std::f32::consts::TAU * s as f32 / per_ring as f32;
         let dir = u0 * phi.cos() + u1 * phi.sin();
@@ -352,11 +353,11 @@ mod tests {
             16,
             0.01,
             &cone,
-            &crate::RobotConfig::default().link_radius,
+            &RobotModel::ur10(&crate::RobotConfig::default()),
         );
         assert_eq!(s.len(), 48);
         for sensor in &s {
-            let (a, b) = link_axis(sensor.link);
+            let (a, b) = crate::kinematics::link_axis(sensor.link);
             let axis = (b - a).normalize();
             assert!(
                 sensor.rays[0].dot(axis).abs() < 1e-5,

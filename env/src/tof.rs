@@ -28,6 +28,7 @@ use crate::field::Field;
 use crate::label::Label;
 use crate::reading::Reading;
 use crate::robot::{LINK_NAMES, NUM_JOINTS};
+use crate::robot_model::RobotModel;
 use crate::sensor::{Cone, Return, Sensor, SensorLayout, SensorSpec, place, ring_mounts};
 use crate::status::Status;
 use crate::validate::{check_finite, check_positive};
@@ -381,10 +382,10 @@ impl TofConfig {
         SensorLayout { sensors }
     }
 
-    /// The readings' link-frame geometry on links of radius `link_radius` (m), in layout
+    /// The readings' link-frame geometry on the links of `model`, in layout
     /// order: a multizone sensor gives one [`Sensor`] per zone (same origin and `up`, the
     /// zone's rays).
-    pub(crate) fn place(&self, link_radius: &[f32; NUM_JOINTS]) -> Vec<Sensor> {
+    pub(crate) fn place(&self, model: &RobotModel) -> Vec<Sensor> {
         let mut out = Vec::with_capacity(self.num_readings());
         for (k, r) in self.rings.iter().enumerate() {
             match self.ring_kind(k) {
@@ -393,16 +394,16 @@ impl TofConfig {
                     self.sensors_per_ring,
                     self.standoff,
                     &self.cone(),
-                    link_radius,
+                    model,
                 )),
                 SensorKind::Multizone => {
                     let m = &self.multizone;
                     let mounts = ring_mounts(
+                        model,
                         r.link,
                         r.position,
                         self.sensors_per_ring,
                         self.standoff,
-                        link_radius,
                     );
                     for mount in mounts {
                         for z in 0..m.zone_count() {

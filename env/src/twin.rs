@@ -56,7 +56,8 @@ use crate::error::{ConfigError, EnvError};
 use crate::label::Label;
 use crate::observation::Observation;
 use crate::reading::Reading;
-use crate::robot::{NUM_JOINTS, RobotConfig, forward_kinematics, link_capsules};
+use crate::robot::{NUM_JOINTS, RobotConfig};
+use crate::robot_model::RobotModel;
 use crate::sensor::{Cone, SensorLayout};
 use crate::simd::{F, LANES};
 use crate::status::Status;
@@ -274,6 +275,8 @@ pub struct Twin {
     /// Per reading: the sensor's link, its cone, and the cosine and sine of its field's
     /// half-angle.
     cones: Vec<(usize, Cone, [f32; 2])>,
+    /// The arm's chain (the config's model or URDF): poses the parts.
+    model: RobotModel,
     parts: Vec<ArmPart>,
     /// The cell's planes (unit normal, offset) and its capsules, apart: the planes are
     /// ranged four readings at a time ([`Twin::plane_lanes`]).
@@ -289,8 +292,9 @@ pub struct Twin {
 
 impl Twin {
     /// The twin of a robot with sensor `layout` (each sensor's link and cone, as the robot's
-    /// integrator knows them) and the arm geometry of `robot` (its link radii and base: the
-    /// published dimensions, not the simulator's live world), in the cell its integrator
+    /// integrator knows them) and the arm geometry of `robot` (its model or URDF, link radii
+    /// and base, read by [`RobotModel::from_config`]: the published dimensions, not the
+    /// simulator's live world), in the cell its integrator
     /// mapped as `cell`, with the settings `cfg`.
     ///
     /// # Errors
@@ -304,6 +308,7 @@ impl Twin {
         cfg.validate()?;
         robot.validate()?;
         cell.validate()?;
+        let model = RobotModel::from_config(robot)?;
         let mut parts = vec![ArmPart {
             link: 0,
             // The base cylinder as a capsule whose top reaches the cylinder's top.
@@ -311,15 +316,13 @@ impl Twin {
             b: [0.0, 0.0, robot.base_height - robot.base_radius],
             radius: robot.base_radius,
         }];
-        for i in 1..=NUM_JOINTS {
-            for c in link_capsules(i, robot.link_radius[i - 1]) {
-                parts.push(ArmPart {
-                    link: i,
-                    a: c.a.to_array(),
-                    b: c.b.to_array(),
-                    radius: c.radius,
-                });
-            }
+        for c in model.capsules() {
+            parts.push(ArmPart {
+                link: c.link,
+                a: c.a.to_array(),
+                b: c.b.to_array(),
+                radius: c.radius,
+            });
         }
         debug_assert!(parts.len() <= MAX_PARTS);
         let cones = layout
@@ -346,6 +349,7 @@ impl Twin {
         }
         Ok(Twin {
             cones,
+            model,
             parts,
             planes,
             fixtures,
@@ -399,7 +403,7 @@ impl Twin {
         out.axis_background.resize(n, f32::INFINITY);
         // A non-finite joint angle poses nothing: the arm is then no background.
         let q_ok = obs.joint_angles.iter().all(|q| q.is_finite());
-        let poses = forward_kinematics(&obs.joint_angles);
+        let poses = self.model.forward_kinematics(&obs.joint_angles);
         let mut caps = [Capsule::default(); MAX_PARTS];
         let mut m = 0;
         if q_ok {

@@ -43,9 +43,8 @@ use crate::body::Body;
 use crate::cell::{CellMap, CellShape};
 use crate::label::Label;
 use crate::physics::PhysicsConfig;
-use crate::robot::{
-    ArmMode, NUM_JOINTS, RobotConfig, UR10_MASS, dh_transform, forward_kinematics, link_capsules,
-};
+use crate::robot::{ArmMode, NUM_JOINTS, RobotConfig};
+use crate::robot_model::RobotModel;
 use crate::sensor::{Return, Sensor};
 
 /// The height of the floor's top face in the world frame (m): the world's origin is on the floor
@@ -83,6 +82,8 @@ pub struct World {
     /// Each person's capsule centre height (m).
     human_centre_z: Vec<f32>,
     mode: ArmMode,
+    /// The arm's chain: where the kinematic links are posed.
+    model: RobotModel,
     /// Kinematic mode: the joint angles (rad) and rates (rad/s) the links were posed at last.
     q: [f32; NUM_JOINTS],
     qd: [f32; NUM_JOINTS],
@@ -98,11 +99,12 @@ pub struct World {
 }
 
 impl World {
-    /// Builds the scene with the arm (in `robot.mode`) at joint angles `q0` (rad) and the
-    /// person, a capsule of `body`, centred at (`hx`, `hy`).
+    /// Builds the scene with the arm `model` (in `robot.mode`) at joint angles `q0` (rad) and
+    /// the person, a capsule of `body`, centred at (`hx`, `hy`).
     pub fn new(
         physics_cfg: &PhysicsConfig,
         robot: &RobotConfig,
+        model: &RobotModel,
         body: &Body,
         q0: &[f32; NUM_JOINTS],
         hx: f32,
@@ -127,9 +129,12 @@ impl World {
             .colliders
             .insert_with_parent(slab, floor, &mut physics.bodies);
 
-        let links = build_arm(&mut physics, robot, kinematic);
+        let links = build_arm(&mut physics, robot, model, kinematic);
         let joints = (!kinematic).then(|| {
-            std::array::from_fn(|i| insert_joint(&mut physics, links[i], links[i + 1], i))
+            std::array::from_fn(|i| {
+                let joint = revolute(model.joint_frames(i));
+                insert_joint(&mut physics, links[i], links[i + 1], joint)
+            })
         });
 
         let (human, human_centre_z) = insert_person(&mut physics, body, [hx, hy]);
@@ -142,6 +147,7 @@ impl World {
             humans: vec![human],
             human_centre_z: vec![human_centre_z],
             mode: robot.mode,
+            model: model.clone(),
             q: *q0,
             qd: [0.0; NUM_JOINTS],
             id,
@@ -244,7 +250,7 @@ impl World {
         let Some(joints) = self.joints else {
             self.q = *q;
             self.qd = [0.0; NUM_JOINTS];
-            for (i, pose) in forward_kinematics(q).iter().enumerate() {
+            for (i, pose) in self.model.forward_kinematics(q).iter().enumerate() {
                 if let Some(rb) = self.physics.bodies.get_mut(self.links[i + 1]) {
                     rb.set_position(*pose, true);
                 }
@@ -284,7 +290,7 @@ impl World {
         let Some(joints) = self.joints else {
             self.q = *target;
             self.qd = *rate;
-            for (i, pose) in forward_kinematics(target).iter().enumerate() {
+            for (i, pose) in self.model.forward_kinematics(target).iter().enumerate() {
                 if let Some(rb) = self.physics.bodies.get_mut(self.links[i + 1]) {
                     rb.set_position(*pose, false);
                 }
@@ -599,6 +605,7 @@ fn multibody_angles(mb: &Multibody) -> [f32; NUM_JOINTS] {
 fn build_arm(
     physics: &mut PhysicsWorld,
     cfg: &RobotConfig,
+    model: &RobotModel,
     kinematic: bool,
 ) -> [RigidBodyHandle; NUM_JOINTS + 1] {
     let base = physics.bodies.insert(RigidBodyBuilder::fixed());
@@ -617,21 +624,20 @@ fn build_arm(
     let mut handles = vec![base];
     let mut pose = Pose::IDENTITY;
     for i in 1..=NUM_JOINTS {
-        pose *= dh_transform(i - 1, 0.0);
+        pose *= model.joint_transform(i - 1, 0.0);
         let builder = if kinematic {
             RigidBodyBuilder::kinematic_position_based()
         } else {
             RigidBodyBuilder::dynamic()
         };
         let body = physics.bodies.insert(builder.pose(pose).can_sleep(false));
-        let caps = link_capsules(i, cfg.link_radius[i - 1]);
-        for (k, c) in caps.iter().enumerate() {
+        for (k, c) in model.link_capsules(i).enumerate() {
             // The first capsule carries the link's mass; the others add shape only.
             let mut b = ColliderBuilder::capsule_from_endpoints(c.a, c.b, c.radius)
                 .collision_groups(groups(Group::GROUP_1))
                 .user_data(USER_ROBOT);
             b = if k == 0 {
-                b.mass(UR10_MASS[i - 1])
+                b.mass(model.mass(i))
             } else {
                 b.density(0.0)
             };
@@ -653,9 +659,12 @@ fn build_arm(
 /// zero-angle DH transform. Public (through [`crate::low_level`]) so that an experiment can
 /// build the same joint as another kind of rapier joint and give it a motor.
 pub fn arm_joint(i: usize) -> GenericJoint {
-    let x_to_z = Rotation::from_rotation_y(-std::f32::consts::FRAC_PI_2);
-    let frame1 = Pose::from_rotation(x_to_z);
-    let frame2 = dh_transform(i, 0.0).inverse() * frame1;
+    revolute(RobotModel::ur10(&RobotConfig::default()).joint_frames(i))
+}
+
+/// A revolute joint about the x axis of its frames in the parent and the child, with no motor
+/// and no contacts.
+fn revolute((frame1, frame2): (Pose, Pose)) -> GenericJoint {
     GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
         .local_frame1(frame1)
         .local_frame2(frame2)
@@ -663,14 +672,13 @@ pub fn arm_joint(i: usize) -> GenericJoint {
         .build()
 }
 
-/// Inserts [`arm_joint`] `i` between `parent` and `child` as a multibody joint.
+/// Inserts `joint` between `parent` and `child` as a multibody joint.
 fn insert_joint(
     physics: &mut PhysicsWorld,
     parent: RigidBodyHandle,
     child: RigidBodyHandle,
-    i: usize,
+    joint: GenericJoint,
 ) -> MultibodyJointHandle {
-    let joint = arm_joint(i);
     let h = physics
         .multibody_joints
         .insert(parent, child, joint, true)

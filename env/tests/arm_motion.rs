@@ -259,6 +259,7 @@ fn a_joint_moved_through_rapier_between_steps_is_seen_by_the_next_step() {
         let mut world = low_level::World::new(
             &PhysicsConfig::default(),
             &robot,
+            &insideout_env::RobotModel::ur10(&robot),
             &Body::default(),
             &q0,
             2.0,

@@ -456,7 +456,15 @@ fn a_scene_with_more_shapes_than_the_caster_holds_falls_back_to_rapier() {
         let max = cfg.sensors.max_range;
         let env = Env::new(cfg.clone()).unwrap();
         let sensors = low_level::sensors(&env).to_vec();
-        let mut world = World::new(&cfg.physics, &cfg.robot, &cfg.human.body, &q0, 2.5, 2.5);
+        let mut world = World::new(
+            &cfg.physics,
+            &cfg.robot,
+            env.robot_model(),
+            &cfg.human.body,
+            &q0,
+            2.5,
+            2.5,
+        );
         for k in 0..extra {
             let boxed = rapier3d::prelude::ColliderBuilder::cuboid(0.15, 0.15, 0.6)
                 .translation(Vector::new(0.5 * (k as f32 - 3.5), 0.9, 0.6))

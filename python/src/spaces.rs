@@ -5,14 +5,14 @@
 //!   `joint_velocities`: ±1.5 × `robot.max_speed` (rad/s) — all three from
 //!   `Env::observation_space`, the Rust env's own flat Box.
 //! - `directions`, `ups`: [-1, 1] (unit vectors).
-//! - `origins`: ±R per coordinate, R = Σ|a_i| + Σ|d_i| (the UR10's DH lengths: every link axis
-//!   point lies within this distance of the base frame) + `robot.base_height` +
-//!   max(`robot.link_radius`) + `sensors.standoff` (≈ 1.86 m by default).
+//! - `origins`: ±R per coordinate, R = the robot model's reach (for the UR10, Σ|a_i| + Σ|d_i|
+//!   of its DH table: every link axis point lies within this distance of the base frame) +
+//!   `robot.base_height` + its widest capsule radius + `sensors.standoff` (≈ 1.86 m by
+//!   default).
 //! - `points`: ±(R + `sensors.max_range`), as a point is `origin + distance · direction`.
 //! - `sigmas`: [0, the largest sigma any sensor of the layout can report] (m): each cone's
 //!   noise model at its own max range.
 
-use insideout_env::kinematics::{UR10_A, UR10_D};
 use insideout_env::{Env, NUM_JOINTS};
 use numpy::{IntoPyArray, PyArrayDyn};
 use pyo3::prelude::*;
@@ -21,9 +21,13 @@ use pyo3::types::PyDict;
 /// Radius of a sphere around the base frame that holds every sensor origin (m).
 pub fn reach(env: &Env) -> f32 {
     let cfg = env.config();
-    let chain: f32 = UR10_A.iter().chain(&UR10_D).map(|x| x.abs()).sum();
-    let radius = cfg.robot.link_radius.iter().copied().fold(0.0, f32::max);
-    chain + cfg.robot.base_height + radius + cfg.sensors.standoff
+    let model = env.robot_model();
+    let radius = model
+        .capsules()
+        .iter()
+        .map(|c| c.radius)
+        .fold(0.0, f32::max);
+    model.reach() + cfg.robot.base_height + radius + cfg.sensors.standoff
 }
 
 /// A Box's `(low, high)` arrays.

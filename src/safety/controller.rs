@@ -18,7 +18,7 @@
 //! speeds is not safe any more, or no scale above `min_scale` is; and it **resumes** (or
 //! raises the speed) only once the scale is safe with `resume_margin` metres to spare.
 
-use insideout_env::{Body, NUM_JOINTS, Observation, RobotConfig, Room};
+use insideout_env::{Body, NUM_JOINTS, Observation, RobotConfig, RobotModel, Room};
 use insideout_track::Estimate;
 use insideout_track::ssm::{Approach, ArmModel, Levers, SpeedBounds, SsmConfig, SsmTerms};
 use serde::{Deserialize, Serialize};
@@ -309,10 +309,13 @@ impl SsmController {
             Error::invalid(format!("ssm.{}", e.field().unwrap_or("")), e.to_string())
         })?;
         cfg.validate()?;
+        // The speeds the env commands: the config's, cut to a URDF's limits.
+        let model = RobotModel::from_config(robot)?;
+        let robot = &model.limit(robot)?;
         let mut c = SsmController {
             ssm: ssm.clone(),
             cfg: *cfg,
-            arm: ArmModel::from_robot(robot),
+            arm: ArmModel::of(model),
             max_speed: robot.max_speed,
             override_delay: robot.override_delay,
             blind_scale: 0.0,

@@ -10,8 +10,7 @@ use std::sync::mpsc;
 use std::time::Instant;
 
 use insideout_data::Dataset;
-use insideout_env::kinematics::forward_kinematics;
-use insideout_env::{Action, Env, Label, NUM_JOINTS, Observation, Step};
+use insideout_env::{Action, Env, Label, NUM_JOINTS, Observation, RobotModel, Step};
 use insideout_learn::Detector;
 use insideout_track::Estimate;
 use insideout_track::ssm::assess;
@@ -569,7 +568,8 @@ pub fn run_faulted(
     let mut commanded = step.info.robot.commanded;
     let (mut goal, mut goals) = (step.info.robot.goal, 0);
     // The joint frames' world positions at the last frame, for the standstill monitor.
-    let mut frames_at = joint_origins(&step.observation.joint_angles);
+    let model = env.robot_model().clone();
+    let mut frames_at = joint_origins(&model, &step.observation.joint_angles);
     // `v_h` at the decision of the protective stop under way, if one is.
     let mut stop_v_h: Option<f32> = None;
     loop {
@@ -625,7 +625,7 @@ pub fn run_faulted(
         };
         let commanded_moved = info.robot.commanded != commanded;
         commanded = info.robot.commanded;
-        let now_at = joint_origins(&q);
+        let now_at = joint_origins(&model, &q);
         let speed = frame_speed(&frames_at, &now_at, dt);
         frames_at = now_at;
         let moving = commanded_moved || speed >= cfg.standstill_below;
@@ -686,9 +686,9 @@ pub fn run_faulted(
     Ok((run, trace))
 }
 
-/// The world positions of the arm's six joint frames at joint angles `q` (rad).
-fn joint_origins(q: &[f32; NUM_JOINTS]) -> [[f32; 3]; NUM_JOINTS] {
-    forward_kinematics(q).map(|p| {
+/// The world positions of the arm's six link frames at joint angles `q` (rad).
+fn joint_origins(model: &RobotModel, q: &[f32; NUM_JOINTS]) -> [[f32; 3]; NUM_JOINTS] {
+    model.forward_kinematics(q).map(|p| {
         let t = p.translation;
         [t.x, t.y, t.z]
     })

@@ -272,7 +272,7 @@ mod tests {
     fn the_terms_at_the_stretched_arm_by_hand() {
         // The arm stretched along -x (all DH-zero) and a person 1 m beyond its forearm's tip
         // (see separation.rs): at the tip only the shoulder and elbow have gain, both small.
-        let arm = ArmModel::from_robot(&RobotConfig::default());
+        let arm = ArmModel::from_robot(&RobotConfig::default()).unwrap();
         let cfg = SsmConfig::default();
         let body = Body::default();
         let person = known(-2.1843, 0.0, 1.0, 0.0);
@@ -314,7 +314,7 @@ mod tests {
 
     #[test]
     fn assess_binds_on_the_capsule_with_the_least_margin() {
-        let arm = ArmModel::from_robot(&RobotConfig::default());
+        let arm = ArmModel::from_robot(&RobotConfig::default()).unwrap();
         let (cfg, body) = (SsmConfig::default(), Body::default());
         let person = known(-2.1843, 0.0, 0.0, 0.0);
         let qd = [0.0, -2.0, 0.0, 0.0, 3.0, 0.0];
@@ -342,7 +342,7 @@ mod tests {
 
     #[test]
     fn uncertainty_and_tracked_speed_come_from_the_covariance() {
-        let arm = ArmModel::from_robot(&RobotConfig::default());
+        let arm = ArmModel::from_robot(&RobotConfig::default()).unwrap();
         let body = Body::default();
         let mut person = known(-2.1843, 0.0, 1.0, 0.0);
         // σx = 0.1 m along the line (which is almost -x), σy = 0.3 across it.

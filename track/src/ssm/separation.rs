@@ -1,13 +1,13 @@
-//! The geometry of the separation: the arm as its link capsules (the env's UR10 DH kinematics
-//! and link radii) against the person as a vertical capsule standing at a floor point.
+//! The geometry of the separation: the arm as its link capsules (the env's [`RobotModel`]:
+//! the built-in UR10 or the config's URDF) against the person as a vertical capsule standing at a floor point.
 //! [`ArmModel::closest_approach`] finds the closest pair of points, the separation between the
 //! two surfaces, the line joining them, and for each joint how far one radian of it moves the
 //! arm's closest point along that line (the row of the point's Jacobian that `v_r` and `S_s`
 //! need).
 
-use insideout_env::kinematics::{LinkCapsule, forward_kinematics, link_capsules};
-use insideout_env::rapier3d::prelude::{Pose, Vector};
-use insideout_env::{Body, NUM_JOINTS, RobotConfig};
+use insideout_env::kinematics::LinkCapsule;
+use insideout_env::rapier3d::prelude::Vector;
+use insideout_env::{Body, ConfigError, NUM_JOINTS, RobotConfig, RobotModel};
 use serde::{Deserialize, Serialize};
 
 use super::stopping::Levers;
@@ -101,38 +101,52 @@ impl SpeedBounds {
     }
 }
 
-/// The arm as speed and separation monitoring sees it: the UR10's link capsules in their DH
-/// frames (the same the env measures its separation with).
+/// The arm as speed and separation monitoring sees it: the robot model's link capsules in
+/// their link frames (the same the env measures its separation with).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArmModel {
-    capsules: Vec<LinkCapsule>,
+    model: RobotModel,
 }
 
 impl ArmModel {
-    /// The UR10 with capsule radii `link_radius` (m, links 1..=6).
+    /// The built-in UR10 with capsule radii `link_radius` (m, links 1..=6).
     pub fn new(link_radius: &[f32; NUM_JOINTS]) -> Self {
-        ArmModel {
-            capsules: (1..=NUM_JOINTS)
-                .flat_map(|i| link_capsules(i, link_radius[i - 1]))
-                .collect(),
-        }
+        let robot = RobotConfig {
+            link_radius: *link_radius,
+            ..RobotConfig::default()
+        };
+        ArmModel::of(RobotModel::ur10(&robot))
     }
 
-    /// The arm of an env config.
-    pub fn from_robot(robot: &RobotConfig) -> Self {
-        ArmModel::new(&robot.link_radius)
+    /// The arm of a robot model.
+    pub fn of(model: RobotModel) -> Self {
+        ArmModel { model }
+    }
+
+    /// The arm of an env config (its `robot.model` or `robot.urdf`).
+    ///
+    /// # Errors
+    /// As [`RobotModel::from_config`].
+    pub fn from_robot(robot: &RobotConfig) -> Result<Self, ConfigError> {
+        Ok(ArmModel::of(RobotModel::from_config(robot)?))
     }
 
     /// The link capsules, in their link frames.
     pub fn capsules(&self) -> &[LinkCapsule] {
-        &self.capsules
+        self.model.capsules()
+    }
+
+    /// The robot model the capsules belong to.
+    pub fn model(&self) -> &RobotModel {
+        &self.model
     }
 
     /// An upper bound on how far from the base axis (horizontally) any point of the arm's
     /// surface can reach (m): every capsule segment laid end to end, plus the widest radius.
     pub fn reach(&self) -> f32 {
-        let len: f32 = self.capsules.iter().map(|c| (c.b - c.a).length()).sum();
-        let r = self.capsules.iter().map(|c| c.radius).fold(0.0, f32::max);
+        let caps = self.capsules();
+        let len: f32 = caps.iter().map(|c| (c.b - c.a).length()).sum();
+        let r = caps.iter().map(|c| c.radius).fold(0.0, f32::max);
         len + r
     }
 
@@ -160,21 +174,22 @@ impl ArmModel {
         person: [f32; 2],
         body: &Body,
     ) -> Vec<Approach> {
-        let frames = forward_kinematics(q);
+        let frames = self.model.forward_kinematics(q);
+        let axes = self.model.joint_axes(&frames);
         let (z0, z1) = body.axis_ends();
         let (hp, hq) = (
             Vector::new(person[0], person[1], z0),
             Vector::new(person[0], person[1], z1),
         );
-        self.capsules
+        self.capsules()
             .iter()
             .map(|c| {
                 let pose = frames[c.link - 1];
                 let (a, b) = (pose.transform_point(c.a), pose.transform_point(c.b));
                 let (pa, ph) = closest_points(a, b, hp, hq);
                 let separation = (pa - ph).length() - c.radius - body.radius;
-                let mut ap = approach(&frames, c.link, separation, pa, ph, person);
-                ap.levers = levers(&frames, c.link, a, b);
+                let mut ap = approach(&axes, c.link, separation, pa, ph, person);
+                ap.levers = levers(&axes, c.link, a, b);
                 ap
             })
             .collect()
@@ -183,7 +198,7 @@ impl ArmModel {
 
 /// The approach of the arm point `pa` on `link` to the person's axis point `ph`.
 fn approach(
-    frames: &[Pose; NUM_JOINTS],
+    axes: &[(Vector, Vector); NUM_JOINTS],
     link: usize,
     separation: f32,
     pa: Vector,
@@ -206,14 +221,8 @@ fn approach(
         if j >= link {
             return 0.0;
         }
-        // Joint j turns about z of DH frame j (frame 0 is the world) through its origin.
-        let axis_frame = if j == 0 {
-            Pose::IDENTITY
-        } else {
-            frames[j - 1]
-        };
-        let z = axis_frame.rotation * Vector::Z;
-        direction.dot(z.cross(pa - axis_frame.translation))
+        let (o, z) = axes[j];
+        direction.dot(z.cross(pa - o))
     });
     Approach {
         separation,
@@ -227,31 +236,25 @@ fn approach(
 }
 
 /// [`Approach::levers`] of the capsule `[a, b]` (world frame) on `link`. For joint `j` before
-/// the link, with `o_j` the origin of DH frame `j` (frame 0 the world's) and its axis `z_j`:
+/// the link, with `o_j` a fixed point of its axis and `z_j` its direction (the origin and z
+/// of DH frame `j` for the UR10, frame 0 the world's):
 /// `axis_j`, the farther end's distance from the axis (a segment's distance from a line is
 /// largest at an end), and `chain_j`, a bound on any capsule point's distance from `o_j` that
 /// holds whatever the joints do. For the link's own joint that is the farther end's distance
 /// from its origin now (the joint turns the capsule about a line through that origin); each
-/// earlier joint adds the fixed distance `|o_{j+1} - o_j|` between consecutive DH origins (the
-/// triangle inequality).
-fn levers(frames: &[Pose; NUM_JOINTS], link: usize, a: Vector, b: Vector) -> Levers {
-    let frame = |i: usize| {
-        if i == 0 {
-            Pose::IDENTITY
-        } else {
-            frames[i - 1]
-        }
-    };
+/// earlier joint adds the fixed distance `|o_{j+1} - o_j|` between consecutive axis points
+/// (the triangle inequality).
+fn levers(axes: &[(Vector, Vector); NUM_JOINTS], link: usize, a: Vector, b: Vector) -> Levers {
     let mut out = Levers::default();
     let Some(own) = link.checked_sub(1).filter(|j| *j < NUM_JOINTS) else {
         return out;
     };
-    let o = frame(own).translation;
+    let o = axes[own].0;
     let mut chain = (a - o).length().max((b - o).length());
     for j in (0..=own).rev() {
-        let (o, z) = (frame(j).translation, frame(j).rotation * Vector::Z);
+        let (o, z) = axes[j];
         if j < own {
-            chain += (frame(j + 1).translation - o).length();
+            chain += (axes[j + 1].0 - o).length();
         }
         out.chain[j] = chain;
         out.axis[j] = z.cross(a - o).length().max(z.cross(b - o).length());
@@ -303,6 +306,8 @@ fn closest_points(p1: Vector, q1: Vector, p2: Vector, q2: Vector) -> (Vector, Ve
 #[cfg(test)]
 mod tests {
     use insideout_env::geometry::segment_distance;
+    use insideout_env::kinematics::forward_kinematics;
+    use insideout_env::rapier3d::prelude::Pose;
 
     use super::*;
 
@@ -455,7 +460,7 @@ mod tests {
 
     #[test]
     fn reach_bounds_every_capsule_point() {
-        let arm = ArmModel::from_robot(&RobotConfig::default());
+        let arm = ArmModel::from_robot(&RobotConfig::default()).unwrap();
         let reach = arm.reach();
         assert!(reach > 1.3 && reach < 2.0, "{reach}");
         for q in [Q, [0.0; 6], [1.0, -0.9, -1.2, 2.0, 0.3, -2.0]] {
@@ -488,11 +493,9 @@ mod tests {
         let qd = [0.3, -0.2, 1.0, 0.0, 0.5, -1.0];
         let ap = Approach {
             gains: g,
-            ..ArmModel::from_robot(&RobotConfig::default()).closest_approach(
-                &Q,
-                [1.0, 0.0],
-                &Body::default(),
-            )
+            ..ArmModel::from_robot(&RobotConfig::default())
+                .unwrap()
+                .closest_approach(&Q, [1.0, 0.0], &Body::default())
         };
         let e = SpeedBounds::exact(&qd);
         assert!((e.worst_approach(&g) - ap.robot_speed(&qd)).abs() < 1e-6);
