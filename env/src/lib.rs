@@ -114,8 +114,8 @@ pub use physics::PhysicsConfig;
 /// version to match.
 pub use rapier3d;
 pub use reading::Reading;
-pub use robot::{ArmMode, NUM_JOINTS, RobotConfig};
-pub use robot_model::{JointLimit, MAX_LINK_CAPSULES, RobotModel, SHIPPED_MODELS};
+pub use robot::{ArmMode, NUM_JOINTS, RobotConfig, SHIPPED_MODELS};
+pub use robot_model::{JointLimit, MAX_LINK_CAPSULES, RobotModel};
 pub use room::Room;
 pub use samples::{Sample, Samples};
 pub use scene::Scene;

@@ -31,6 +31,10 @@ pub const UR10_ALPHA: [f32; NUM_JOINTS] = [
 /// UR10 link masses (kg), links 1..=6.
 pub const UR10_MASS: [f32; NUM_JOINTS] = [7.1, 12.7, 4.27, 2.0, 2.0, 0.365];
 
+/// The shipped robots `robot.model` names: the built-in UR10 and the URDFs under
+/// `env/robots/` (see [`crate::RobotModel`]).
+pub const SHIPPED_MODELS: [&str; 2] = ["ur10", "ur5e"];
+
 /// Names of the links, index 0 = base, for configs and error messages.
 pub const LINK_NAMES: [&str; NUM_JOINTS + 1] = [
     "base",
@@ -148,13 +152,13 @@ impl Default for RobotConfig {
 impl RobotConfig {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if !crate::robot_model::SHIPPED_MODELS.contains(&self.model.as_str()) {
+        if !SHIPPED_MODELS.contains(&self.model.as_str()) {
             return Err(ConfigError::invalid(
                 "robot.model",
                 &self.model,
                 format!(
                     "a shipped robot is one of {} (or give your own with robot.urdf = \"FILE\")",
-                    crate::robot_model::SHIPPED_MODELS.join(", ")
+                    SHIPPED_MODELS.join(", ")
                 ),
             ));
         }

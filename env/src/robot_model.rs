@@ -30,16 +30,13 @@ use rapier3d::prelude::{Pose, Rotation, Vector};
 
 use crate::error::ConfigError;
 use crate::robot::{
-    LINK_NAMES, LinkCapsule, NUM_JOINTS, RobotConfig, UR10_MASS, dh_transform, forward_kinematics,
-    link_capsules,
+    LINK_NAMES, LinkCapsule, NUM_JOINTS, RobotConfig, SHIPPED_MODELS, UR10_MASS, dh_transform,
+    forward_kinematics, link_capsules,
 };
 
 /// Collision capsules a model may give one link: the twin's and the casters' lanes hold
 /// `2 · NUM_JOINTS` arm capsules.
 pub const MAX_LINK_CAPSULES: usize = 2;
-
-/// The shipped robot descriptions `robot.model` names (their files are under `env/robots/`).
-pub const SHIPPED_MODELS: [&str; 2] = ["ur10", "ur5e"];
 
 /// The UR5e, from Universal Robots' ROS 2 description (kinematics, masses, limits, radii; see
 /// `env/robots/README.md`), with its collision meshes replaced by capsules.
