@@ -87,7 +87,9 @@ impl FromStr for Scene {
             .ok_or_else(|| {
                 let names: Vec<&str> = Scene::ALL.iter().map(|s| s.name()).collect();
                 let why = if name == "panda-bench" {
-                    " (panda-bench needs robots from URDF, which are not built yet)".to_string()
+                    " (panda-bench needs the Franka Panda, an arm of 7 joints; insideout drives arms of 6, \
+                     such as robot.model = \"ur5e\" or a robot.urdf of six joints)"
+                        .to_string()
                 } else {
                     String::new()
                 };
@@ -125,7 +127,7 @@ mod tests {
         }
         let e = "panda-bench".parse::<Scene>().unwrap_err().to_string();
         assert!(
-            e.contains("scene") && e.contains("URDF") && e.contains("workbench"),
+            e.contains("scene") && e.contains("7 joints") && e.contains("workbench"),
             "{e}"
         );
         // A scene keeps the config's robot: applied to a dynamic arm, it stays dynamic.

@@ -297,8 +297,15 @@ def test_scenes_bring_their_people_and_the_info_says_whose_return():
     # The robot stays the config's: a scene sets only the room, fixtures and people.
     bench = insideout.InsideoutEnv(scene="shared-floor", robot={"mode": "dynamic"})
     assert bench.config["robot"]["mode"] == "dynamic" and len(bench.config["people"]) == 2
-    with pytest.raises(ValueError, match="panda-bench needs robots from URDF"):
+    with pytest.raises(ValueError, match="panda-bench needs the Franka Panda, an arm of 7 joints"):
         insideout.InsideoutEnv(scene="panda-bench")
+    # A shipped URDF robot through the same door: the UR5e's links carry the rings.
+    ur5e = insideout.InsideoutEnv(scene="workbench", robot={"model": "ur5e"})
+    assert ur5e.config["robot"]["model"] == "ur5e"
+    obs, _ = ur5e.reset(seed=2)
+    assert ur5e.observation_space.contains(obs)
+    # Universal Robots' UR5e turns every joint at most at π rad/s: the config's speeds are cut.
+    assert max(ur5e.config["robot"]["max_speed"]) <= np.pi + 1e-6
     one = insideout.InsideoutEnv()
     _, info = one.reset(seed=1)
     assert info["people_pose"].shape == (1, 5)
