@@ -24,6 +24,6 @@ mod error;
 pub mod npy;
 
 pub use dataset::{
-    ArrayMeta, Dataset, DatasetMeta, FORMAT_VERSION, MAX_FRAMES, SplitConfig, Splits,
+    ArrayMeta, Dataset, DatasetMeta, FORMAT_VERSION, MAX_FRAMES, NO_PERSON, SplitConfig, Splits,
 };
 pub use error::DataError;

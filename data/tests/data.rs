@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use insideout_data::{DataError, Dataset, SplitConfig};
+use insideout_data::{DataError, Dataset, NO_PERSON, SplitConfig};
 use insideout_env::{Env, EnvConfig};
 
 /// Short episodes (4.5 s) keep generation to about a second.
@@ -56,6 +56,13 @@ fn dataset_round_trips_through_npy_and_replays_the_env() {
         let s = s.unwrap();
         assert_eq!(back.observation(i), s.observation, "frame {i}");
         assert_eq!(back.pose(i), s.info.human);
+        let whose: Vec<u8> = (s.info.hit_person.iter())
+            .map(|p| p.map_or(NO_PERSON, |k| k as u8))
+            .collect();
+        assert_eq!(
+            back.hit_person[i * back.sensors()..(i + 1) * back.sensors()],
+            whose[..]
+        );
         let hits: Vec<f32> = s.info.true_hits.iter().flatten().copied().collect();
         assert_eq!(back.true_hits(i), &hits[..]);
     }
@@ -132,6 +139,18 @@ fn bad_dataset_files_are_typed_errors() {
     let e = Dataset::load(&dir).unwrap_err();
     assert!(matches!(e, DataError::Inconsistent { .. }), "{e}");
     assert!(e.to_string().contains("distances.npy"), "{e}");
+    // Whose return must agree with the labels: a person's id exactly where a person was hit
+    // (saved afresh, so the checksums hold and the consistency check must catch it).
+    let mut bad = data.clone();
+    let k = bad.hit_person.len() - 1;
+    bad.hit_person[k] = if bad.hit_person[k] == NO_PERSON {
+        0
+    } else {
+        NO_PERSON
+    };
+    bad.save(&dir).unwrap();
+    let e = Dataset::load(&dir).unwrap_err();
+    assert!(e.to_string().contains("hit_person.npy"), "{e}");
     assert!(matches!(
         Dataset::load(tmp("none")).unwrap_err(),
         DataError::Io { .. }
@@ -150,7 +169,8 @@ fn scrambling_changes_every_truth_column_and_nothing_else() {
             "poses.npy",
             "true_hits.npy",
             "labels.npy",
-            "human_returns.npy"
+            "human_returns.npy",
+            "hit_person.npy"
         ]
     );
     let changed = |a: &[f32], b: &[f32]| a.iter().zip(b).filter(|(x, y)| x != y).count();
@@ -170,8 +190,31 @@ fn scrambling_changes_every_truth_column_and_nothing_else() {
         .zip(&data.human_returns)
         .filter(|(a, b)| a != b);
     assert!(counted.count() > data.human_returns.len() * 9 / 10);
+    // Whose return: random ids 0..=16 (16 stands for none here), nearly all changed.
+    let moved = (s.hit_person.iter())
+        .zip(&data.hit_person)
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(moved > data.hit_person.len() * 9 / 10, "{moved} changed");
     assert!(s.poses.iter().all(|v| v.abs() <= 10.0));
     for i in 0..data.len() {
         assert_eq!(s.observation(i), data.observation(i));
     }
+}
+
+#[test]
+fn a_dataset_of_a_scene_says_whose_return_each_reading_was() {
+    let mut cfg = small_config();
+    insideout_env::Scene::Workbench.apply(&mut cfg).unwrap();
+    let data = Dataset::generate(&cfg, 2, 5, 2, |_, _| {}).unwrap();
+    let human = insideout_env::Label::Human.code();
+    let mut whose = [0usize; 3];
+    for (&p, &l) in data.hit_person.iter().zip(&data.labels) {
+        assert_eq!(p != NO_PERSON, l == human);
+        if p != NO_PERSON {
+            whose[usize::from(p).min(2)] += 1;
+        }
+    }
+    // The workbench's operator (0) and passer-by (1) are both seen; nobody else exists.
+    assert!(whose[0] > 0 && whose[1] > 0 && whose[2] == 0, "{whose:?}");
 }

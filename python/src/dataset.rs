@@ -14,7 +14,7 @@ use crate::config;
 use crate::errors::{InsideoutError, data_err, guarded};
 
 /// The column names, as the `.npy` files `Dataset::save` writes are named (without `.npy`).
-pub const COLUMNS: [&str; 15] = [
+pub const COLUMNS: [&str; 16] = [
     "distances",
     "labels",
     "points",
@@ -30,6 +30,7 @@ pub const COLUMNS: [&str; 15] = [
     "times",
     "poses",
     "true_hits",
+    "hit_person",
 ];
 
 fn put<'py, T: numpy::Element>(
@@ -82,6 +83,7 @@ pub fn generate<'py>(
         times,
         poses,
         true_hits,
+        hit_person,
     } = ds;
     let d = PyDict::new(py);
     put(&d, COLUMNS[0], &[n, s], distances)?;
@@ -99,6 +101,7 @@ pub fn generate<'py>(
     put(&d, COLUMNS[12], &[n], times)?;
     put(&d, COLUMNS[13], &[n, 5], poses)?;
     put(&d, COLUMNS[14], &[n, s, 3], true_hits)?;
+    put(&d, COLUMNS[15], &[n, s], hit_person)?;
     Ok((d, meta))
 }
 

@@ -23,6 +23,8 @@ def rollout(episodes: int, seed: int, **cfg) -> dict[str, np.ndarray]:
         rows["times"].append(np.float32(info["time"]))
         rows["poses"].append(info["human_pose"])
         rows["true_hits"].append(info["true_hits"])
+        # int16 with -1 for none in the env's info; the dataset's u8 codes none as 255.
+        rows["hit_person"].append(info["hit_person"].astype(np.uint8))
 
     for e in range(episodes):
         record(*env.reset(seed=seed + e), e)

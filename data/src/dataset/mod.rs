@@ -30,7 +30,8 @@
 //! | `poses.npy` | f32 | [N, 5] | truth: person x, y (m), heading (rad), vx, vy (m/s), world |
 //! | `true_hits.npy` | f32 | [N, S, 3] | truth: where each return really came from ([`Info::true_hits`]), world (m) |
 //! | `labels.npy` | u8 | [N, S] | truth: what each return hit ([`Info::labels`], [`Label::code`]: 0 no return, 1 human, 2 robot, 3 static, 4 dropout) |
-//! | `human_returns.npy` | u8 | [N] | truth: readings whose return came from the person (saturating at 255) |
+//! | `human_returns.npy` | u8 | [N] | truth: readings whose return came from a person, anyone (saturating at 255) |
+//! | `hit_person.npy` | u8 | [N, S] | truth: whose return each reading was ([`Info::hit_person`]: the person's id, 255 for none) |
 //!
 //! No real ranger reports a label: estimators class the readings with the robot's own
 //! [`insideout_env::Twin`] ([`Dataset::associate`]); the truth labels are for scoring, for the
@@ -56,7 +57,11 @@ pub use generate::MAX_FRAMES;
 pub use split::{SplitConfig, Splits};
 
 /// Version of the on-disk layout; bumped when an array is added, removed or changes meaning.
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
+
+/// `hit_person.npy`'s code of a reading whose return came from no person (ids are below
+/// [`insideout_env::MAX_PEOPLE`]).
+pub const NO_PERSON: u8 = u8::MAX;
 
 /// One array file's record in `meta.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -220,8 +225,10 @@ columns! {
     true_hits: f32, F32, "true_hits.npy", Width::Sensor(&[3]), true;
     /// \[N·S\] truth: what each return hit ([`Label::code`]).
     labels: u8, U8, "labels.npy", Width::Sensor(&[]), true;
-    /// \[N\] truth: readings whose return came from the person.
+    /// \[N\] truth: readings whose return came from a person (anyone).
     human_returns: u8, U8, "human_returns.npy", Width::Frame(&[]), true;
+    /// \[N·S\] truth: whose return each reading was (person id; [`NO_PERSON`] for none).
+    hit_person: u8, U8, "hit_person.npy", Width::Sensor(&[]), true;
 }
 
 impl Dataset {
@@ -284,6 +291,9 @@ impl Dataset {
         for (c, v) in self.columns_mut() {
             match v {
                 ValuesMut::F32(v) if c.truth => v.iter_mut().for_each(|x| *x = next()),
+                ValuesMut::U8(v) if c.truth && c.file == "hit_person.npy" => v
+                    .iter_mut()
+                    .for_each(|x| *x = ((next() + 10.0) / 20.0 * 17.0).min(16.0) as u8),
                 ValuesMut::U8(v) if c.truth && c.file == "labels.npy" => v
                     .iter_mut()
                     .for_each(|x| *x = ((next() + 10.0) / 20.0 * codes).min(codes - 1.0) as u8),
@@ -309,6 +319,11 @@ impl Dataset {
         debug_assert_eq!(info.true_hits.len(), self.meta.sensors);
         debug_assert_eq!(info.labels.len(), self.meta.sensors);
         self.labels.extend(info.labels.iter().map(|l| l.code()));
+        self.hit_person.extend(
+            info.hit_person
+                .iter()
+                .map(|p| p.map_or(NO_PERSON, |k| k.min(u16::from(NO_PERSON - 1)) as u8)),
+        );
         for r in &obs.readings {
             self.distances.push(r.distance);
             self.points.extend_from_slice(&r.point);

@@ -5,9 +5,11 @@
 
 use std::path::{Path, PathBuf};
 
-use insideout_env::{Label, Status};
+use insideout_env::{Label, MAX_PEOPLE, Status};
 
-use super::{ArrayMeta, Column, Dataset, DatasetMeta, FORMAT_VERSION, Values, ValuesMut};
+use super::{
+    ArrayMeta, Column, Dataset, DatasetMeta, FORMAT_VERSION, NO_PERSON, Values, ValuesMut,
+};
 use crate::checksum::fnv1a64_hex;
 use crate::error::DataError;
 use crate::npy::{self, Element};
@@ -162,6 +164,21 @@ impl Dataset {
                     format!(
                         "frame {i}: {} recorded, labels.npy has {humans}",
                         self.human_returns[i]
+                    ),
+                ));
+            }
+            let frame = i * s..(i + 1) * s;
+            if let Some(k) = frame.clone().find(|&k| {
+                (self.labels[k] == human) != (self.hit_person[k] != NO_PERSON)
+                    || (self.hit_person[k] != NO_PERSON
+                        && usize::from(self.hit_person[k]) >= MAX_PEOPLE)
+            }) {
+                return Err((
+                    "hit_person.npy",
+                    format!(
+                        "reading {k}: person {} where labels.npy has code {} (a person's id \
+                         below {MAX_PEOPLE} exactly where the label is the person's)",
+                        self.hit_person[k], self.labels[k]
                     ),
                 ));
             }
