@@ -62,6 +62,7 @@ def rollout_shard(
             r["times"].append(info["time"][i])
             r["poses"].append(info["human_pose"][i])
             r["true_hits"].append(info["true_hits"][i])
+            r["hit_person"].append(info["hit_person"][i].astype(np.uint8))  # -1 (none) -> 255
 
         for i in range(m):
             record(i)
