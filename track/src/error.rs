@@ -27,6 +27,10 @@ pub enum TrackError {
         /// Readings in the frame.
         got: usize,
     },
+    /// Input to a metric that cannot be scored: a non-finite point, a parameter out of range,
+    /// too many objects.
+    #[error("invalid metric input: {0}")]
+    InvalidInput(String),
     /// Resampling weights with no positive finite mass (all zero, negative or NaN).
     #[error("resampling weights have no positive finite mass ({len} weights)")]
     DegenerateWeights {
@@ -42,6 +46,11 @@ impl TrackError {
             field: field.into(),
             reason: reason.into(),
         }
+    }
+
+    /// An [`TrackError::InvalidInput`].
+    pub(crate) fn input(reason: impl Into<String>) -> Self {
+        TrackError::InvalidInput(reason.into())
     }
 
     /// The dotted field an [`TrackError::InvalidConfig`] names (`None` for other errors).

@@ -74,6 +74,7 @@ mod estimate;
 mod fast_math;
 mod kalman;
 mod likelihood;
+pub mod metrics;
 mod moments;
 mod motion;
 mod normal;
