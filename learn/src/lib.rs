@@ -37,6 +37,7 @@
 
 #![warn(missing_docs)]
 
+pub mod candidates;
 pub mod circle_fit;
 pub mod classed;
 pub mod detector;
@@ -46,6 +47,7 @@ pub mod features;
 pub mod model;
 pub mod train;
 
+pub use candidates::{Candidate, CandidateConfig, candidates};
 pub use circle_fit::CircleFitConfig;
 pub use classed::Classed;
 pub use detector::{Detector, DetectorKind, Network};

@@ -10,7 +10,7 @@ const SCALE: f64 = 1e9;
 
 /// The assignment of rows to columns that minimises the summed `cost(i, j)` (finite, in
 /// [0, 1e6]) over `min(rows, cols)` pairs: for each row, its column or `None`.
-pub(super) fn assign(
+pub(crate) fn assign(
     rows: usize,
     cols: usize,
     cost: impl Fn(usize, usize) -> f64,

@@ -15,6 +15,7 @@ mod assignment;
 mod clear_mot;
 mod gospa;
 
+pub(crate) use assignment::assign;
 pub use clear_mot::{ClearMot, MotSummary};
 pub use gospa::{Gospa, gospa};
 
