@@ -22,10 +22,31 @@ pub const ARM_MARGIN: f32 = 0.05;
 pub(crate) struct Crowd {
     /// Every person, in id order: floor centre and radius (m).
     pub people: Vec<([f32; 2], f32)>,
-    /// The arm's link capsules, world frame: segment ends and radius (m). Empty unless some
-    /// person watches the arm.
-    pub links: Vec<(Vector, Vector, f32)>,
+    /// The arm's link capsules, world frame ([`Crowd::set_links`]). Empty unless some person
+    /// watches the arm.
+    links: Vec<Link>,
+    /// The floor rectangle (x min, y min, x max, y max) that holds every link's bounding
+    /// sphere: a person farther than the margin from it is near no link.
+    links_box: [f32; 4],
 }
+
+/// One link capsule as [`Crowd::nearest_link`] reads it: its segment ends and radius, and its
+/// bounding sphere (floor position of the centre, radius), worked out once per physics step
+/// rather than once per query (a walker asks four times or more per step).
+#[derive(Clone, Copy, Debug)]
+struct Link {
+    a: Vector,
+    b: Vector,
+    radius: f32,
+    centre: [f32; 2],
+    sphere: f32,
+}
+
+/// What the squared-distance rejections below add to a bound (m): they compare squares where
+/// the exact tests compare `hypot` differences, and a rounding of either must never reject a
+/// person or link that the exact test would report. Squares of room-sized distances round at
+/// about 1e-7 m; anything nearer than this to a bound is left to the exact test.
+const SLACK: f32 = 1e-4;
 
 impl Crowd {
     /// The person other than `me` nearest to overlapping a body of radius `radius` standing at
@@ -55,27 +76,104 @@ impl Crowd {
         best
     }
 
+    /// [`Crowd::nearest_person`] when they overlap (clearance below 0), else `None`: the same
+    /// person and figures, found without the square root of anyone who is clear by more than
+    /// [`SLACK`] (most of them, most of the time; the walk asks this several times a step).
+    pub fn overlapping_person(
+        &self,
+        me: usize,
+        p: [f32; 2],
+        radius: f32,
+    ) -> Option<(f32, [f32; 2])> {
+        let mut best: Option<(f32, [f32; 2])> = None;
+        for (k, &(c, r)) in self.people.iter().enumerate() {
+            let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+            let touch = r + radius + SLACK;
+            if k == me || dx * dx + dy * dy >= touch * touch {
+                continue;
+            }
+            // The figures of `nearest_person`, by the same expressions: the first person of
+            // the least clearance wins, and none that is clear.
+            let d = dx.hypot(dy);
+            let clear = d - r - radius;
+            if clear < best.map_or(0.0, |(b, _)| b) {
+                let away = if d > 1e-6 {
+                    [dx / d, dy / d]
+                } else if me < k {
+                    [-1.0, 0.0]
+                } else {
+                    [1.0, 0.0]
+                };
+                best = Some((clear, away));
+            }
+        }
+        best
+    }
+
+    /// Sets the arm's link capsules (world frame: segment ends, radius) and their bounds.
+    pub fn set_links(&mut self, links: impl IntoIterator<Item = (Vector, Vector, f32)>) {
+        self.links.clear();
+        let mut bounds = [f32::INFINITY, f32::INFINITY, -f32::INFINITY, -f32::INFINITY];
+        for (a, b, radius) in links {
+            let m = (a + b) * 0.5;
+            let sphere = (b - a).length() * 0.5 + radius;
+            bounds = [
+                bounds[0].min(m.x - sphere),
+                bounds[1].min(m.y - sphere),
+                bounds[2].max(m.x + sphere),
+                bounds[3].max(m.y + sphere),
+            ];
+            self.links.push(Link {
+                a,
+                b,
+                radius,
+                centre: [m.x, m.y],
+                sphere,
+            });
+        }
+        self.links_box = bounds;
+    }
+
+    /// Removes the links (nobody watches the arm).
+    pub fn clear_links(&mut self) {
+        self.links.clear();
+    }
+
     /// The link nearest to a person of `body` standing at `p`, when one is within
     /// [`ARM_MARGIN`] of them: the clearance between their capsules (m, negative when they
     /// overlap) and the unit floor direction away from it. `None` when no link is that close
     /// (every caller acts within the margin only), or without links.
     pub fn nearest_link(&self, p: [f32; 2], body: &Body) -> Option<(f32, [f32; 2])> {
+        // Beyond the margin from the rectangle round every link's bounding sphere: each
+        // sphere's floor disc lies in it, so no link is within the margin (most queries of a
+        // person away from the arm end here).
+        let [x0, y0, x1, y1] = self.links_box;
+        let (gx, gy) = (
+            (x0 - p[0]).max(p[0] - x1).max(0.0),
+            (y0 - p[1]).max(p[1] - y1).max(0.0),
+        );
+        let out = ARM_MARGIN + body.radius + SLACK;
+        if self.links.is_empty() || gx * gx + gy * gy >= out * out {
+            return None;
+        }
         let (bottom, top) = body.axis_ends();
         let (lo, hi) = (
             Vector::new(p[0], p[1], bottom),
             Vector::new(p[0], p[1], top),
         );
         let mut best: Option<(f32, [f32; 2])> = None;
-        for &(a, b, r) in &self.links {
+        for l in &self.links {
             // A bound from below, by the link's bounding sphere: the person's axis is vertical,
             // so every point of it is as far from the sphere's centre as `p` is on the floor.
-            let m = (a + b) * 0.5;
-            let reach = (b - a).length() * 0.5 + r + body.radius;
-            let floor = (p[0] - m.x).hypot(p[1] - m.y) - reach;
-            if floor >= best.map_or(ARM_MARGIN, |(c, _)| c.min(ARM_MARGIN)) {
+            // Squared, and a hair conservative: a link it skips could not come nearer than the
+            // margin or the best so far.
+            let beat = best.map_or(ARM_MARGIN, |(c, _)| c.min(ARM_MARGIN));
+            let reach = beat + l.sphere + body.radius + SLACK;
+            let (dx, dy) = (p[0] - l.centre[0], p[1] - l.centre[1]);
+            if reach <= 0.0 || dx * dx + dy * dy >= reach * reach {
                 continue;
             }
-            let (clear, away) = post_clearance(a, b, r + body.radius, lo, hi);
+            let (clear, away) = post_clearance(l.a, l.b, l.radius + body.radius, lo, hi);
             if clear >= ARM_MARGIN {
                 continue;
             }
@@ -93,10 +191,11 @@ mod tests {
 
     #[test]
     fn clearances_and_directions_of_people_and_links() {
-        let crowd = Crowd {
+        let mut crowd = Crowd {
             people: vec![([0.0, 0.0], 0.2), ([1.0, 0.0], 0.25)],
-            links: vec![(Vector::new(0.0, 1.0, 1.0), Vector::new(2.0, 1.0, 1.0), 0.05)],
+            ..Crowd::default()
         };
+        crowd.set_links([(Vector::new(0.0, 1.0, 1.0), Vector::new(2.0, 1.0, 1.0), 0.05)]);
         // Person 0 at 0.5 m from person 1: 0.5 - 0.45 = 0.05 clear, pushed toward -x.
         let (clear, away) = crowd.nearest_person(0, [0.5, 0.0], 0.2).unwrap();
         assert!(
@@ -109,7 +208,7 @@ mod tests {
         assert!(
             Crowd {
                 people: vec![([0.0, 0.0], 0.2)],
-                links: vec![]
+                ..Crowd::default()
             }
             .nearest_person(0, [0.0, 0.0], 0.2)
             .is_none()
@@ -124,5 +223,59 @@ mod tests {
         );
         // Beyond the margin a link is not reported: 0.06 m clear.
         assert!(crowd.nearest_link([1.0, 0.69], &body).is_none());
+    }
+
+    #[test]
+    fn the_quick_queries_answer_as_the_exhaustive_ones() {
+        // Random people and links round a random point: `overlapping_person` must give what
+        // `nearest_person` gives when it overlaps, and `nearest_link` what testing every link
+        // gives (the nearest within the margin), to the bit.
+        use rand::{RngExt, SeedableRng, rngs::StdRng};
+        let mut rng = StdRng::seed_from_u64(5);
+        let mut u = move |lo: f32, hi: f32| rng.random_range(lo..hi);
+        let body = Body::default();
+        let (bottom, top) = body.axis_ends();
+        let (mut overlaps, mut near_links) = (0, 0);
+        for _ in 0..20_000 {
+            let people: Vec<([f32; 2], f32)> = (0..3)
+                .map(|_| ([u(-0.8, 0.8), u(-0.8, 0.8)], u(0.1, 0.3)))
+                .collect();
+            let links: Vec<(Vector, Vector, f32)> = (0..6)
+                .map(|_| {
+                    let a = Vector::new(u(-1.5, 1.5), u(-1.5, 1.5), u(0.0, 2.0));
+                    let b = a + Vector::new(u(-0.6, 0.6), u(-0.6, 0.6), u(-0.6, 0.6));
+                    (a, b, u(0.03, 0.08))
+                })
+                .collect();
+            let mut crowd = Crowd {
+                people,
+                ..Crowd::default()
+            };
+            crowd.set_links(links.iter().copied());
+            let p = [u(-1.0, 1.0), u(-1.0, 1.0)];
+            let me = 3;
+            let want = crowd.nearest_person(me, p, 0.2).filter(|o| o.0 < 0.0);
+            assert_eq!(crowd.overlapping_person(me, p, 0.2), want, "at {p:?}");
+            overlaps += usize::from(want.is_some());
+            let (lo, hi) = (
+                Vector::new(p[0], p[1], bottom),
+                Vector::new(p[0], p[1], top),
+            );
+            let mut want: Option<(f32, [f32; 2])> = None;
+            for &(a, b, r) in &links {
+                let (clear, away) = post_clearance(a, b, r + body.radius, lo, hi);
+                if clear < ARM_MARGIN && want.is_none_or(|(c, _)| clear < c) {
+                    want = Some((clear, away));
+                }
+            }
+            assert_eq!(crowd.nearest_link(p, &body), want, "at {p:?}");
+            near_links += usize::from(want.is_some());
+        }
+        // Both outcomes are exercised.
+        assert!(overlaps > 2_000 && overlaps < 18_000, "{overlaps} overlaps");
+        assert!(
+            near_links > 2_000 && near_links < 18_000,
+            "{near_links} near links"
+        );
     }
 }

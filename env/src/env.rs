@@ -172,8 +172,7 @@ fn build_world(cfg: &EnvConfig, walkers: &[Walker], q0: &[f32; NUM_JOINTS]) -> W
 
 /// The crowd's links: the arm's capsules at `poses`, world frame.
 fn fill_links(crowd: &mut Crowd, capsules: &[LinkCapsule], poses: &[Pose]) {
-    crowd.links.clear();
-    crowd.links.extend(capsules.iter().map(|c| {
+    crowd.set_links(capsules.iter().map(|c| {
         let p = &poses[c.link];
         (p.transform_point(c.a), p.transform_point(c.b), c.radius)
     }));
@@ -332,7 +331,7 @@ impl Env {
     /// people placed before them and, for a person who watches the arm, of the arm at `q0`.
     fn start_people(&mut self, q0: &[f32; NUM_JOINTS]) {
         self.crowd.people.clear();
-        self.crowd.links.clear();
+        self.crowd.clear_links();
         if self.watch_arm {
             fill_links(&mut self.crowd, &self.capsules, &link_poses_at(q0));
         }
@@ -570,7 +569,7 @@ impl Env {
                 .iter()
                 .map(|w| ([w.pose.x, w.pose.y], w.body.radius)),
         );
-        self.crowd.links.clear();
+        self.crowd.clear_links();
         if self.watch_arm {
             let poses = if dynamic {
                 self.world.link_poses()

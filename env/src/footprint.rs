@@ -83,7 +83,7 @@ impl Footprints {
 
     /// Whether a person standing at `p` (floor position, m) overlaps no fixture.
     pub fn contains(&self, p: [f32; 2]) -> bool {
-        self.nearest(p).is_none_or(|(clear, _)| clear >= 0.0)
+        self.overlap(p).is_none()
     }
 
     /// The fixture nearest to overlapping a person standing at `p`: its clearance (m, negative
@@ -127,6 +127,64 @@ impl Footprints {
         best
     }
 
+    /// [`Footprints::nearest`] when the person overlaps it (clearance below 0), else `None`:
+    /// the same fixture and figures, found without the exact clearance of the fixtures that are
+    /// plainly clear (a walker asks at least twice a physics step).
+    pub fn overlap(&self, p: [f32; 2]) -> Option<(f32, [f32; 2])> {
+        // The first fixture of the least clearance below 0, as `nearest` finds it among all.
+        let mut best: Option<(f32, [f32; 2])> = None;
+        let mut keep = |clear: f32, away: [f32; 2]| {
+            if clear < best.map_or(0.0, |(c, _)| c) {
+                best = Some((clear, away));
+            }
+        };
+        for &(n, offset) in &self.walls {
+            keep(n[0] * p[0] + n[1] * p[1] - offset, n);
+        }
+        let (bottom, top) = self.axis;
+        let (lo, hi) = (
+            Vector::new(p[0], p[1], bottom),
+            Vector::new(p[0], p[1], top),
+        );
+        for &(a, b, reach) in &self.posts {
+            // The gap between the boxes round the post's segment and the person's axis bounds
+            // their distance from below; squared, with a hair to spare for its rounding.
+            let gap = |lo: f32, hi: f32, s: f32, t: f32| (s.min(t) - hi).max(lo - s.max(t));
+            let (gx, gy, gz) = (
+                gap(p[0], p[0], a.x, b.x).max(0.0),
+                gap(p[1], p[1], a.y, b.y).max(0.0),
+                gap(bottom, top, a.z, b.z).max(0.0),
+            );
+            let clear_by = reach + 1e-4;
+            if gx * gx + gy * gy + gz * gz >= clear_by * clear_by {
+                continue;
+            }
+            let (clear, dir) = post_clearance(a, b, reach, lo, hi);
+            keep(clear, dir);
+        }
+        for &(c, [ux, uy], h) in &self.boxes {
+            let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+            let (lx, ly) = (dx * ux + dy * uy, -dx * uy + dy * ux);
+            let (ex, ey) = (lx.abs() - h[0], ly.abs() - h[1]);
+            // Outside the footprint by a radius along one axis: `nearest`'s distance (a hypot
+            // of the two, at least the larger) leaves a clearance of at least 0.
+            if ex.max(ey) >= self.radius {
+                continue;
+            }
+            let to_world = |x: f32, y: f32| [x * ux - y * uy, x * uy + y * ux];
+            if ex > 0.0 || ey > 0.0 {
+                let (ox, oy) = (ex.max(0.0) * lx.signum(), ey.max(0.0) * ly.signum());
+                let d = ox.hypot(oy);
+                keep(d - self.radius, to_world(ox / d, oy / d));
+            } else if ex > ey {
+                keep(ex - self.radius, to_world(lx.signum(), 0.0));
+            } else {
+                keep(ey - self.radius, to_world(0.0, ly.signum()));
+            }
+        }
+        best
+    }
+
     /// The first point, row by row, of a grid over `room` (2 cm, or 401 points a side at the
     /// most) where a person fits: inside the room and clear of every fixture. `None` when the
     /// fixtures leave no such point.
@@ -142,8 +200,8 @@ impl Footprints {
     /// times over (two fixtures can push it into each other). Unchanged where it is clear.
     pub fn project(&self, mut p: [f32; 2]) -> [f32; 2] {
         for _ in 0..4 {
-            match self.nearest(p) {
-                Some((clear, away)) if clear < 0.0 => {
+            match self.overlap(p) {
+                Some((clear, away)) => {
                     // A hair past the boundary, so that `contains` holds after rounding.
                     let push = -clear + 1e-5;
                     p = [p[0] + away[0] * push, p[1] + away[1] * push];
@@ -254,5 +312,44 @@ mod tests {
         let p = f.project([0.0, -1.25]);
         assert!(f.contains(p) && (p[1] + 0.8).abs() < 1e-4, "{p:?}");
         assert!(f.contains([0.0, 1.5]));
+    }
+
+    #[test]
+    fn overlap_is_nearest_when_it_overlaps() {
+        // Random walls, posts and turned boxes: `overlap` must answer as `nearest` filtered to
+        // overlaps, to the bit, and `contains` accordingly.
+        use rand::{RngExt, SeedableRng, rngs::StdRng};
+        let mut rng = StdRng::seed_from_u64(9);
+        let mut u = move |lo: f32, hi: f32| rng.random_range(lo..hi);
+        let body = Body::default();
+        let mut overlaps = 0;
+        for _ in 0..2_000 {
+            let t = u(-3.1, 3.1);
+            let shapes = vec![
+                CellShape::Plane {
+                    normal: [t.cos(), t.sin(), 0.0],
+                    offset: u(-2.0, -0.5),
+                },
+                CellShape::Capsule {
+                    a: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.0, 0.5)],
+                    b: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.5, 2.5)],
+                    radius: u(0.05, 0.3),
+                },
+                CellShape::Box {
+                    center: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.2, 1.0)],
+                    half_extents: [u(0.1, 0.6), u(0.1, 0.6), u(0.1, 0.5)],
+                    yaw: u(-1.5, 1.5),
+                },
+            ];
+            let f = Footprints::new(&cell(shapes), &body);
+            for _ in 0..20 {
+                let p = [u(-2.0, 2.0), u(-2.0, 2.0)];
+                let want = f.nearest(p).filter(|o| o.0 < 0.0);
+                assert_eq!(f.overlap(p), want, "at {p:?} in {f:?}");
+                assert_eq!(f.contains(p), want.is_none());
+                overlaps += usize::from(want.is_some());
+            }
+        }
+        assert!(overlaps > 4_000 && overlaps < 36_000, "{overlaps} overlaps");
     }
 }

@@ -149,9 +149,7 @@ impl Walker {
         let legal = |p: [f32; 2]| {
             room.contains(p)
                 && fixtures.contains(p)
-                && crowd
-                    .nearest_person(me, p, body.radius)
-                    .is_none_or(|(c, _)| c >= 0.0)
+                && crowd.overlapping_person(me, p, body.radius).is_none()
                 && (!cfg.avoid_arm
                     || crowd
                         .nearest_link(p, &body)
@@ -337,9 +335,7 @@ impl Walker {
                 vy -= bounce * vr * uy;
             }
         }
-        if let Some((clear, [ax, ay])) = fixtures.nearest([nx, ny])
-            && clear < 0.0
-        {
+        if let Some((_, [ax, ay])) = fixtures.overlap([nx, ny]) {
             let va = vx * ax + vy * ay;
             if va < 0.0 {
                 vx -= bounce * va * ax;
@@ -394,9 +390,7 @@ impl Walker {
                 vy -= bounce * va * ay;
             }
         };
-        if let Some((clear, away)) = crowd.nearest_person(me, n, self.body.radius)
-            && clear < 0.0
-        {
+        if let Some((_, away)) = crowd.overlapping_person(me, n, self.body.radius) {
             reflect(away);
         }
         if self.avoid_arm {
@@ -439,11 +433,16 @@ impl Walker {
         let bounded = |q: [f32; 2]| room.project(fixtures.project(q));
         let room_of = |q: [f32; 2]| self.worst_overlap(crowd, me, q).map_or(1.0, |o| o.0);
         for _ in 0..8 {
-            p = bounded(self.push_out(crowd, me, p));
-            let clear = room_of(p);
-            if clear >= 0.0 {
+            let (pushed, clear_there) = self.push_out(crowd, me, p);
+            p = bounded(pushed);
+            // Where the push found no overlap and the bounds moved nothing, it need not be
+            // asked again (the usual step: nothing in the way).
+            if clear_there && p.map(f32::to_bits) == pushed.map(f32::to_bits) {
                 break;
             }
+            let Some((clear, _)) = self.overlap(crowd, me, p) else {
+                break;
+            };
             // Pinned: of sixteen slips as long as the overlap, the one that leaves the most
             // clearance (along the boundary, or around the end of a link).
             let push = -clear + 1e-5;
@@ -476,21 +475,38 @@ impl Walker {
         }
     }
 
+    /// [`Walker::worst_overlap`] when it is an overlap (clearance below 0), else `None`: the
+    /// same figures, without the exact clearance of whatever is clear (the common case, asked
+    /// at least twice a step).
+    fn overlap(&self, crowd: &Crowd, me: usize, p: [f32; 2]) -> Option<(f32, [f32; 2])> {
+        let person = crowd.overlapping_person(me, p, self.body.radius);
+        let link = if self.avoid_arm {
+            crowd.nearest_link(p, &self.body).filter(|o| o.0 < 0.0)
+        } else {
+            None
+        };
+        match (person, link) {
+            (Some(a), Some(b)) => Some(if a.0 < b.0 { a } else { b }),
+            (a, b) => a.or(b),
+        }
+    }
+
     /// `p` moved out of the other people and (for a person who watches the arm) the links it
-    /// overlaps, along the way out of each, a few times over.
-    fn push_out(&self, crowd: &Crowd, me: usize, mut p: [f32; 2]) -> [f32; 2] {
+    /// overlaps, along the way out of each, a few times over; and whether the point returned
+    /// is known to overlap nothing.
+    fn push_out(&self, crowd: &Crowd, me: usize, mut p: [f32; 2]) -> ([f32; 2], bool) {
         for _ in 0..4 {
-            match self.worst_overlap(crowd, me, p) {
-                Some((clear, away)) if clear < 0.0 => {
+            match self.overlap(crowd, me, p) {
+                Some((clear, away)) => {
                     // Out to a few millimetres' clearance: what a link moves in one physics
                     // step, so that the next step's overlap is the arm's motion less this.
                     let push = -clear + PUSH_SLACK;
                     p = [p[0] + away[0] * push, p[1] + away[1] * push];
                 }
-                _ => break,
+                None => return (p, true),
             }
         }
-        p
+        (p, false)
     }
 
     /// A straight walk's give-up clock: it runs while the step made less than a quarter of the
