@@ -1,6 +1,7 @@
 //! [`Crowd`]: what moves that a walker keeps clear of — the other people, and the arm's links
-//! for a person who watches the arm. The env rebuilds it every physics step from where the
-//! people and the links are then; the fixtures, which never move, are [`crate::Footprints`].
+//! for a person who watches the arm. The env brings it up to date every physics step from
+//! where the people and the links are then; the fixtures, which never move, are
+//! [`crate::Footprints`].
 //!
 //! People are vertical capsules on the floor, so two of them keep their floor centres the sum
 //! of their radii apart. A link is a capsule anywhere in space: a person keeps their own
@@ -28,6 +29,9 @@ pub(crate) struct Crowd {
     /// The floor rectangle (x min, y min, x max, y max) that holds every link's bounding
     /// sphere: a person farther than the margin from it is near no link.
     links_box: [f32; 4],
+    /// The joint angles (their bits) the links were set at, when the caller said so
+    /// ([`Crowd::note_links_at`]); empty otherwise.
+    links_at: Vec<u32>,
 }
 
 /// One link capsule as [`Crowd::nearest_link`] reads it: its segment ends and radius, and its
@@ -113,6 +117,7 @@ impl Crowd {
     /// Sets the arm's link capsules (world frame: segment ends, radius) and their bounds.
     pub fn set_links(&mut self, links: impl IntoIterator<Item = (Vector, Vector, f32)>) {
         self.links.clear();
+        self.links_at.clear();
         let mut bounds = [f32::INFINITY, f32::INFINITY, -f32::INFINITY, -f32::INFINITY];
         for (a, b, radius) in links {
             let m = (a + b) * 0.5;
@@ -137,6 +142,24 @@ impl Crowd {
     /// Removes the links (nobody watches the arm).
     pub fn clear_links(&mut self) {
         self.links.clear();
+        self.links_at.clear();
+    }
+
+    /// Records that the links just set are the arm's at joint angles `q`.
+    pub fn note_links_at(&mut self, q: &[f32]) {
+        self.links_at.clear();
+        self.links_at.extend(q.iter().map(|a| a.to_bits()));
+    }
+
+    /// Whether the links are the arm's at joint angles `q`, bit for bit, as last noted: then
+    /// setting them again from the same forward kinematics would change nothing.
+    pub fn links_are_at(&self, q: &[f32]) -> bool {
+        !self.links_at.is_empty()
+            && self
+                .links_at
+                .iter()
+                .copied()
+                .eq(q.iter().map(|a| a.to_bits()))
     }
 
     /// The link nearest to a person of `body` standing at `p`, when one is within

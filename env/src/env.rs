@@ -125,8 +125,9 @@ pub struct Env {
     footprints: Vec<Footprints>,
     /// Per person, their walk law at `physics.dt`.
     walk_steps: Vec<WalkStep>,
-    /// The people and the arm's links as the walkers see them, rebuilt every physics step
-    /// when there is more than one person or someone watches the arm.
+    /// The people and the arm's links as the walkers see them, brought up to date every
+    /// physics step when there is more than one person or someone watches the arm (the links
+    /// of a kinematic arm that has not moved are kept).
     crowd: Crowd,
     /// Whether some person keeps clear of the arm (the crowd then carries its links).
     watch_arm: bool,
@@ -569,14 +570,16 @@ impl Env {
                 .iter()
                 .map(|w| ([w.pose.x, w.pose.y], w.body.radius)),
         );
-        self.crowd.clear_links();
         if self.watch_arm {
-            let poses = if dynamic {
-                self.world.link_poses()
-            } else {
-                link_poses_at(&self.targets.commanded)
-            };
-            fill_links(&mut self.crowd, &self.capsules, &poses);
+            if dynamic {
+                fill_links(&mut self.crowd, &self.capsules, &self.world.link_poses());
+            } else if !self.crowd.links_are_at(&self.targets.commanded) {
+                // The kinematic arm stands at its goal for about half of the physics steps:
+                // its links are then where they were, and the kinematics are not redone.
+                let q = self.targets.commanded;
+                fill_links(&mut self.crowd, &self.capsules, &link_poses_at(&q));
+                self.crowd.note_links_at(&q);
+            }
         }
         for (k, w) in self.walkers.iter_mut().enumerate() {
             w.advance(
