@@ -2,8 +2,10 @@
 //! shape's bounding sphere sits in SIMD registers ([`Spheres`]), so one branch-free pass over
 //! them gives a sensor's cone ([`Cone`]) or a packet of single rays a bit mask of candidates;
 //! a box, whose sphere (the floor's is 11 m wide) culls nothing, is tested against the cone's
-//! reach along its own axes ([`Cone::reaches_box`]). Conservative by a margin: a shape culled
-//! here is missed by every ray.
+//! reach along its own axes ([`Cone::reaches_box`]), and a long capsule (a person, a pillar,
+//! an upper arm), whose one sphere keeps many cones that pass it by, against the four spheres
+//! of its quarters ([`Quarters`]). Conservative by a margin: a shape culled here is missed by
+//! every ray.
 
 use rapier3d::prelude::Vector;
 
@@ -63,24 +65,12 @@ impl Spheres {
     /// the sphere (angular radius `β`, `sin β = ρ/l`) is reached iff `θ − half ≤ β`, i.e.
     /// `l·sin(θ − half) = q·cos − p·sin ≤ ρ` while `l·cos(θ − half) = p·cos + q·sin ≥ 0`; or
     /// when the origin is inside it. A single ray is the cone of half-angle 0.
-    #[inline]
+    #[inline(always)]
     pub(super) fn cone_mask(&self, cone: &Cone) -> u32 {
-        let s = F::splat;
-        let (ox, oy, oz) = (s(cone.origin.x), s(cone.origin.y), s(cone.origin.z));
-        let (ax, ay, az) = (s(cone.axis.x), s(cone.axis.y), s(cone.axis.z));
-        let (cos, sin, range) = (s(cone.cos), s(cone.sin), s(cone.range));
-        let zero = s(0.0);
+        let lanes = ConeLanes::of(cone);
         let mut mask = 0u32;
         for r in 0..self.regs {
-            let (vx, vy, vz) = (self.x[r] - ox, self.y[r] - oy, self.z[r] - oz);
-            let l2 = vx * vx + vy * vy + vz * vz;
-            let p = vx * ax + vy * ay + vz * az;
-            let q = (l2 - p * p).fast_max(zero).sqrt();
-            let rho = self.rho[r];
-            let reach = range + rho;
-            let inside = l2.simd_le(rho * rho);
-            let in_cone = (p * cos + q * sin).simd_ge(zero) & (q * cos - p * sin).simd_le(rho);
-            let m = inside | (l2.simd_le(reach * reach) & in_cone);
+            let m = lanes.reach(self.x[r], self.y[r], self.z[r], self.rho[r]);
             mask |= m.to_bitmask() << (LANES * r);
         }
         mask
@@ -106,6 +96,91 @@ impl Spheres {
     }
 }
 
+/// A cone splatted across the lanes, for testing four spheres at once.
+struct ConeLanes {
+    o: [F; 3],
+    axis: [F; 3],
+    cos: F,
+    sin: F,
+    range: F,
+}
+
+impl ConeLanes {
+    #[inline(always)]
+    fn of(cone: &Cone) -> Self {
+        let s = F::splat;
+        ConeLanes {
+            o: [s(cone.origin.x), s(cone.origin.y), s(cone.origin.z)],
+            axis: [s(cone.axis.x), s(cone.axis.y), s(cone.axis.z)],
+            cos: s(cone.cos),
+            sin: s(cone.sin),
+            range: s(cone.range),
+        }
+    }
+
+    /// Lane mask: the cone reaches the sphere of the lane (centre `x`, `y`, `z`, padded radius
+    /// `rho`); see [`Spheres::cone_mask`].
+    #[inline(always)]
+    fn reach(&self, x: F, y: F, z: F, rho: F) -> F {
+        let zero = F::splat(0.0);
+        let [ax, ay, az] = self.axis;
+        let (cos, sin) = (self.cos, self.sin);
+        let (vx, vy, vz) = (x - self.o[0], y - self.o[1], z - self.o[2]);
+        let l2 = vx * vx + vy * vy + vz * vz;
+        let p = vx * ax + vy * ay + vz * az;
+        let q = (l2 - p * p).fast_max(zero).sqrt();
+        let reach = self.range + rho;
+        let inside = l2.simd_le(rho * rho);
+        let in_cone = (p * cos + q * sin).simd_ge(zero) & (q * cos - p * sin).simd_le(rho);
+        inside | (l2.simd_le(reach * reach) & in_cone)
+    }
+}
+
+/// Four spheres that together hold a capsule cut in four along its axis: the second cull of a
+/// long capsule, whose one bounding sphere (a person's is about 0.9 m in radius, five times
+/// the body's) keeps many cones that pass well clear of it.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Quarters {
+    x: F,
+    y: F,
+    z: F,
+    rho: F,
+}
+
+impl Default for Quarters {
+    fn default() -> Self {
+        Quarters {
+            x: F::splat(FAR),
+            y: F::splat(FAR),
+            z: F::splat(FAR),
+            rho: F::splat(0.0),
+        }
+    }
+}
+
+impl Quarters {
+    /// The quarters of the capsule `[a, b]` of radius `radius`: each piece's centre, and half
+    /// its length plus the radius, padded by [`MARGIN`] as the bounding spheres are.
+    pub(super) fn of_capsule(a: Vector, b: Vector, radius: f32) -> Self {
+        let at = |k: f32| a + (b - a) * ((k + 0.5) / 4.0);
+        let c = [at(0.0), at(1.0), at(2.0), at(3.0)];
+        Quarters {
+            x: F::from(c.map(|v| v.x)),
+            y: F::from(c.map(|v| v.y)),
+            z: F::from(c.map(|v| v.z)),
+            rho: F::splat((b - a).length() / 8.0 + radius + MARGIN),
+        }
+    }
+
+    /// Whether some ray of `cone` can meet one of the quarters.
+    #[inline(always)]
+    pub(super) fn reached_by(&self, cone: &Cone) -> bool {
+        ConeLanes::of(cone)
+            .reach(self.x, self.y, self.z, self.rho)
+            .any()
+    }
+}
+
 /// A sensor's cone: unit centre `axis` and the cosine and sine of its half-angle (the widest
 /// ray's angle from the axis), out to `range`.
 #[derive(Clone, Copy, Debug)]
@@ -127,6 +202,12 @@ impl Cone {
         let rel = self.origin - cub.centre;
         (0..3).all(|k| {
             let u = cub.rows[k];
+            let o = rel.dot(u);
+            // The origin within the box's slab (the floor's and a wall's two long axes, for
+            // every sensor): the interval below holds `o`, so it meets the slab.
+            if o.abs() <= cub.half[k] {
+                return true;
+            }
             let ca = self.axis.dot(u).clamp(-1.0, 1.0);
             let sa = (1.0 - ca * ca).max(0.0).sqrt();
             let lo = ca * self.cos - sa * self.sin;
@@ -136,7 +217,6 @@ impl Cone {
             } else {
                 ca * self.cos + sa * self.sin
             };
-            let o = rel.dot(u);
             let reach_lo = o + self.range * lo.min(0.0) - MARGIN;
             let reach_hi = o + self.range * hi.max(0.0) + MARGIN;
             reach_lo <= cub.half[k] && reach_hi >= -cub.half[k]
@@ -345,5 +425,71 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn quarters_keep_every_capsule_a_ray_reaches() {
+        // Random capsules (people-like and link-like) and random cones of 0-20° sampled every
+        // 1°: a capsule that some sampled ray hits within range must be kept by its quarters,
+        // and the quarters must drop a fair share of what the one bounding sphere keeps.
+        use crate::analytic::scalar::ray_capsule;
+        use crate::analytic::shapes::Capsule;
+        let mut rng = StdRng::seed_from_u64(23);
+        let mut u = move |lo: f32, hi: f32| rng.random_range(lo..hi);
+        let (mut hit, mut sphere_kept, mut dropped) = (0, 0, 0);
+        for case in 0..3_000 {
+            let a = Vector::new(u(-1.5, 1.5), u(-1.5, 1.5), u(0.0, 1.0));
+            let b = a + Vector::new(u(-0.7, 0.7), u(-0.7, 0.7), u(0.0, 1.5));
+            let r = u(0.03, 0.25);
+            let axis = Vector::new(u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0));
+            if axis.length() < 0.1 {
+                continue;
+            }
+            let axis = axis.normalize();
+            let half = [0.0f32, 5.0, 12.5, 20.0][case % 4].to_radians();
+            let cone = Cone {
+                origin: Vector::new(u(-1.0, 1.0), u(-1.0, 1.0), u(0.0, 2.0)),
+                axis,
+                cos: half.cos(),
+                sin: half.sin(),
+                range: 2.0,
+            };
+            let e1 = axis.any_orthonormal_vector();
+            let e2 = axis.cross(e1);
+            let steps = (half.to_degrees().ceil() as usize).max(1);
+            let capsule = Capsule::new(a, b, r);
+            let reached = (0..=steps).any(|i| {
+                let th = half * i as f32 / steps as f32;
+                (0..360).any(|j| {
+                    let ph = (j as f32).to_radians();
+                    let d =
+                        (axis * th.cos() + (e1 * ph.cos() + e2 * ph.sin()) * th.sin()).normalize();
+                    ray_capsule(cone.origin, d, &capsule) <= cone.range
+                })
+            });
+            let quarters = Quarters::of_capsule(a, b, r).reached_by(&cone);
+            let mut spheres = Spheres::default();
+            spheres.set(0, (a + b) * 0.5, (b - a).length() * 0.5 + r);
+            let sphere = spheres.cone_mask(&cone) != 0;
+            if reached {
+                assert!(
+                    quarters,
+                    "case {case}: a ray reaches the capsule, its quarters do not"
+                );
+                hit += 1;
+            }
+            // The quarters lie inside the bounding sphere: they keep nothing it drops.
+            assert!(
+                sphere || !quarters,
+                "case {case}: kept by the quarters only"
+            );
+            sphere_kept += usize::from(sphere);
+            dropped += usize::from(sphere && !quarters);
+        }
+        assert!(hit > 100, "{hit} hits");
+        assert!(
+            dropped * 5 > sphere_kept,
+            "dropped {dropped} of {sphere_kept}"
+        );
     }
 }

@@ -211,24 +211,48 @@ pub(crate) struct CuboidFrom {
     lo: [F; 3],
     hi: [F; 3],
     out: [F; 3],
+    /// The axes tested, the first `axes` of the arrays above.
+    axes: usize,
 }
 
 impl CuboidFrom {
+    /// The box for rays no longer than `range` (m), whose distances matter only up to it:
+    /// an axis along which every lane's origin lies deeper than `range` inside the box's
+    /// slab is left out (the floor's and a wall's two long axes). Along it a ray enters the
+    /// slab behind its origin and leaves it beyond `range`, so the axis can only turn a
+    /// distance beyond `range` into a miss; every distance up to `range`, and every miss
+    /// there, is what all three axes give, to the bit.
     #[inline(always)]
-    pub fn new(o: &[F; 3], cub: &Cuboid) -> Self {
+    pub fn within(o: &[F; 3], cub: &Cuboid, range: f32) -> Self {
         let rel = sub3(o, &splat3(cub.centre));
-        let rows = cub.rows.map(splat3);
+        let mut rows = [[ZERO; 3]; 3];
         let mut lo = [ZERO; 3];
         let mut hi = [ZERO; 3];
         let mut out = [ZERO; 3];
-        for k in 0..3 {
-            let ok = dot3(&rel, &rows[k]);
-            let hk = F::splat(cub.half[k]);
-            lo[k] = -hk - ok;
-            hi[k] = hk - ok;
-            out[k] = ok.abs().simd_gt(hk);
+        // A direction is unit to about 1e-6 (as rotated): a thousandth more than `range` along
+        // the axis is more than `range` along the ray.
+        let deep = F::splat(range * 1.001);
+        let mut axes = 0;
+        for (row, h) in cub.rows.iter().zip(cub.half.to_array()) {
+            let row = splat3(*row);
+            let ok = dot3(&rel, &row);
+            let hk = F::splat(h);
+            if (ok.abs() + deep).simd_lt(hk).all() {
+                continue;
+            }
+            rows[axes] = row;
+            lo[axes] = -hk - ok;
+            hi[axes] = hk - ok;
+            out[axes] = ok.abs().simd_gt(hk);
+            axes += 1;
         }
-        CuboidFrom { rows, lo, hi, out }
+        CuboidFrom {
+            rows,
+            lo,
+            hi,
+            out,
+            axes,
+        }
     }
 
     /// Distances along the four rays (0 inside, `INFINITY` on a miss).
@@ -238,7 +262,7 @@ impl CuboidFrom {
         let mut t1 = INF;
         // A lane mask, all clear: no lane has missed yet.
         let mut miss = ZERO;
-        for k in 0..3 {
+        for k in 0..self.axes {
             let dk = d.dot(&self.rows[k]);
             let parallel = dk.simd_eq(ZERO);
             miss |= parallel & self.out[k];
@@ -345,7 +369,7 @@ mod tests {
                 rows: [rot * Vector::X, rot * Vector::Y, rot * Vector::Z],
                 half: Vector::new(0.4, 0.3, rng.random_range(0.01..0.5)),
             };
-            let pb = CuboidFrom::new(&lanes, &cub).cast(&p);
+            let pb = CuboidFrom::within(&lanes, &cub, f32::INFINITY).cast(&p);
             for (l, (&dir, &o)) in d.iter().zip(&origins).enumerate() {
                 let scalar = [
                     ray_capsule(o, dir, &cap),
@@ -363,6 +387,49 @@ mod tests {
         assert!(
             hits > 10_000 && insides > 2_000,
             "{hits} hits, {insides} inside"
+        );
+    }
+
+    #[test]
+    fn a_box_within_a_range_gives_every_distance_up_to_it() {
+        // Slabs like the floor and a wall (8 m half extents, thin), and small boxes, seen from
+        // origins near the world origin, rays of 2 m: where `within` leaves an axis out, each
+        // lane's distance up to 2 m (or its miss there) must be the full test's, to the bit.
+        let mut rng = StdRng::seed_from_u64(8);
+        let (range, mut left_out, mut hits) = (2.0f32, 0, 0);
+        for case in 0..20_000 {
+            let rot = if case % 2 == 0 {
+                Rotation::IDENTITY
+            } else {
+                Rotation::from_scaled_axis(random_unit(&mut rng) * 1.3)
+            };
+            let half = if case % 3 == 0 {
+                Vector::new(0.4, 0.3, 0.2)
+            } else {
+                Vector::new(8.0, 8.0, 0.05)
+            };
+            let cub = Cuboid {
+                centre: random_unit(&mut rng) * rng.random_range(0.0..1.5),
+                rows: [rot * Vector::X, rot * Vector::Y, rot * Vector::Z],
+                half,
+            };
+            let o = random_unit(&mut rng) * rng.random_range(0.0..1.5);
+            let d: [Vector; 4] = std::array::from_fn(|_| random_unit(&mut rng));
+            let lanes = splat3(o);
+            let full = CuboidFrom::within(&lanes, &cub, f32::INFINITY);
+            let near = CuboidFrom::within(&lanes, &cub, range);
+            left_out += usize::from(near.axes < full.axes);
+            let (a, b) = (full.cast(&packet(&d)), near.cast(&packet(&d)));
+            for (l, (a, b)) in a.to_array().into_iter().zip(b.to_array()).enumerate() {
+                if a <= range || b <= range {
+                    assert_eq!(a.to_bits(), b.to_bits(), "case {case} lane {l}: {a} vs {b}");
+                    hits += 1;
+                }
+            }
+        }
+        assert!(
+            left_out > 10_000 && hits > 10_000,
+            "{left_out} left out, {hits} hits"
         );
     }
 }

@@ -129,7 +129,7 @@ impl AnalyticCaster {
         let dirs = frame.packet(&local(|s| s.rays[0]));
         let origin = frame.points(&local(|s| s.origin));
         let allowed = self.not_on_link[group[0].link.min(NUM_JOINTS + 1)];
-        let (t, id) = self.fold_shapes(&origin, &[dirs], allowed, |i| {
+        let (t, id) = self.fold_shapes(&origin, &[dirs], allowed, max_range, |i| {
             self.spheres.reached_by(i, &origin, &dirs, max_range).any()
         });
         let (t, id) = (t[0].to_array(), id[0].to_array());
@@ -164,6 +164,15 @@ impl AnalyticCaster {
                 mask &= !(1 << i);
             }
         }
+        // A long capsule's sphere keeps many cones that pass it by: test its quarters.
+        let mut m = mask & self.long;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            if !self.quarters[self.slots[i].index as usize].reached_by(&cone) {
+                mask &= !(1 << i);
+            }
+        }
         if mask == 0 {
             return None;
         }
@@ -171,10 +180,10 @@ impl AnalyticCaster {
         let mut best = (f32::INFINITY, 0usize, 0usize);
         for (c, chunk) in sensor.packets.chunks(CHUNK).enumerate() {
             let hit = match chunk.len() {
-                1 => self.cast_chunk::<1>(origin, frame, mask, chunk),
-                2 => self.cast_chunk::<2>(origin, frame, mask, chunk),
-                3 => self.cast_chunk::<3>(origin, frame, mask, chunk),
-                _ => self.cast_chunk::<CHUNK>(origin, frame, mask, chunk),
+                1 => self.cast_chunk::<1>(origin, frame, mask, max_range, chunk),
+                2 => self.cast_chunk::<2>(origin, frame, mask, max_range, chunk),
+                3 => self.cast_chunk::<3>(origin, frame, mask, max_range, chunk),
+                _ => self.cast_chunk::<CHUNK>(origin, frame, mask, max_range, chunk),
             };
             if let Some((t, packet, lane, shape)) = hit
                 && t < best.0
@@ -191,7 +200,8 @@ impl AnalyticCaster {
     }
 
     /// Every lane's nearest distance and its shape, over the shapes in `mask` that `keep`
-    /// (a last cull, asked shape by shape), for `P` packets of rays from the lanes' `origin`.
+    /// (a last cull, asked shape by shape), for `P` packets of rays from the lanes' `origin`,
+    /// exact up to `range` (beyond it a distance may read as a miss, `INFINITY`).
     /// One kind after the other, in rapier's collider order within a kind: on an exact tie the
     /// earlier shape keeps the ray, as in the single-ray test. Each shape's origin terms are
     /// worked out once for all `P` packets.
@@ -201,6 +211,7 @@ impl AnalyticCaster {
         origin: &[F; 3],
         dirs: &[Packet; P],
         mask: u32,
+        range: f32,
         keep: impl Fn(usize) -> bool,
     ) -> ([F; P], [F; P]) {
         let mut t = [F::splat(f32::INFINITY); P];
@@ -232,25 +243,28 @@ impl AnalyticCaster {
             if !keep(i) {
                 continue;
             }
-            let s = CuboidFrom::new(origin, &self.cuboids[self.slots[i].index as usize]);
+            let cub = &self.cuboids[self.slots[i].index as usize];
+            let s = CuboidFrom::within(origin, cub, range);
             fold_in(&mut t, &mut id, dirs, i, |d| s.cast(d));
         }
         (t, id)
     }
 
     /// The nearest hit among `P` packets of rays from `origin` against the shapes in `mask`:
-    /// its distance, packet, lane and shape; `None` when every ray misses.
+    /// its distance, packet, lane and shape; `None` when every ray misses. Exact when the
+    /// distance is at most `range`, which is all the caller keeps.
     #[inline(always)]
     fn cast_chunk<const P: usize>(
         &self,
         origin: Vector,
         frame: &Frame,
         mask: u32,
+        range: f32,
         packets: &[[F; 3]],
     ) -> Option<(f32, usize, usize, usize)> {
         let dirs: [Packet; P] = std::array::from_fn(|p| frame.packet(&packets[p]));
         // Each shape is seen from the origin once per chunk (once for up to 16 rays).
-        let (t, id) = self.fold_shapes(&splat3(origin), &dirs, mask, |_| true);
+        let (t, id) = self.fold_shapes(&splat3(origin), &dirs, mask, range, |_| true);
         // The chunk's minimum, then the first lane that holds it (the earlier ray on a tie).
         let mut low = t[0];
         for tp in &t[1..] {

@@ -6,7 +6,7 @@
 
 use rapier3d::prelude::{ColliderHandle, Pose, Vector};
 
-use super::cull::{MAX_SHAPES, Spheres};
+use super::cull::{MAX_SHAPES, Quarters, Spheres};
 use super::shapes::{Capsule, Cuboid, Cylinder};
 use crate::label::Label;
 use crate::robot::NUM_JOINTS;
@@ -49,6 +49,11 @@ pub struct AnalyticCaster {
     pub(super) of_kind: [u32; 3],
     pub(super) spheres: Spheres,
     pub(super) capsules: Vec<Capsule>,
+    /// Per capsule (as `capsules`), the four spheres of its second cull.
+    pub(super) quarters: Vec<Quarters>,
+    /// The capsules long enough for that cull to pay (half their length at least their
+    /// radius: people, pillars, the arm's long links), one bit each.
+    pub(super) long: u32,
     pub(super) cylinders: Vec<Cylinder>,
     pub(super) cuboids: Vec<Cuboid>,
     /// `not_on_link[l]`: the shapes not on link `l` (0..=6); `[7]`: all of them.
@@ -95,6 +100,8 @@ impl AnalyticCaster {
         self.of_kind = [0; 3];
         self.spheres = Spheres::default();
         self.capsules.clear();
+        self.quarters.clear();
+        self.long = 0;
         self.cylinders.clear();
         self.cuboids.clear();
         self.not_on_link = [0; NUM_JOINTS + 2];
@@ -109,6 +116,10 @@ impl AnalyticCaster {
             let (kind, local) = if let Some(c) = shape.as_capsule() {
                 self.capsules
                     .push(Capsule::new(Vector::ZERO, Vector::ZERO, 0.0));
+                self.quarters.push(Quarters::default());
+                if (c.segment.b - c.segment.a).length() * 0.5 >= c.radius {
+                    self.long |= 1 << self.slots.len();
+                }
                 (0, Local::Capsule(c.segment.a, c.segment.b, c.radius))
             } else if let Some(c) = shape.as_cylinder() {
                 self.cylinders.push(Cylinder {
@@ -169,6 +180,7 @@ impl AnalyticCaster {
             Local::Capsule(a, b, r) => {
                 let (a, b) = (pose.transform_point(a), pose.transform_point(b));
                 self.capsules[k] = Capsule::new(a, b, r);
+                self.quarters[k] = Quarters::of_capsule(a, b, r);
                 ((a + b) * 0.5, (b - a).length() * 0.5 + r)
             }
             Local::Cylinder(half_height, radius) => {
@@ -245,6 +257,7 @@ mod tests {
             .collect();
         let mut caster = AnalyticCaster::new();
         caster.capsules.push(Capsule::new(a, b, r));
+        caster.quarters.push(Quarters::default());
         caster.cylinders.push(Cylinder {
             centre: Vector::ZERO,
             axis: Vector::Y,
