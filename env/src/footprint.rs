@@ -198,9 +198,19 @@ impl Footprints {
 
     /// `p` moved out of every fixture it overlaps, along the way out of the nearest, a few
     /// times over (two fixtures can push it into each other). Unchanged where it is clear.
-    pub fn project(&self, mut p: [f32; 2]) -> [f32; 2] {
+    pub fn project(&self, p: [f32; 2]) -> [f32; 2] {
+        self.project_near(p, &Clearing::UNKNOWN)
+    }
+
+    /// [`Footprints::overlap`], answered `None` without a look where `seen` says `p` is clear.
+    pub(crate) fn overlap_near(&self, p: [f32; 2], seen: &Clearing) -> Option<(f32, [f32; 2])> {
+        if seen.holds(p) { None } else { self.overlap(p) }
+    }
+
+    /// [`Footprints::project`], its first look skipped where `seen` says `p` is clear.
+    pub(crate) fn project_near(&self, mut p: [f32; 2], seen: &Clearing) -> [f32; 2] {
         for _ in 0..4 {
-            match self.overlap(p) {
+            match self.overlap_near(p, seen) {
                 Some((clear, away)) => {
                     // A hair past the boundary, so that `contains` holds after rounding.
                     let push = -clear + 1e-5;
@@ -210,6 +220,48 @@ impl Footprints {
             }
         }
         p
+    }
+}
+
+/// A point's clearance from the fixtures, measured once and kept to answer later queries near
+/// it without a look: every fixture's clearance (a wall's signed distance, a post's segment
+/// distance, a box footprint's signed distance, each less a constant) changes no faster than
+/// the point moves, so within the clearance of the point measured, a person overlaps no
+/// fixture. A walker keeps one and measures anew once it has walked half of it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Clearing {
+    at: [f32; 2],
+    room: f32,
+}
+
+impl Clearing {
+    /// Nothing measured: every query looks.
+    pub const UNKNOWN: Clearing = Clearing {
+        at: [0.0, 0.0],
+        room: f32::NEG_INFINITY,
+    };
+
+    /// The clearance of a person at `p` from `fixtures` (infinite without fixtures).
+    pub fn measure(fixtures: &Footprints, p: [f32; 2]) -> Clearing {
+        Clearing {
+            at: p,
+            room: fixtures
+                .nearest(p)
+                .map_or(f32::INFINITY, |(clear, _)| clear),
+        }
+    }
+
+    /// Whether `p` lies within `share` of the clearance measured (less 0.1 mm for rounding):
+    /// with `share` 1, a person at `p` is certainly clear of every fixture.
+    pub fn holds_within(&self, p: [f32; 2], share: f32) -> bool {
+        let reach = share * (self.room - 1e-4);
+        let (dx, dy) = (p[0] - self.at[0], p[1] - self.at[1]);
+        reach > 0.0 && dx * dx + dy * dy < reach * reach
+    }
+
+    /// Whether a person at `p` is certainly clear of every fixture.
+    pub fn holds(&self, p: [f32; 2]) -> bool {
+        self.holds_within(p, 1.0)
     }
 }
 
@@ -351,5 +403,56 @@ mod tests {
             }
         }
         assert!(overlaps > 4_000 && overlaps < 36_000, "{overlaps} overlaps");
+    }
+
+    #[test]
+    fn a_clearing_holds_only_where_no_fixture_is_overlapped() {
+        // Random walls, posts and turned boxes, a clearance measured at a random point, then
+        // random points round it: wherever the clearing holds, a person overlaps nothing.
+        use rand::{RngExt, SeedableRng, rngs::StdRng};
+        let mut rng = StdRng::seed_from_u64(4);
+        let mut u = move |lo: f32, hi: f32| rng.random_range(lo..hi);
+        let body = Body::default();
+        let (mut held, mut checked) = (0, 0);
+        for _ in 0..2_000 {
+            let t = u(-3.1, 3.1);
+            let shapes = vec![
+                CellShape::Plane {
+                    normal: [t.cos(), t.sin(), 0.0],
+                    offset: u(-2.0, -0.5),
+                },
+                CellShape::Capsule {
+                    a: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.0, 0.5)],
+                    b: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.5, 2.5)],
+                    radius: u(0.05, 0.3),
+                },
+                CellShape::Box {
+                    center: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.2, 1.0)],
+                    half_extents: [u(0.1, 0.6), u(0.1, 0.6), u(0.1, 0.5)],
+                    yaw: u(-1.5, 1.5),
+                },
+            ];
+            let f = Footprints::new(&cell(shapes), &body);
+            let a = [u(-2.0, 2.0), u(-2.0, 2.0)];
+            let seen = Clearing::measure(&f, a);
+            for _ in 0..50 {
+                let p = [a[0] + u(-0.5, 0.5), a[1] + u(-0.5, 0.5)];
+                if seen.holds(p) {
+                    assert_eq!(f.overlap(p), None, "at {p:?}, measured at {a:?} in {f:?}");
+                    assert_eq!(f.overlap_near(p, &seen), None);
+                    held += 1;
+                } else {
+                    assert_eq!(f.overlap_near(p, &seen), f.overlap(p));
+                }
+                checked += 1;
+            }
+        }
+        assert!(
+            held > checked / 10 && held < checked,
+            "held at {held} of {checked}"
+        );
+        // Without fixtures it holds everywhere; unmeasured, nowhere.
+        let free = Clearing::measure(&Footprints::default(), [0.0, 0.0]);
+        assert!(free.holds([1.9, -1.9]) && !Clearing::UNKNOWN.holds([0.0, 0.0]));
     }
 }

@@ -15,7 +15,7 @@ use crate::behaviour::{Activity, Behaviour};
 use crate::body::Body;
 use crate::crowd::{ARM_MARGIN, Crowd};
 use crate::error::ConfigError;
-use crate::footprint::Footprints;
+use crate::footprint::{Clearing, Footprints};
 use crate::population::ADULTS;
 use crate::robot::uniform;
 use crate::room::Room;
@@ -128,6 +128,9 @@ pub(crate) struct Walker {
     behaviour: Behaviour,
     avoid_arm: bool,
     plan: Plan,
+    /// The fixtures' clearance where it was last measured: the walk's fixture checks near
+    /// that point need no look (a look costs more than the rest of a step's walk).
+    clearing: Clearing,
 }
 
 impl Walker {
@@ -191,6 +194,7 @@ impl Walker {
             plan: Plan::Wander {
                 left: f32::INFINITY,
             },
+            clearing: Clearing::UNKNOWN,
         };
         match cfg.behaviour {
             Behaviour::Wander => {}
@@ -252,7 +256,7 @@ impl Walker {
                 }
             }
             (Plan::Approach { blocked }, Behaviour::Operator { station, dwell, .. }) => {
-                if distance(at, station) < ARRIVED {
+                if arrived(at, station) {
                     self.plan = Plan::Work {
                         left: uniform(rng, dwell[0], dwell[1]),
                     };
@@ -273,7 +277,7 @@ impl Walker {
                     target, blocked, ..
                 },
                 _,
-            ) if distance(at, *target) < ARRIVED || *blocked > GIVE_UP => {
+            ) if arrived(at, *target) || *blocked > GIVE_UP => {
                 self.cross(room, fixtures, rng);
             }
             _ => {}
@@ -296,6 +300,11 @@ impl Walker {
     ) {
         self.plan_step(room, fixtures, dt, rng);
         let at = [self.pose.x, self.pose.y];
+        // Measured anew once half of it has been walked: a step (a few millimetres, or a push
+        // out of someone) rarely leaves the other half.
+        if !self.clearing.holds_within(at, 0.5) {
+            self.clearing = Clearing::measure(fixtures, at);
+        }
         let goal = match (self.plan, self.behaviour) {
             (Plan::Approach { .. } | Plan::Work { .. }, Behaviour::Operator { station, .. }) => {
                 Some((station, step.speed_mean))
@@ -326,7 +335,13 @@ impl Walker {
         if ny.abs() > h && ny * vy > 0.0 {
             vy = -vy;
         }
-        let r = nx.hypot(ny);
+        // Plainly outside the keep-out disc (by more than the squares' rounding): no root.
+        let near = room.keep_out + 1e-4;
+        let r = if nx * nx + ny * ny >= near * near {
+            room.keep_out
+        } else {
+            nx.hypot(ny)
+        };
         if r < room.keep_out && r > 0.0 {
             let (ux, uy) = (nx / r, ny / r);
             let vr = vx * ux + vy * uy;
@@ -335,7 +350,7 @@ impl Walker {
                 vy -= bounce * vr * uy;
             }
         }
-        if let Some((_, [ax, ay])) = fixtures.overlap([nx, ny]) {
+        if let Some((_, [ax, ay])) = fixtures.overlap_near([nx, ny], &self.clearing) {
             let va = vx * ax + vy * ay;
             if va < 0.0 {
                 vx -= bounce * va * ax;
@@ -356,7 +371,7 @@ impl Walker {
         // A reflected step can still graze a boundary (corner of square and disc, a fixture
         // beside a wall): project back.
         let [x, y] = match crowd {
-            None => room.project(fixtures.project(next)),
+            None => room.project(fixtures.project_near(next, &self.clearing)),
             Some((crowd, me)) => self.settle(crowd, me, room, fixtures, next),
         };
         self.count_blocked(intended, [x - at[0], y - at[1]], dt);
@@ -430,7 +445,7 @@ impl Walker {
         fixtures: &Footprints,
         mut p: [f32; 2],
     ) -> [f32; 2] {
-        let bounded = |q: [f32; 2]| room.project(fixtures.project(q));
+        let bounded = |q: [f32; 2]| room.project(fixtures.project_near(q, &self.clearing));
         let room_of = |q: [f32; 2]| self.worst_overlap(crowd, me, q).map_or(1.0, |o| o.0);
         for _ in 0..8 {
             let (pushed, clear_there) = self.push_out(crowd, me, p);
@@ -538,6 +553,14 @@ fn toward(at: [f32; 2], to: [f32; 2], speed: f32, dt: f32) -> [f32; 2] {
 
 fn distance(a: [f32; 2], b: [f32; 2]) -> f32 {
     (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// `distance(a, b) < ARRIVED`, without the root when plainly not (by more than the squares'
+/// rounding): asked every physics step of a walk to a goal.
+fn arrived(a: [f32; 2], b: [f32; 2]) -> bool {
+    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+    let far = ARRIVED + 1e-4;
+    dx * dx + dy * dy < far * far && distance(a, b) < ARRIVED
 }
 
 /// The side of the room's square nearest to `p`: 0 +x, 1 +y, 2 -x, 3 -y.

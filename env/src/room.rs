@@ -62,6 +62,11 @@ impl Room {
     pub fn project(&self, p: [f32; 2]) -> [f32; 2] {
         let x = p[0].clamp(-self.half, self.half);
         let y = p[1].clamp(-self.half, self.half);
+        // Plainly outside the disc (by 0.1 mm, more than the squares' rounding): no root.
+        let clear = self.keep_out + 1e-4;
+        if x * x + y * y >= clear * clear {
+            return [x, y];
+        }
         let r = x.hypot(y);
         if r >= self.keep_out {
             [x, y]
