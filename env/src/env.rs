@@ -509,9 +509,11 @@ impl Env {
     }
 
     /// One sensor period of targets, walk and physics. Dynamic arm: a rapier step every `dt`
-    /// with the servos on the commanded trajectory. Kinematic arm: the trajectory and the walk
-    /// advance every `dt` as in dynamic mode (the same draws), and one rapier step at the end
-    /// poses the links and the person where they are then: nothing in between is observed.
+    /// with the servos on the commanded trajectory. Kinematic arm: the trajectory and then the
+    /// walk advance every `dt` as in dynamic mode (the same draws: the two draw from streams
+    /// of their own), and one rapier step at the end poses the links and the person where they
+    /// are then: nothing in between is observed, and people who watch the arm keep clear of
+    /// the pose it takes there, the only one the world ever holds.
     pub(crate) fn advance_physics(&mut self) {
         let dt = self.cfg.physics.dt;
         let dynamic = self.cfg.robot.mode == ArmMode::Dynamic;
@@ -531,13 +533,19 @@ impl Env {
                     &self.targets.commanded_rate,
                 );
             }
-            self.walk(dynamic, dt);
             if dynamic {
+                self.walk(dynamic, dt);
                 self.place_people();
                 self.world.step();
             }
         }
         if !dynamic {
+            // The walk after the trajectory: the walkers keep clear of the arm where the
+            // period's end poses it, so its links are worked out once a period, not once a
+            // physics step.
+            for _ in 0..self.cfg.physics.substeps() {
+                self.walk(dynamic, dt);
+            }
             self.world.command(
                 &self.cfg.robot,
                 &self.targets.commanded,
@@ -551,7 +559,7 @@ impl Env {
     /// One physics step of every person's walk. With a crowd, each walker sees the others
     /// where they are (those before it in id order already moved) and the arm's links where
     /// they are at this step: the dynamic arm's bodies as of the last physics step, the
-    /// kinematic arm at the commanded angles it is about to be posed at.
+    /// kinematic arm at the angles it is posed at at the end of the period.
     fn walk(&mut self, dynamic: bool, dt: f32) {
         if !self.crowded() {
             self.walkers[0].advance(
