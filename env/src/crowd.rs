@@ -11,7 +11,7 @@
 use rapier3d::prelude::Vector;
 
 use crate::body::Body;
-use crate::footprint::post_clearance;
+use crate::footprint::{away_along, post_gap};
 
 /// The clearance (m) a person who watches the arm keeps from its links' capsules: the margin
 /// at which they turn away and step back. A person walking at the band's top speed covers
@@ -32,6 +32,9 @@ pub(crate) struct Crowd {
     /// The joint angles (their bits) the links were set at, when the caller said so
     /// ([`Crowd::note_links_at`]); empty otherwise.
     links_at: Vec<u32>,
+    /// Counts the times the links were set: a clearance measured from them holds while it
+    /// stands ([`Crowd::link_clearance`]).
+    links_set: u64,
 }
 
 /// One link capsule as [`Crowd::nearest_link`] reads it: its segment ends and radius, and its
@@ -44,6 +47,9 @@ struct Link {
     radius: f32,
     centre: [f32; 2],
     sphere: f32,
+    /// The segment's bounding box, lowest and highest corner.
+    low: Vector,
+    high: Vector,
 }
 
 /// What the squared-distance rejections below add to a bound (m): they compare squares where
@@ -118,6 +124,7 @@ impl Crowd {
     pub fn set_links(&mut self, links: impl IntoIterator<Item = (Vector, Vector, f32)>) {
         self.links.clear();
         self.links_at.clear();
+        self.links_set = self.links_set.wrapping_add(1);
         let mut bounds = [f32::INFINITY, f32::INFINITY, -f32::INFINITY, -f32::INFINITY];
         for (a, b, radius) in links {
             let m = (a + b) * 0.5;
@@ -134,6 +141,8 @@ impl Crowd {
                 radius,
                 centre: [m.x, m.y],
                 sphere,
+                low: a.min(b),
+                high: a.max(b),
             });
         }
         self.links_box = bounds;
@@ -143,6 +152,42 @@ impl Crowd {
     pub fn clear_links(&mut self) {
         self.links.clear();
         self.links_at.clear();
+        self.links_set = self.links_set.wrapping_add(1);
+    }
+
+    /// Which setting of the links is current: a clearance measured under another is stale.
+    pub fn links_set(&self) -> u64 {
+        self.links_set
+    }
+
+    /// A bound from below on the clearance (m) between the capsule of a person of `body`
+    /// standing at `p` and every link (infinite without links). A link's clearance changes no
+    /// faster than the person moves (the distance between a vertical axis and a segment), so
+    /// within this of `p`, less [`ARM_MARGIN`], [`Crowd::nearest_link`] finds nothing.
+    pub fn link_clearance(&self, p: [f32; 2], body: &Body) -> f32 {
+        if self.links.is_empty() {
+            return f32::INFINITY;
+        }
+        let [x0, y0, x1, y1] = self.links_box;
+        let (gx, gy) = (
+            (x0 - p[0]).max(p[0] - x1).max(0.0),
+            (y0 - p[1]).max(p[1] - y1).max(0.0),
+        );
+        let g = gx * gx + gy * gy;
+        if g > 0.0 {
+            // Outside the box round the links' spheres: no link is nearer than the box.
+            return g.sqrt() - body.radius - SLACK;
+        }
+        let (bottom, top) = body.axis_ends();
+        let (lo, hi) = (
+            Vector::new(p[0], p[1], bottom),
+            Vector::new(p[0], p[1], top),
+        );
+        self.links
+            .iter()
+            .map(|l| post_gap(l.a, l.b, l.radius + body.radius, lo, hi).0)
+            .fold(f32::INFINITY, f32::min)
+            - SLACK
     }
 
     /// Records that the links just set are the arm's at joint angles `q`.
@@ -184,33 +229,46 @@ impl Crowd {
             Vector::new(p[0], p[1], bottom),
             Vector::new(p[0], p[1], top),
         );
-        let mut best: Option<(f32, [f32; 2])> = None;
+        // The nearest so far: its clearance and the vector its direction comes from.
+        let mut best: Option<(f32, Vector)> = None;
         for l in &self.links {
-            // A bound from below, by the link's bounding sphere: the person's axis is vertical,
-            // so every point of it is as far from the sphere's centre as `p` is on the floor.
-            // Squared, and a hair conservative: a link it skips could not come nearer than the
-            // margin or the best so far.
+            // Bounds from below, by the link's bounding sphere (the person's axis is vertical,
+            // so every point of it is as far from the sphere's centre as `p` is on the floor)
+            // and by the gap between the boxes round the link's segment and the person's axis
+            // (a link above the head). Squared, and a hair conservative: a link they skip could
+            // not come nearer than the margin or the best so far.
             let beat = best.map_or(ARM_MARGIN, |(c, _)| c.min(ARM_MARGIN));
             let reach = beat + l.sphere + body.radius + SLACK;
             let (dx, dy) = (p[0] - l.centre[0], p[1] - l.centre[1]);
             if reach <= 0.0 || dx * dx + dy * dy >= reach * reach {
                 continue;
             }
-            let (clear, away) = post_clearance(l.a, l.b, l.radius + body.radius, lo, hi);
+            let gap = |lo: f32, hi: f32, s: f32, t: f32| (s - hi).max(lo - t).max(0.0);
+            let (gx, gy, gz) = (
+                gap(p[0], p[0], l.low.x, l.high.x),
+                gap(p[1], p[1], l.low.y, l.high.y),
+                gap(bottom, top, l.low.z, l.high.z),
+            );
+            let touch = beat + l.radius + body.radius + SLACK;
+            if touch <= 0.0 || gx * gx + gy * gy + gz * gz >= touch * touch {
+                continue;
+            }
+            let (clear, d) = post_gap(l.a, l.b, l.radius + body.radius, lo, hi);
             if clear >= ARM_MARGIN {
                 continue;
             }
             if best.is_none_or(|(c, _)| clear < c) {
-                best = Some((clear, away));
+                best = Some((clear, d));
             }
         }
-        best
+        best.map(|(clear, d)| (clear, away_along(d)))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::footprint::post_clearance;
 
     #[test]
     fn clearances_and_directions_of_people_and_links() {
@@ -299,6 +357,58 @@ mod tests {
         assert!(
             near_links > 2_000 && near_links < 18_000,
             "{near_links} near links"
+        );
+    }
+
+    #[test]
+    fn near_a_measured_link_clearance_no_link_is_within_the_margin() {
+        // Random links, a link clearance measured at a random point, random points round it:
+        // the measure never exceeds the exact nearest clearance, and wherever the clearing
+        // (less the margin) holds, nearest_link finds nothing.
+        use crate::footprint::Clearing;
+        use rand::{RngExt, SeedableRng, rngs::StdRng};
+        let mut rng = StdRng::seed_from_u64(12);
+        let mut u = move |lo: f32, hi: f32| rng.random_range(lo..hi);
+        let body = Body::default();
+        let (bottom, top) = body.axis_ends();
+        let (mut held, mut checked) = (0, 0);
+        for _ in 0..2_000 {
+            let links: Vec<(Vector, Vector, f32)> = (0..6)
+                .map(|_| {
+                    let a = Vector::new(u(-1.0, 1.0), u(-1.0, 1.0), u(0.0, 2.0));
+                    let b = a + Vector::new(u(-0.6, 0.6), u(-0.6, 0.6), u(-0.6, 0.6));
+                    (a, b, u(0.03, 0.08))
+                })
+                .collect();
+            let mut crowd = Crowd::default();
+            crowd.set_links(links.iter().copied());
+            let a = [u(-2.0, 2.0), u(-2.0, 2.0)];
+            let measured = crowd.link_clearance(a, &body);
+            let (lo, hi) = (
+                Vector::new(a[0], a[1], bottom),
+                Vector::new(a[0], a[1], top),
+            );
+            let exact = links
+                .iter()
+                .map(|&(s, e, r)| post_clearance(s, e, r + body.radius, lo, hi).0)
+                .fold(f32::INFINITY, f32::min);
+            assert!(
+                measured <= exact,
+                "measured {measured} > exact {exact} at {a:?}"
+            );
+            let seen = Clearing::at(a, measured - ARM_MARGIN);
+            for _ in 0..20 {
+                let p = [a[0] + u(-0.6, 0.6), a[1] + u(-0.6, 0.6)];
+                if seen.holds(p) {
+                    assert_eq!(crowd.nearest_link(p, &body), None, "at {p:?}");
+                    held += 1;
+                }
+                checked += 1;
+            }
+        }
+        assert!(
+            held > checked / 10 && held < checked,
+            "held at {held} of {checked}"
         );
     }
 }

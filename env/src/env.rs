@@ -697,15 +697,26 @@ impl Env {
         let (x, y) = (w.pose.x, w.pose.y);
         let (z0, z1) = b.axis_ends();
         let (hp, hq) = (Vector::new(x, y, z0), Vector::new(x, y, z1));
-        self.capsules
-            .iter()
-            .map(|c| {
-                let p = &poses[c.link];
-                segment_distance(p.transform_point(c.a), p.transform_point(c.b), hp, hq)
-                    - c.radius
-                    - b.radius
-            })
-            .fold(f32::INFINITY, f32::min)
+        let mut closest = f32::INFINITY;
+        for c in &self.capsules {
+            let p = &poses[c.link];
+            let (a, e) = (p.transform_point(c.a), p.transform_point(c.b));
+            // A capsule whose box is plainly farther from the person's axis than the nearest
+            // so far (by 0.1 mm, more than the squares' rounding) cannot lower the minimum.
+            let gap =
+                |lo: f32, hi: f32, s: f32, t: f32| (s.min(t) - hi).max(lo - s.max(t)).max(0.0);
+            let (gx, gy, gz) = (
+                gap(x, x, a.x, e.x),
+                gap(y, y, a.y, e.y),
+                gap(z0, z1, a.z, e.z),
+            );
+            let beat = closest + c.radius + b.radius + 1e-4;
+            if beat > 0.0 && gx * gx + gy * gy + gz * gz >= beat * beat {
+                continue;
+            }
+            closest = closest.min(segment_distance(a, e, hp, hq) - c.radius - b.radius);
+        }
+        closest
     }
 
     /// Fills `info.hit_person`: for each return labelled the person, the person whose capsule
@@ -721,6 +732,13 @@ impl Env {
                 let h = Vector::from(info.true_hits[i]);
                 let mut best = (f32::INFINITY, 0u16);
                 for (k, w) in self.walkers.iter().enumerate() {
+                    // Farther on the floor than the nearest so far (by 0.1 mm, more than the
+                    // squares' rounding): this person cannot be nearer.
+                    let (dx, dy) = (h.x - w.pose.x, h.y - w.pose.y);
+                    let beat = best.0 + w.body.radius + 1e-4;
+                    if beat > 0.0 && dx * dx + dy * dy >= beat * beat {
+                        continue;
+                    }
                     let (z0, z1) = w.body.axis_ends();
                     let (a, b) = (
                         Vector::new(w.pose.x, w.pose.y, z0),

@@ -133,13 +133,14 @@ impl Footprints {
     pub fn overlap(&self, p: [f32; 2]) -> Option<(f32, [f32; 2])> {
         // The first fixture of the least clearance below 0, as `nearest` finds it among all.
         let mut best: Option<(f32, [f32; 2])> = None;
-        let mut keep = |clear: f32, away: [f32; 2]| {
-            if clear < best.map_or(0.0, |(c, _)| c) {
-                best = Some((clear, away));
+        let below = |best: &Option<(f32, [f32; 2])>| best.map_or(0.0, |(c, _)| c);
+        let keep = |best: &mut Option<(f32, [f32; 2])>, clear: f32, away: [f32; 2]| {
+            if clear < below(best) {
+                *best = Some((clear, away));
             }
         };
         for &(n, offset) in &self.walls {
-            keep(n[0] * p[0] + n[1] * p[1] - offset, n);
+            keep(&mut best, n[0] * p[0] + n[1] * p[1] - offset, n);
         }
         let (bottom, top) = self.axis;
         let (lo, hi) = (
@@ -159,8 +160,11 @@ impl Footprints {
             if gx * gx + gy * gy + gz * gz >= clear_by * clear_by {
                 continue;
             }
-            let (clear, dir) = post_clearance(a, b, reach, lo, hi);
-            keep(clear, dir);
+            // The direction only for a post that is kept.
+            let (clear, d) = post_gap(a, b, reach, lo, hi);
+            if clear < below(&best) {
+                best = Some((clear, away_along(d)));
+            }
         }
         for &(c, [ux, uy], h) in &self.boxes {
             let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
@@ -175,11 +179,11 @@ impl Footprints {
             if ex > 0.0 || ey > 0.0 {
                 let (ox, oy) = (ex.max(0.0) * lx.signum(), ey.max(0.0) * ly.signum());
                 let d = ox.hypot(oy);
-                keep(d - self.radius, to_world(ox / d, oy / d));
+                keep(&mut best, d - self.radius, to_world(ox / d, oy / d));
             } else if ex > ey {
-                keep(ex - self.radius, to_world(lx.signum(), 0.0));
+                keep(&mut best, ex - self.radius, to_world(lx.signum(), 0.0));
             } else {
-                keep(ey - self.radius, to_world(0.0, ly.signum()));
+                keep(&mut best, ey - self.radius, to_world(0.0, ly.signum()));
             }
         }
         best
@@ -227,7 +231,8 @@ impl Footprints {
 /// it without a look: every fixture's clearance (a wall's signed distance, a post's segment
 /// distance, a box footprint's signed distance, each less a constant) changes no faster than
 /// the point moves, so within the clearance of the point measured, a person overlaps no
-/// fixture. A walker keeps one and measures anew once it has walked half of it.
+/// fixture. A walker keeps one and measures anew once it has walked half of it; it keeps
+/// another for the arm's links while they stand still ([`crate::crowd::Crowd`]).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Clearing {
     at: [f32; 2],
@@ -243,12 +248,16 @@ impl Clearing {
 
     /// The clearance of a person at `p` from `fixtures` (infinite without fixtures).
     pub fn measure(fixtures: &Footprints, p: [f32; 2]) -> Clearing {
-        Clearing {
-            at: p,
-            room: fixtures
-                .nearest(p)
-                .map_or(f32::INFINITY, |(clear, _)| clear),
-        }
+        let room = fixtures
+            .nearest(p)
+            .map_or(f32::INFINITY, |(clear, _)| clear);
+        Clearing::at(p, room)
+    }
+
+    /// A clearance `room` (m; at most the true one) of a person at `p` from shapes whose
+    /// clearances change no faster than the person moves.
+    pub fn at(p: [f32; 2], room: f32) -> Clearing {
+        Clearing { at: p, room }
     }
 
     /// Whether `p` lies within `share` of the clearance measured (less 0.1 mm for rounding):
@@ -276,16 +285,28 @@ pub(crate) fn post_clearance(
     lo: Vector,
     hi: Vector,
 ) -> (f32, [f32; 2]) {
+    let (clear, d) = post_gap(a, b, reach, lo, hi);
+    (clear, away_along(d))
+}
+
+/// [`post_clearance`]'s clearance, and the vector between the closest points from which
+/// [`away_along`] gives its direction: a caller that keeps only the nearest of several posts
+/// or links works out the one direction it keeps.
+pub(crate) fn post_gap(a: Vector, b: Vector, reach: f32, lo: Vector, hi: Vector) -> (f32, Vector) {
     let (on_post, on_person) = segment_closest(a, b, lo, hi);
     let d = on_person - on_post;
+    (d.length() - reach, d)
+}
+
+/// The unit floor direction of `d` (from a post's closest point to the person's).
+pub(crate) fn away_along(d: Vector) -> [f32; 2] {
     let away = d.x.hypot(d.y);
     // Straight above or below the person's axis: any direction leads away.
-    let dir = if away > 1e-6 {
+    if away > 1e-6 {
         [d.x / away, d.y / away]
     } else {
         [1.0, 0.0]
-    };
-    (d.length() - reach, dir)
+    }
 }
 
 #[cfg(test)]

@@ -116,6 +116,12 @@ const PUSH_SLACK: f32 = 0.005;
 /// How close (m) to the station counts as there, and to a crossing's target as arrived.
 const ARRIVED: f32 = 0.05;
 
+/// The sixteen ways a pinned person may slip (sine and cosine of `k · 2π / 16`), worked out
+/// once rather than at every slip.
+static SLIPS: std::sync::LazyLock<[(f32, f32); 16]> = std::sync::LazyLock::new(|| {
+    std::array::from_fn(|k| (k as f32 * std::f32::consts::TAU / 16.0).sin_cos())
+});
+
 /// The walk's state.
 #[derive(Clone, Debug)]
 pub(crate) struct Walker {
@@ -131,6 +137,10 @@ pub(crate) struct Walker {
     /// The fixtures' clearance where it was last measured: the walk's fixture checks near
     /// that point need no look (a look costs more than the rest of a step's walk).
     clearing: Clearing,
+    /// Likewise for the arm's links, less [`ARM_MARGIN`], and the setting of the links it
+    /// was measured under ([`Crowd::links_set`]): the kinematic arm's stand still for a
+    /// sensor period.
+    link_clearing: (u64, Clearing),
 }
 
 impl Walker {
@@ -195,6 +205,7 @@ impl Walker {
                 left: f32::INFINITY,
             },
             clearing: Clearing::UNKNOWN,
+            link_clearing: (0, Clearing::UNKNOWN),
         };
         match cfg.behaviour {
             Behaviour::Wander => {}
@@ -305,6 +316,15 @@ impl Walker {
         if !self.clearing.holds_within(at, 0.5) {
             self.clearing = Clearing::measure(fixtures, at);
         }
+        if let Some((crowd, _)) = crowd
+            && self.avoid_arm
+        {
+            let (set, seen) = self.link_clearing;
+            if set != crowd.links_set() || !seen.holds_within(at, 0.5) {
+                let room = crowd.link_clearance(at, &self.body) - ARM_MARGIN;
+                self.link_clearing = (crowd.links_set(), Clearing::at(at, room));
+            }
+        }
         let goal = match (self.plan, self.behaviour) {
             (Plan::Approach { .. } | Plan::Work { .. }, Behaviour::Operator { station, .. }) => {
                 Some((station, step.speed_mean))
@@ -409,13 +429,12 @@ impl Walker {
             reflect(away);
         }
         if self.avoid_arm {
-            if let Some((clear, away)) = crowd.nearest_link(n, &self.body)
+            if let Some((clear, away)) = self.nearest_link(crowd, n)
                 && clear < ARM_MARGIN
             {
                 reflect(away);
             }
-            if let Some((clear, [ax, ay])) =
-                crowd.nearest_link([self.pose.x, self.pose.y], &self.body)
+            if let Some((clear, [ax, ay])) = self.nearest_link(crowd, [self.pose.x, self.pose.y])
                 && clear < ARM_MARGIN
             {
                 let back = ((ARM_MARGIN - clear) / dt).min(retreat);
@@ -446,7 +465,6 @@ impl Walker {
         mut p: [f32; 2],
     ) -> [f32; 2] {
         let bounded = |q: [f32; 2]| room.project(fixtures.project_near(q, &self.clearing));
-        let room_of = |q: [f32; 2]| self.worst_overlap(crowd, me, q).map_or(1.0, |o| o.0);
         for _ in 0..8 {
             let (pushed, clear_there) = self.push_out(crowd, me, p);
             p = bounded(pushed);
@@ -462,11 +480,11 @@ impl Walker {
             // clearance (along the boundary, or around the end of a link).
             let push = -clear + 1e-5;
             let mut best = (clear, p);
-            for k in 0..16 {
-                let (sn, cs) = (k as f32 * std::f32::consts::TAU / 16.0).sin_cos();
+            for &(sn, cs) in SLIPS.iter() {
                 let q = bounded([p[0] + cs * push, p[1] + sn * push]);
-                let c = room_of(q);
-                if c > best.0 {
+                if let Some(c) = self.room_above(crowd, me, q, best.0)
+                    && c > best.0
+                {
                     best = (c, q);
                 }
             }
@@ -475,28 +493,52 @@ impl Walker {
         p
     }
 
-    /// The nearest other person or (for a person who watches the arm) link to overlapping a
-    /// person standing at `p`: the clearance (m) and the floor direction away from it.
-    fn worst_overlap(&self, crowd: &Crowd, me: usize, p: [f32; 2]) -> Option<(f32, [f32; 2])> {
+    /// [`Crowd::nearest_link`] for this person at `p`, answered `None` without a look where the
+    /// link clearance measured at the step's start says no link is within the margin (it is
+    /// measured anew whenever the links are set, so a stale one never answers).
+    fn nearest_link(&self, crowd: &Crowd, p: [f32; 2]) -> Option<(f32, [f32; 2])> {
+        let (set, seen) = self.link_clearing;
+        if set == crowd.links_set() && seen.holds(p) {
+            None
+        } else {
+            crowd.nearest_link(p, &self.body)
+        }
+    }
+
+    /// The room a person standing at `p` has: the clearance to the nearest other person or
+    /// (for a person who watches the arm) link within the margin, 1 m when there is none.
+    /// `None` when it is certainly at most `floor`: the nearest person already leaves no more,
+    /// and the links (the dearer test) are not looked at.
+    fn room_above(&self, crowd: &Crowd, me: usize, p: [f32; 2], floor: f32) -> Option<f32> {
         let person = crowd.nearest_person(me, p, self.body.radius);
+        if person.is_some_and(|(c, _)| c <= floor) {
+            return None;
+        }
         let link = if self.avoid_arm {
             crowd.nearest_link(p, &self.body)
         } else {
             None
         };
-        match (person, link) {
-            (Some(a), Some(b)) => Some(if a.0 < b.0 { a } else { b }),
-            (a, b) => a.or(b),
-        }
+        Some(match (person, link) {
+            (Some(a), Some(b)) => {
+                if a.0 < b.0 {
+                    a.0
+                } else {
+                    b.0
+                }
+            }
+            (a, b) => a.or(b).map_or(1.0, |o| o.0),
+        })
     }
 
-    /// [`Walker::worst_overlap`] when it is an overlap (clearance below 0), else `None`: the
-    /// same figures, without the exact clearance of whatever is clear (the common case, asked
-    /// at least twice a step).
+    /// The other person or (for a person who watches the arm) link that a person standing at
+    /// `p` overlaps most: the clearance (m, below 0) and the floor direction away from it, a
+    /// link on a tie; `None` when they overlap nothing. Whatever is clear is passed over
+    /// without its exact clearance (the common case, asked at least twice a step).
     fn overlap(&self, crowd: &Crowd, me: usize, p: [f32; 2]) -> Option<(f32, [f32; 2])> {
         let person = crowd.overlapping_person(me, p, self.body.radius);
         let link = if self.avoid_arm {
-            crowd.nearest_link(p, &self.body).filter(|o| o.0 < 0.0)
+            self.nearest_link(crowd, p).filter(|o| o.0 < 0.0)
         } else {
             None
         };
