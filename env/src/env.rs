@@ -668,6 +668,9 @@ impl Env {
         self.obs.joint_velocities = self.world.joint_velocities();
         self.obs.time = self.info.time;
         self.obs.joints_time = self.info.time;
+        for w in &mut self.walkers {
+            w.resolve_heading();
+        }
         self.info.human = self.walkers[0].pose;
         self.info.robot = RobotState {
             joint_angles: self.obs.joint_angles,

@@ -141,6 +141,10 @@ pub(crate) struct Walker {
     /// was measured under ([`Crowd::links_set`]): the kinematic arm's stand still for a
     /// sensor period.
     link_clearing: (u64, Clearing),
+    /// The velocity whose direction `pose.heading` is, while not yet worked out: a walk to a
+    /// goal steers by positions, so its heading (an `atan2` a step) is worked out only when
+    /// read ([`Walker::resolve_heading`]).
+    heading_of: Option<(f32, f32)>,
 }
 
 impl Walker {
@@ -206,6 +210,7 @@ impl Walker {
             },
             clearing: Clearing::UNKNOWN,
             link_clearing: (0, Clearing::UNKNOWN),
+            heading_of: None,
         };
         match cfg.behaviour {
             Behaviour::Wander => {}
@@ -213,6 +218,13 @@ impl Walker {
             Behaviour::PasserBy { .. } => walker.cross(room, fixtures, rng),
         }
         walker
+    }
+
+    /// Brings `pose.heading` up to date: call before reading it.
+    pub fn resolve_heading(&mut self) {
+        if let Some((vx, vy)) = self.heading_of.take() {
+            self.pose.heading = vy.atan2(vx);
+        }
     }
 
     /// What the person is doing.
@@ -332,6 +344,10 @@ impl Walker {
             (Plan::Cross { target, speed, .. }, _) => Some((target, speed)),
             _ => None,
         };
+        if goal.is_none() {
+            // The random-turn walk turns from the heading.
+            self.resolve_heading();
+        }
         let [mut vx, mut vy] = match goal {
             None => {
                 let n1: f32 = StandardNormal.sample(rng);
@@ -381,8 +397,12 @@ impl Walker {
             let v = [vx, vy];
             [vx, vy] = self.keep_clear((crowd, me), [nx, ny], v, bounce, step.speed_max, dt);
         }
-        // At rest the heading is kept (atan2 of a zero vector would reset it).
-        let heading = if self.speed > 0.0 {
+        // At rest the heading is kept (atan2 of a zero vector would reset it). A walk to a
+        // goal leaves it to be worked out when read.
+        let heading = if self.speed > 0.0 && goal.is_some() {
+            self.heading_of = Some((vx, vy));
+            self.pose.heading
+        } else if self.speed > 0.0 {
             vy.atan2(vx)
         } else {
             self.pose.heading
