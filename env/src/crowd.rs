@@ -212,6 +212,35 @@ impl Crowd {
     /// overlap) and the unit floor direction away from it. `None` when no link is that close
     /// (every caller acts within the margin only), or without links.
     pub fn nearest_link(&self, p: [f32; 2], body: &Body) -> Option<(f32, [f32; 2])> {
+        self.nearest_link_above(p, body, f32::NEG_INFINITY)
+            .ok()
+            .flatten()
+            .map(|(clear, d)| (clear, away_along(d)))
+    }
+
+    /// [`Crowd::nearest_link`]'s clearance, or `Err` as soon as some link within the margin
+    /// leaves at most `floor` (a pinned person's slip asks whether it beats the best so far:
+    /// such a slip is out, and the other links need no look).
+    pub fn nearest_link_clearance_above(
+        &self,
+        p: [f32; 2],
+        body: &Body,
+        floor: f32,
+    ) -> Result<Option<f32>, ()> {
+        Ok(self
+            .nearest_link_above(p, body, floor)?
+            .map(|(clear, _)| clear))
+    }
+
+    /// The nearest link within the margin: its clearance and the vector between the closest
+    /// points; `Err` as soon as one within the margin leaves at most `floor`.
+    #[allow(clippy::result_unit_err)]
+    fn nearest_link_above(
+        &self,
+        p: [f32; 2],
+        body: &Body,
+        floor: f32,
+    ) -> Result<Option<(f32, Vector)>, ()> {
         // Beyond the margin from the rectangle round every link's bounding sphere: each
         // sphere's floor disc lies in it, so no link is within the margin (most queries of a
         // person away from the arm end here).
@@ -222,7 +251,7 @@ impl Crowd {
         );
         let out = ARM_MARGIN + body.radius + SLACK;
         if self.links.is_empty() || gx * gx + gy * gy >= out * out {
-            return None;
+            return Ok(None);
         }
         let (bottom, top) = body.axis_ends();
         let (lo, hi) = (
@@ -257,11 +286,14 @@ impl Crowd {
             if clear >= ARM_MARGIN {
                 continue;
             }
+            if clear <= floor {
+                return Err(());
+            }
             if best.is_none_or(|(c, _)| clear < c) {
                 best = Some((clear, d));
             }
         }
-        best.map(|(clear, d)| (clear, away_along(d)))
+        Ok(best)
     }
 }
 

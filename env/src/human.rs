@@ -527,27 +527,29 @@ impl Walker {
 
     /// The room a person standing at `p` has: the clearance to the nearest other person or
     /// (for a person who watches the arm) link within the margin, 1 m when there is none.
-    /// `None` when it is certainly at most `floor`: the nearest person already leaves no more,
-    /// and the links (the dearer test) are not looked at.
+    /// `None` when it is certainly at most `floor`: the nearest person already leaves no more
+    /// (and the links, the dearer test, are not looked at), or a link does.
     fn room_above(&self, crowd: &Crowd, me: usize, p: [f32; 2], floor: f32) -> Option<f32> {
         let person = crowd.nearest_person(me, p, self.body.radius);
         if person.is_some_and(|(c, _)| c <= floor) {
             return None;
         }
         let link = if self.avoid_arm {
-            crowd.nearest_link(p, &self.body)
+            crowd
+                .nearest_link_clearance_above(p, &self.body, floor)
+                .ok()?
         } else {
             None
         };
-        Some(match (person, link) {
+        Some(match (person.map(|o| o.0), link) {
             (Some(a), Some(b)) => {
-                if a.0 < b.0 {
-                    a.0
+                if a < b {
+                    a
                 } else {
-                    b.0
+                    b
                 }
             }
-            (a, b) => a.or(b).map_or(1.0, |o| o.0),
+            (a, b) => a.or(b).unwrap_or(1.0),
         })
     }
 
