@@ -582,8 +582,9 @@ impl Env {
             if dynamic {
                 fill_links(&mut self.crowd, &self.capsules, &self.world.link_poses());
             } else if !self.crowd.links_are_at(&self.targets.commanded) {
-                // The kinematic arm stands at its goal for about half of the physics steps:
-                // its links are then where they were, and the kinematics are not redone.
+                // The kinematic arm holds the period's end angles for the whole walk of a
+                // period (and for whole periods while it waits at a goal): its links are
+                // worked out once for them.
                 let q = self.targets.commanded;
                 fill_links(&mut self.crowd, &self.capsules, &link_poses_at(&q));
                 self.crowd.note_links_at(&q);
