@@ -126,8 +126,9 @@ pub struct Env {
     footprints: Vec<Footprints>,
     /// Per person, their walk law at `physics.dt`.
     walk_steps: Vec<WalkStep>,
-    /// The people and the arm's links as the walkers see them, rebuilt every physics step
-    /// when there is more than one person or someone watches the arm.
+    /// The people and the arm's links as the walkers see them, brought up to date every
+    /// physics step when there is more than one person or someone watches the arm (the links
+    /// of a kinematic arm that has not moved are kept).
     crowd: Crowd,
     /// Whether some person keeps clear of the arm (the crowd then carries its links).
     watch_arm: bool,
@@ -178,8 +179,7 @@ fn build_world(
 
 /// The crowd's links: the arm's capsules at `poses`, world frame.
 fn fill_links(crowd: &mut Crowd, capsules: &[LinkCapsule], poses: &[Pose]) {
-    crowd.links.clear();
-    crowd.links.extend(capsules.iter().map(|c| {
+    crowd.set_links(capsules.iter().map(|c| {
         let p = &poses[c.link];
         (p.transform_point(c.a), p.transform_point(c.b), c.radius)
     }));
@@ -345,7 +345,7 @@ impl Env {
     /// people placed before them and, for a person who watches the arm, of the arm at `q0`.
     fn start_people(&mut self, q0: &[f32; NUM_JOINTS]) {
         self.crowd.people.clear();
-        self.crowd.links.clear();
+        self.crowd.clear_links();
         if self.watch_arm {
             fill_links(
                 &mut self.crowd,
@@ -526,9 +526,11 @@ impl Env {
     }
 
     /// One sensor period of targets, walk and physics. Dynamic arm: a rapier step every `dt`
-    /// with the servos on the commanded trajectory. Kinematic arm: the trajectory and the walk
-    /// advance every `dt` as in dynamic mode (the same draws), and one rapier step at the end
-    /// poses the links and the person where they are then: nothing in between is observed.
+    /// with the servos on the commanded trajectory. Kinematic arm: the trajectory and then the
+    /// walk advance every `dt` as in dynamic mode (the same draws: the two draw from streams
+    /// of their own), and one rapier step at the end poses the links and the person where they
+    /// are then: nothing in between is observed, and people who watch the arm keep clear of
+    /// the pose it takes there, the only one the world ever holds.
     pub(crate) fn advance_physics(&mut self) {
         let dt = self.cfg.physics.dt;
         let dynamic = self.cfg.robot.mode == ArmMode::Dynamic;
@@ -548,13 +550,19 @@ impl Env {
                     &self.targets.commanded_rate,
                 );
             }
-            self.walk(dynamic, dt);
             if dynamic {
+                self.walk(dynamic, dt);
                 self.place_people();
                 self.world.step();
             }
         }
         if !dynamic {
+            // The walk after the trajectory: the walkers keep clear of the arm where the
+            // period's end poses it, so its links are worked out once a period, not once a
+            // physics step.
+            for _ in 0..self.cfg.physics.substeps() {
+                self.walk(dynamic, dt);
+            }
             self.world.command(
                 &self.cfg.robot,
                 &self.targets.commanded,
@@ -568,7 +576,7 @@ impl Env {
     /// One physics step of every person's walk. With a crowd, each walker sees the others
     /// where they are (those before it in id order already moved) and the arm's links where
     /// they are at this step: the dynamic arm's bodies as of the last physics step, the
-    /// kinematic arm at the commanded angles it is about to be posed at.
+    /// kinematic arm at the angles it is posed at at the end of the period.
     fn walk(&mut self, dynamic: bool, dt: f32) {
         if !self.crowded() {
             self.walkers[0].advance(
@@ -587,14 +595,17 @@ impl Env {
                 .iter()
                 .map(|w| ([w.pose.x, w.pose.y], w.body.radius)),
         );
-        self.crowd.links.clear();
         if self.watch_arm {
-            let poses = if dynamic {
-                self.world.link_poses()
-            } else {
-                link_poses_at(&self.model, &self.targets.commanded)
-            };
-            fill_links(&mut self.crowd, &self.capsules, &poses);
+            if dynamic {
+                fill_links(&mut self.crowd, &self.capsules, &self.world.link_poses());
+            } else if !self.crowd.links_are_at(&self.targets.commanded) {
+                // The kinematic arm holds the period's end angles for the whole walk of a
+                // period (and for whole periods while it waits at a goal): its links are
+                // worked out once for them.
+                let q = self.targets.commanded;
+                fill_links(&mut self.crowd, &self.capsules, &link_poses_at(&self.model, &q));
+                self.crowd.note_links_at(&q);
+            }
         }
         for (k, w) in self.walkers.iter_mut().enumerate() {
             w.advance(
@@ -675,6 +686,9 @@ impl Env {
         self.obs.joint_velocities = self.world.joint_velocities();
         self.obs.time = self.info.time;
         self.obs.joints_time = self.info.time;
+        for w in &mut self.walkers {
+            w.resolve_heading();
+        }
         self.info.human = self.walkers[0].pose;
         self.info.robot = RobotState {
             joint_angles: self.obs.joint_angles,
@@ -704,15 +718,26 @@ impl Env {
         let (x, y) = (w.pose.x, w.pose.y);
         let (z0, z1) = b.axis_ends();
         let (hp, hq) = (Vector::new(x, y, z0), Vector::new(x, y, z1));
-        self.capsules
-            .iter()
-            .map(|c| {
-                let p = &poses[c.link];
-                segment_distance(p.transform_point(c.a), p.transform_point(c.b), hp, hq)
-                    - c.radius
-                    - b.radius
-            })
-            .fold(f32::INFINITY, f32::min)
+        let mut closest = f32::INFINITY;
+        for c in &self.capsules {
+            let p = &poses[c.link];
+            let (a, e) = (p.transform_point(c.a), p.transform_point(c.b));
+            // A capsule whose box is plainly farther from the person's axis than the nearest
+            // so far (by 0.1 mm, more than the squares' rounding) cannot lower the minimum.
+            let gap =
+                |lo: f32, hi: f32, s: f32, t: f32| (s.min(t) - hi).max(lo - s.max(t)).max(0.0);
+            let (gx, gy, gz) = (
+                gap(x, x, a.x, e.x),
+                gap(y, y, a.y, e.y),
+                gap(z0, z1, a.z, e.z),
+            );
+            let beat = closest + c.radius + b.radius + 1e-4;
+            if beat > 0.0 && gx * gx + gy * gy + gz * gz >= beat * beat {
+                continue;
+            }
+            closest = closest.min(segment_distance(a, e, hp, hq) - c.radius - b.radius);
+        }
+        closest
     }
 
     /// Fills `info.hit_person`: for each return labelled the person, the person whose capsule
@@ -728,6 +753,13 @@ impl Env {
                 let h = Vector::from(info.true_hits[i]);
                 let mut best = (f32::INFINITY, 0u16);
                 for (k, w) in self.walkers.iter().enumerate() {
+                    // Farther on the floor than the nearest so far (by 0.1 mm, more than the
+                    // squares' rounding): this person cannot be nearer.
+                    let (dx, dy) = (h.x - w.pose.x, h.y - w.pose.y);
+                    let beat = best.0 + w.body.radius + 1e-4;
+                    if beat > 0.0 && dx * dx + dy * dy >= beat * beat {
+                        continue;
+                    }
                     let (z0, z1) = w.body.axis_ends();
                     let (a, b) = (
                         Vector::new(w.pose.x, w.pose.y, z0),

@@ -15,7 +15,7 @@ use crate::behaviour::{Activity, Behaviour};
 use crate::body::Body;
 use crate::crowd::{ARM_MARGIN, Crowd};
 use crate::error::ConfigError;
-use crate::footprint::Footprints;
+use crate::footprint::{Clearing, Footprints};
 use crate::population::ADULTS;
 use crate::robot::uniform;
 use crate::room::Room;
@@ -116,6 +116,12 @@ const PUSH_SLACK: f32 = 0.005;
 /// How close (m) to the station counts as there, and to a crossing's target as arrived.
 const ARRIVED: f32 = 0.05;
 
+/// The sixteen ways a pinned person may slip (sine and cosine of `k · 2π / 16`), worked out
+/// once rather than at every slip.
+static SLIPS: std::sync::LazyLock<[(f32, f32); 16]> = std::sync::LazyLock::new(|| {
+    std::array::from_fn(|k| (k as f32 * std::f32::consts::TAU / 16.0).sin_cos())
+});
+
 /// The walk's state.
 #[derive(Clone, Debug)]
 pub(crate) struct Walker {
@@ -128,6 +134,17 @@ pub(crate) struct Walker {
     behaviour: Behaviour,
     avoid_arm: bool,
     plan: Plan,
+    /// The fixtures' clearance where it was last measured: the walk's fixture checks near
+    /// that point need no look (a look costs more than the rest of a step's walk).
+    clearing: Clearing,
+    /// Likewise for the arm's links, less [`ARM_MARGIN`], and the setting of the links it
+    /// was measured under ([`Crowd::links_set`]): the kinematic arm's stand still for a
+    /// sensor period.
+    link_clearing: (u64, Clearing),
+    /// The velocity whose direction `pose.heading` is, while not yet worked out: a walk to a
+    /// goal steers by positions, so its heading (an `atan2` a step) is worked out only when
+    /// read ([`Walker::resolve_heading`]).
+    heading_of: Option<(f32, f32)>,
 }
 
 impl Walker {
@@ -149,9 +166,7 @@ impl Walker {
         let legal = |p: [f32; 2]| {
             room.contains(p)
                 && fixtures.contains(p)
-                && crowd
-                    .nearest_person(me, p, body.radius)
-                    .is_none_or(|(c, _)| c >= 0.0)
+                && crowd.overlapping_person(me, p, body.radius).is_none()
                 && (!cfg.avoid_arm
                     || crowd
                         .nearest_link(p, &body)
@@ -193,6 +208,9 @@ impl Walker {
             plan: Plan::Wander {
                 left: f32::INFINITY,
             },
+            clearing: Clearing::UNKNOWN,
+            link_clearing: (0, Clearing::UNKNOWN),
+            heading_of: None,
         };
         match cfg.behaviour {
             Behaviour::Wander => {}
@@ -200,6 +218,13 @@ impl Walker {
             Behaviour::PasserBy { .. } => walker.cross(room, fixtures, rng),
         }
         walker
+    }
+
+    /// Brings `pose.heading` up to date: call before reading it.
+    pub fn resolve_heading(&mut self) {
+        if let Some((vx, vy)) = self.heading_of.take() {
+            self.pose.heading = vy.atan2(vx);
+        }
     }
 
     /// What the person is doing.
@@ -254,7 +279,7 @@ impl Walker {
                 }
             }
             (Plan::Approach { blocked }, Behaviour::Operator { station, dwell, .. }) => {
-                if distance(at, station) < ARRIVED {
+                if arrived(at, station) {
                     self.plan = Plan::Work {
                         left: uniform(rng, dwell[0], dwell[1]),
                     };
@@ -275,7 +300,7 @@ impl Walker {
                     target, blocked, ..
                 },
                 _,
-            ) if distance(at, *target) < ARRIVED || *blocked > GIVE_UP => {
+            ) if arrived(at, *target) || *blocked > GIVE_UP => {
                 self.cross(room, fixtures, rng);
             }
             _ => {}
@@ -298,6 +323,20 @@ impl Walker {
     ) {
         self.plan_step(room, fixtures, dt, rng);
         let at = [self.pose.x, self.pose.y];
+        // Measured anew once half of it has been walked: a step (a few millimetres, or a push
+        // out of someone) rarely leaves the other half.
+        if !self.clearing.holds_within(at, 0.5) {
+            self.clearing = Clearing::measure(fixtures, at);
+        }
+        if let Some((crowd, _)) = crowd
+            && self.avoid_arm
+        {
+            let (set, seen) = self.link_clearing;
+            if set != crowd.links_set() || !seen.holds_within(at, 0.5) {
+                let room = crowd.link_clearance(at, &self.body) - ARM_MARGIN;
+                self.link_clearing = (crowd.links_set(), Clearing::at(at, room));
+            }
+        }
         let goal = match (self.plan, self.behaviour) {
             (Plan::Approach { .. } | Plan::Work { .. }, Behaviour::Operator { station, .. }) => {
                 Some((station, step.speed_mean))
@@ -305,6 +344,10 @@ impl Walker {
             (Plan::Cross { target, speed, .. }, _) => Some((target, speed)),
             _ => None,
         };
+        if goal.is_none() {
+            // The random-turn walk turns from the heading.
+            self.resolve_heading();
+        }
         let [mut vx, mut vy] = match goal {
             None => {
                 let n1: f32 = StandardNormal.sample(rng);
@@ -328,7 +371,13 @@ impl Walker {
         if ny.abs() > h && ny * vy > 0.0 {
             vy = -vy;
         }
-        let r = nx.hypot(ny);
+        // Plainly outside the keep-out disc (by more than the squares' rounding): no root.
+        let near = room.keep_out + 1e-4;
+        let r = if nx * nx + ny * ny >= near * near {
+            room.keep_out
+        } else {
+            nx.hypot(ny)
+        };
         if r < room.keep_out && r > 0.0 {
             let (ux, uy) = (nx / r, ny / r);
             let vr = vx * ux + vy * uy;
@@ -337,9 +386,7 @@ impl Walker {
                 vy -= bounce * vr * uy;
             }
         }
-        if let Some((clear, [ax, ay])) = fixtures.nearest([nx, ny])
-            && clear < 0.0
-        {
+        if let Some((_, [ax, ay])) = fixtures.overlap_near([nx, ny], &self.clearing) {
             let va = vx * ax + vy * ay;
             if va < 0.0 {
                 vx -= bounce * va * ax;
@@ -350,8 +397,12 @@ impl Walker {
             let v = [vx, vy];
             [vx, vy] = self.keep_clear((crowd, me), [nx, ny], v, bounce, step.speed_max, dt);
         }
-        // At rest the heading is kept (atan2 of a zero vector would reset it).
-        let heading = if self.speed > 0.0 {
+        // At rest the heading is kept (atan2 of a zero vector would reset it). A walk to a
+        // goal leaves it to be worked out when read.
+        let heading = if self.speed > 0.0 && goal.is_some() {
+            self.heading_of = Some((vx, vy));
+            self.pose.heading
+        } else if self.speed > 0.0 {
             vy.atan2(vx)
         } else {
             self.pose.heading
@@ -360,7 +411,7 @@ impl Walker {
         // A reflected step can still graze a boundary (corner of square and disc, a fixture
         // beside a wall): project back.
         let [x, y] = match crowd {
-            None => room.project(fixtures.project(next)),
+            None => room.project(fixtures.project_near(next, &self.clearing)),
             Some((crowd, me)) => self.settle(crowd, me, room, fixtures, next),
         };
         self.count_blocked(intended, [x - at[0], y - at[1]], dt);
@@ -394,19 +445,16 @@ impl Walker {
                 vy -= bounce * va * ay;
             }
         };
-        if let Some((clear, away)) = crowd.nearest_person(me, n, self.body.radius)
-            && clear < 0.0
-        {
+        if let Some((_, away)) = crowd.overlapping_person(me, n, self.body.radius) {
             reflect(away);
         }
         if self.avoid_arm {
-            if let Some((clear, away)) = crowd.nearest_link(n, &self.body)
+            if let Some((clear, away)) = self.nearest_link(crowd, n)
                 && clear < ARM_MARGIN
             {
                 reflect(away);
             }
-            if let Some((clear, [ax, ay])) =
-                crowd.nearest_link([self.pose.x, self.pose.y], &self.body)
+            if let Some((clear, [ax, ay])) = self.nearest_link(crowd, [self.pose.x, self.pose.y])
                 && clear < ARM_MARGIN
             {
                 let back = ((ARM_MARGIN - clear) / dt).min(retreat);
@@ -436,23 +484,27 @@ impl Walker {
         fixtures: &Footprints,
         mut p: [f32; 2],
     ) -> [f32; 2] {
-        let bounded = |q: [f32; 2]| room.project(fixtures.project(q));
-        let room_of = |q: [f32; 2]| self.worst_overlap(crowd, me, q).map_or(1.0, |o| o.0);
+        let bounded = |q: [f32; 2]| room.project(fixtures.project_near(q, &self.clearing));
         for _ in 0..8 {
-            p = bounded(self.push_out(crowd, me, p));
-            let clear = room_of(p);
-            if clear >= 0.0 {
+            let (pushed, clear_there) = self.push_out(crowd, me, p);
+            p = bounded(pushed);
+            // Where the push found no overlap and the bounds moved nothing, it need not be
+            // asked again (the usual step: nothing in the way).
+            if clear_there && p.map(f32::to_bits) == pushed.map(f32::to_bits) {
                 break;
             }
+            let Some((clear, _)) = self.overlap(crowd, me, p) else {
+                break;
+            };
             // Pinned: of sixteen slips as long as the overlap, the one that leaves the most
             // clearance (along the boundary, or around the end of a link).
             let push = -clear + 1e-5;
             let mut best = (clear, p);
-            for k in 0..16 {
-                let (sn, cs) = (k as f32 * std::f32::consts::TAU / 16.0).sin_cos();
+            for &(sn, cs) in SLIPS.iter() {
                 let q = bounded([p[0] + cs * push, p[1] + sn * push]);
-                let c = room_of(q);
-                if c > best.0 {
+                if let Some(c) = self.room_above(crowd, me, q, best.0)
+                    && c > best.0
+                {
                     best = (c, q);
                 }
             }
@@ -461,12 +513,54 @@ impl Walker {
         p
     }
 
-    /// The nearest other person or (for a person who watches the arm) link to overlapping a
-    /// person standing at `p`: the clearance (m) and the floor direction away from it.
-    fn worst_overlap(&self, crowd: &Crowd, me: usize, p: [f32; 2]) -> Option<(f32, [f32; 2])> {
-        let person = crowd.nearest_person(me, p, self.body.radius);
-        let link = if self.avoid_arm {
+    /// [`Crowd::nearest_link`] for this person at `p`, answered `None` without a look where the
+    /// link clearance measured at the step's start says no link is within the margin (it is
+    /// measured anew whenever the links are set, so a stale one never answers).
+    fn nearest_link(&self, crowd: &Crowd, p: [f32; 2]) -> Option<(f32, [f32; 2])> {
+        let (set, seen) = self.link_clearing;
+        if set == crowd.links_set() && seen.holds(p) {
+            None
+        } else {
             crowd.nearest_link(p, &self.body)
+        }
+    }
+
+    /// The room a person standing at `p` has: the clearance to the nearest other person or
+    /// (for a person who watches the arm) link within the margin, 1 m when there is none.
+    /// `None` when it is certainly at most `floor`: the nearest person already leaves no more
+    /// (and the links, the dearer test, are not looked at), or a link does.
+    fn room_above(&self, crowd: &Crowd, me: usize, p: [f32; 2], floor: f32) -> Option<f32> {
+        let person = crowd.nearest_person(me, p, self.body.radius);
+        if person.is_some_and(|(c, _)| c <= floor) {
+            return None;
+        }
+        let link = if self.avoid_arm {
+            crowd
+                .nearest_link_clearance_above(p, &self.body, floor)
+                .ok()?
+        } else {
+            None
+        };
+        Some(match (person.map(|o| o.0), link) {
+            (Some(a), Some(b)) => {
+                if a < b {
+                    a
+                } else {
+                    b
+                }
+            }
+            (a, b) => a.or(b).unwrap_or(1.0),
+        })
+    }
+
+    /// The other person or (for a person who watches the arm) link that a person standing at
+    /// `p` overlaps most: the clearance (m, below 0) and the floor direction away from it, a
+    /// link on a tie; `None` when they overlap nothing. Whatever is clear is passed over
+    /// without its exact clearance (the common case, asked at least twice a step).
+    fn overlap(&self, crowd: &Crowd, me: usize, p: [f32; 2]) -> Option<(f32, [f32; 2])> {
+        let person = crowd.overlapping_person(me, p, self.body.radius);
+        let link = if self.avoid_arm {
+            self.nearest_link(crowd, p).filter(|o| o.0 < 0.0)
         } else {
             None
         };
@@ -477,20 +571,21 @@ impl Walker {
     }
 
     /// `p` moved out of the other people and (for a person who watches the arm) the links it
-    /// overlaps, along the way out of each, a few times over.
-    fn push_out(&self, crowd: &Crowd, me: usize, mut p: [f32; 2]) -> [f32; 2] {
+    /// overlaps, along the way out of each, a few times over; and whether the point returned
+    /// is known to overlap nothing.
+    fn push_out(&self, crowd: &Crowd, me: usize, mut p: [f32; 2]) -> ([f32; 2], bool) {
         for _ in 0..4 {
-            match self.worst_overlap(crowd, me, p) {
-                Some((clear, away)) if clear < 0.0 => {
+            match self.overlap(crowd, me, p) {
+                Some((clear, away)) => {
                     // Out to a few millimetres' clearance: what a link moves in one physics
                     // step, so that the next step's overlap is the arm's motion less this.
                     let push = -clear + PUSH_SLACK;
                     p = [p[0] + away[0] * push, p[1] + away[1] * push];
                 }
-                _ => break,
+                None => return (p, true),
             }
         }
-        p
+        (p, false)
     }
 
     /// A straight walk's give-up clock: it runs while the step made less than a quarter of the
@@ -522,6 +617,14 @@ fn toward(at: [f32; 2], to: [f32; 2], speed: f32, dt: f32) -> [f32; 2] {
 
 fn distance(a: [f32; 2], b: [f32; 2]) -> f32 {
     (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// `distance(a, b) < ARRIVED`, without the root when plainly not (by more than the squares'
+/// rounding): asked every physics step of a walk to a goal.
+fn arrived(a: [f32; 2], b: [f32; 2]) -> bool {
+    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+    let far = ARRIVED + 1e-4;
+    dx * dx + dy * dy < far * far && distance(a, b) < ARRIVED
 }
 
 /// The side of the room's square nearest to `p`: 0 +x, 1 +y, 2 -x, 3 -y.
