@@ -59,7 +59,7 @@ fn three_people_crossing_are_tracked_as_three() {
     }
     let s = mot.summary();
     let mean_gospa = gospa_sum / f64::from(frames);
-    // Measured on this seed: MOTA 0.750, GOSPA 0.619 m, MOTP 0.207 m, up to 4 tracks at once. A
+    // Measured on this seed: MOTA 0.710, GOSPA 0.641 m, MOTP 0.205 m, up to 4 tracks at once. A
     // candidate stage that merged everyone, or a tracker that let clutter through, falls far
     // below: one track for three people holds MOTA under 0.4.
     assert!(s.mota > 0.6, "MOTA {}", s.mota);
