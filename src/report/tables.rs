@@ -69,6 +69,11 @@ pub const TABLES: &[Table] = &[
         render: safety_seed1,
     },
     Table {
+        name: "robots",
+        about: "the paper's experiment on each shipped robot: the UR10 and the UR5e",
+        render: robots,
+    },
+    Table {
         name: "safety_seed2",
         about: "the safety closed loop, seed 2, twin and --oracle-labels",
         render: safety_seed2,
@@ -108,6 +113,7 @@ pub const TABLES: &[Table] = &[
 const PAPER: &str = "paper_report.json";
 const PAPER_LABELS: &str = "paper_report_oracle_labels.json";
 const PAPER_DYNAMIC: &str = "paper_report_dynamic.json";
+const PAPER_UR5E: &str = "paper_report_ur5e.json";
 const SAFETY: [&str; 2] = ["safety_report.json", "safety_report_seed2.json"];
 const SAFETY_LABELS: [&str; 2] = [
     "safety_report_oracle_labels.json",
@@ -345,6 +351,41 @@ fn paper_trackers(s: &Sources) -> Result<String, ReportError> {
         String::new(),
     ]);
     md.finish(&[p, o])
+}
+
+fn robots(s: &Sources) -> Result<String, ReportError> {
+    let mut md = Md::new(&[
+        "robot",
+        "frames with a person return",
+        "twin: person precision / recall",
+        "detector",
+        "`pf`",
+        "`kf`",
+        "`ray_pf`",
+    ]);
+    let (ur10, ur5e) = (s.get(PAPER)?, s.get(PAPER_UR5E)?);
+    for (what, r) in [
+        ("UR10 (built in, `insideout paper`)", ur10),
+        (
+            "UR5e (`robot.model = \"ur5e\"`, `--config docs/paper_ur5e.toml`)",
+            ur5e,
+        ),
+    ] {
+        md.row([
+            what.into(),
+            pct(r.num("coverage")?),
+            format!(
+                "{} / {}",
+                m4(r.num("assoc_person_precision")?),
+                m4(r.num("assoc_person_recall")?)
+            ),
+            m4(r.num("nn_rmse")?),
+            m4(r.num("pf_rmse")?),
+            m4(r.num("kf_rmse")?),
+            m4(r.num("ray_pf_rmse")?),
+        ]);
+    }
+    md.finish(&[ur10, ur5e])
 }
 
 /// The detectors of the paper run by their JSON id, in table order, with what each is.
