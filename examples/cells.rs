@@ -1,6 +1,6 @@
-//! Everyone in a cell, tracked: the robot's twin classes the readings, the person candidates
-//! group its person returns (`insideout_learn::candidates`), and the multi-target tracker
-//! (`insideout_track::MultiTracker`) keeps one track a person. Scored against every person's
+//! Everyone in a cell, tracked ([`insideout::people::PeopleTracker`]): the robot's twin classes
+//! the readings, the person candidates group its person returns, and the multi-target tracker
+//! keeps one track a person. Scored against every person's
 //! truth with GOSPA (c = 1 m, p = 2, its three parts) and CLEAR MOT (a match within 1 m):
 //! over everyone in the cell, and in the region within `NEAR` of the base, whom the rings can
 //! reach (the truths and the tracks inside it).
@@ -28,9 +28,10 @@
 
 use insideout::env::prelude::*;
 use insideout::env::{ArmMode, Scene};
-use insideout::learn::{Candidate, CandidateConfig, candidates};
+use insideout::learn::CandidateConfig;
+use insideout::people::PeopleTracker;
+use insideout::track::MultiConfig;
 use insideout::track::metrics::{ClearMot, gospa};
-use insideout::track::{MultiConfig, MultiTracker, PointMeasurement};
 
 /// A person within this horizontal distance of the base (m) is within the rings' reach: the
 /// arm reaches 1.3 m, a ranger 2 m beyond its link, but rarely both along the floor.
@@ -114,43 +115,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         cfg.episode.max_steps = steps as u32;
         scene.apply(&mut cfg)?;
         let dt = f64::from(cfg.physics.sensor_period);
-        let twin = Twin::of_env(&cfg, &TwinConfig::default())?;
-        let cand_cfg = CandidateConfig::default();
+        let mut people = PeopleTracker::new(
+            &cfg,
+            &TwinConfig::default(),
+            CandidateConfig::default(),
+            MultiConfig::default(),
+        )?;
         let mut env = Env::new(cfg)?;
-        let mut tracker = MultiTracker::new(MultiConfig::default())?;
-        let (mut assoc, mut hits, mut cands) =
-            (Association::default(), Vec::new(), Vec::<Candidate>::new());
         let mut step = Step::default();
         let (mut all, mut near) = (Score::new(), Score::new());
         let mut seen_candidates = 0usize;
         for e in 0..episodes {
             env.reset(Some(seed + e));
-            tracker.reset();
+            people.reset();
             // Ids across episodes must not collide in the scorer: offset each episode's.
             let base = e * 1000;
             while !env.is_done() {
                 env.step_into(&Action::Auto, &mut step)?;
-                twin.associate(&step.observation, &mut assoc)?;
-                candidates(
-                    &step.observation,
-                    &assoc.labels,
-                    &cand_cfg,
-                    &mut hits,
-                    &mut cands,
-                );
-                seen_candidates += cands.len();
-                let z: Vec<PointMeasurement> = cands
-                    .iter()
-                    .map(|c| PointMeasurement {
-                        position: c.position,
-                        sigma: c.sigma,
-                    })
-                    .collect();
-                let tracks: Vec<(u64, [f64; 2])> = tracker
-                    .step(dt as f32, &z)?
+                let tracks: Vec<(u64, [f64; 2])> = people
+                    .step(&step.observation, dt as f32)?
                     .iter()
                     .map(|t| (t.id, t.position.map(f64::from)))
                     .collect();
+                seen_candidates += people.candidates().len();
                 let truth: Vec<(u64, [f64; 2])> = step
                     .info
                     .people

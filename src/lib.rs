@@ -32,7 +32,7 @@
 //!    protective separation distance ([`track::ssm`]).
 //!
 //! This facade wires them: [`paper`] runs the paper's experiment end to end (simulate, train,
-//! track, score, draw), [`safety`] closes the loop from the tracks to the arm's speed and
+//! track, score, draw), [`people`] tracks everyone in a cell, [`safety`] closes the loop from the tracks to the arm's speed and
 //! scores it against the truth, [`study`] runs the pipeline over a grid of sensor layouts,
 //! [`report`] renders the docs' tables from the runs' JSON (each recording its
 //! [`provenance`]), and the `insideout` binary is the command line. Library errors are one
@@ -46,6 +46,7 @@ pub use insideout_track as track;
 mod config_file;
 mod error;
 pub mod paper;
+pub mod people;
 pub mod provenance;
 pub mod report;
 pub mod safety;

@@ -4,9 +4,10 @@
 
 use insideout::env::prelude::*;
 use insideout::env::{ArmMode, Scene};
-use insideout::learn::{CandidateConfig, candidates};
+use insideout::learn::CandidateConfig;
+use insideout::people::PeopleTracker;
+use insideout::track::MultiConfig;
 use insideout::track::metrics::{ClearMot, gospa};
-use insideout::track::{MultiConfig, MultiTracker, PointMeasurement};
 
 #[test]
 fn three_people_crossing_are_tracked_as_three() {
@@ -14,33 +15,22 @@ fn three_people_crossing_are_tracked_as_three() {
     cfg.robot.mode = ArmMode::Kinematic;
     cfg.episode.max_steps = 1000;
     Scene::SharedFloor.apply(&mut cfg).unwrap();
-    let twin = Twin::of_env(&cfg, &TwinConfig::default()).unwrap();
+    let mut people = PeopleTracker::new(
+        &cfg,
+        &TwinConfig::default(),
+        CandidateConfig::default(),
+        MultiConfig::default(),
+    )
+    .unwrap();
     let mut env = Env::new(cfg).unwrap();
-    let mut tracker = MultiTracker::new(MultiConfig::default()).unwrap();
-    let (mut assoc, mut hits, mut cands) = (Association::default(), Vec::new(), Vec::new());
     let mut mot = ClearMot::new(1.0).unwrap();
     let (mut gospa_sum, mut frames, mut most_tracks) = (0.0, 0, 0);
     let mut step = Step::default();
     env.reset(Some(7100));
     while !env.is_done() {
         env.step_into(&Action::Auto, &mut step).unwrap();
-        twin.associate(&step.observation, &mut assoc).unwrap();
-        candidates(
-            &step.observation,
-            &assoc.labels,
-            &CandidateConfig::default(),
-            &mut hits,
-            &mut cands,
-        );
-        let z: Vec<PointMeasurement> = cands
-            .iter()
-            .map(|c| PointMeasurement {
-                position: c.position,
-                sigma: c.sigma,
-            })
-            .collect();
-        let tracks: Vec<(u64, [f64; 2])> = tracker
-            .step(0.03, &z)
+        let tracks: Vec<(u64, [f64; 2])> = people
+            .step(&step.observation, 0.03)
             .unwrap()
             .iter()
             .map(|t| (t.id, t.position.map(f64::from)))

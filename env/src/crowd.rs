@@ -338,6 +338,21 @@ mod tests {
         assert!(crowd.nearest_link([1.0, 0.69], &body).is_none());
     }
 
+    /// Six link-like capsules (up to 0.6 m a side, radius 3–8 cm) starting within `spread`
+    /// of the origin, up to 2 m high.
+    fn random_links(
+        u: &mut impl FnMut(f32, f32) -> f32,
+        spread: f32,
+    ) -> Vec<(Vector, Vector, f32)> {
+        (0..6)
+            .map(|_| {
+                let a = Vector::new(u(-spread, spread), u(-spread, spread), u(0.0, 2.0));
+                let b = a + Vector::new(u(-0.6, 0.6), u(-0.6, 0.6), u(-0.6, 0.6));
+                (a, b, u(0.03, 0.08))
+            })
+            .collect()
+    }
+
     #[test]
     fn the_quick_queries_answer_as_the_exhaustive_ones() {
         // Random people and links round a random point: `overlapping_person` must give what
@@ -353,13 +368,7 @@ mod tests {
             let people: Vec<([f32; 2], f32)> = (0..3)
                 .map(|_| ([u(-0.8, 0.8), u(-0.8, 0.8)], u(0.1, 0.3)))
                 .collect();
-            let links: Vec<(Vector, Vector, f32)> = (0..6)
-                .map(|_| {
-                    let a = Vector::new(u(-1.5, 1.5), u(-1.5, 1.5), u(0.0, 2.0));
-                    let b = a + Vector::new(u(-0.6, 0.6), u(-0.6, 0.6), u(-0.6, 0.6));
-                    (a, b, u(0.03, 0.08))
-                })
-                .collect();
+            let links = random_links(&mut u, 1.5);
             let mut crowd = Crowd {
                 people,
                 ..Crowd::default()
@@ -405,13 +414,7 @@ mod tests {
         let (bottom, top) = body.axis_ends();
         let (mut held, mut checked) = (0, 0);
         for _ in 0..2_000 {
-            let links: Vec<(Vector, Vector, f32)> = (0..6)
-                .map(|_| {
-                    let a = Vector::new(u(-1.0, 1.0), u(-1.0, 1.0), u(0.0, 2.0));
-                    let b = a + Vector::new(u(-0.6, 0.6), u(-0.6, 0.6), u(-0.6, 0.6));
-                    (a, b, u(0.03, 0.08))
-                })
-                .collect();
+            let links = random_links(&mut u, 1.0);
             let mut crowd = Crowd::default();
             crowd.set_links(links.iter().copied());
             let a = [u(-2.0, 2.0), u(-2.0, 2.0)];

@@ -603,7 +603,11 @@ impl Env {
                 // period (and for whole periods while it waits at a goal): its links are
                 // worked out once for them.
                 let q = self.targets.commanded;
-                fill_links(&mut self.crowd, &self.capsules, &link_poses_at(&self.model, &q));
+                fill_links(
+                    &mut self.crowd,
+                    &self.capsules,
+                    &link_poses_at(&self.model, &q),
+                );
                 self.crowd.note_links_at(&q);
             }
         }

@@ -387,6 +387,27 @@ mod tests {
         assert!(f.contains([0.0, 1.5]));
     }
 
+    /// A random wall, post and turned box round the origin.
+    fn random_fixtures(u: &mut impl FnMut(f32, f32) -> f32) -> Vec<CellShape> {
+        let t = u(-3.1, 3.1);
+        vec![
+            CellShape::Plane {
+                normal: [t.cos(), t.sin(), 0.0],
+                offset: u(-2.0, -0.5),
+            },
+            CellShape::Capsule {
+                a: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.0, 0.5)],
+                b: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.5, 2.5)],
+                radius: u(0.05, 0.3),
+            },
+            CellShape::Box {
+                center: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.2, 1.0)],
+                half_extents: [u(0.1, 0.6), u(0.1, 0.6), u(0.1, 0.5)],
+                yaw: u(-1.5, 1.5),
+            },
+        ]
+    }
+
     #[test]
     fn overlap_is_nearest_when_it_overlaps() {
         // Random walls, posts and turned boxes: `overlap` must answer as `nearest` filtered to
@@ -397,23 +418,7 @@ mod tests {
         let body = Body::default();
         let mut overlaps = 0;
         for _ in 0..2_000 {
-            let t = u(-3.1, 3.1);
-            let shapes = vec![
-                CellShape::Plane {
-                    normal: [t.cos(), t.sin(), 0.0],
-                    offset: u(-2.0, -0.5),
-                },
-                CellShape::Capsule {
-                    a: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.0, 0.5)],
-                    b: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.5, 2.5)],
-                    radius: u(0.05, 0.3),
-                },
-                CellShape::Box {
-                    center: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.2, 1.0)],
-                    half_extents: [u(0.1, 0.6), u(0.1, 0.6), u(0.1, 0.5)],
-                    yaw: u(-1.5, 1.5),
-                },
-            ];
+            let shapes = random_fixtures(&mut u);
             let f = Footprints::new(&cell(shapes), &body);
             for _ in 0..20 {
                 let p = [u(-2.0, 2.0), u(-2.0, 2.0)];
@@ -436,23 +441,7 @@ mod tests {
         let body = Body::default();
         let (mut held, mut checked) = (0, 0);
         for _ in 0..2_000 {
-            let t = u(-3.1, 3.1);
-            let shapes = vec![
-                CellShape::Plane {
-                    normal: [t.cos(), t.sin(), 0.0],
-                    offset: u(-2.0, -0.5),
-                },
-                CellShape::Capsule {
-                    a: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.0, 0.5)],
-                    b: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.5, 2.5)],
-                    radius: u(0.05, 0.3),
-                },
-                CellShape::Box {
-                    center: [u(-1.5, 1.5), u(-1.5, 1.5), u(0.2, 1.0)],
-                    half_extents: [u(0.1, 0.6), u(0.1, 0.6), u(0.1, 0.5)],
-                    yaw: u(-1.5, 1.5),
-                },
-            ];
+            let shapes = random_fixtures(&mut u);
             let f = Footprints::new(&cell(shapes), &body);
             let a = [u(-2.0, 2.0), u(-2.0, 2.0)];
             let seen = Clearing::measure(&f, a);
