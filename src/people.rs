@@ -1,5 +1,5 @@
 //! Tracking everyone in a cell, one frame at a time: the robot's twin classes the readings,
-//! [`insideout_learn::candidates`] groups its person returns into one candidate a person, and
+//! [`insideout_learn::candidates()`] groups its person returns into one candidate a person, and
 //! [`insideout_track::MultiTracker`] keeps one track a person. What `examples/cells.rs` scores
 //! and `tests/cells.rs` guards; nothing here reads the simulator's truth.
 
