@@ -210,7 +210,13 @@ impl Cone {
             }
             let ca = self.axis.dot(u).clamp(-1.0, 1.0);
             let sa = (1.0 - ca * ca).max(0.0).sqrt();
-            let lo = ca * self.cos - sa * self.sin;
+            // α > π − half: the cone holds −u itself (cos(α + half) would turn back up past
+            // π, and a face straight ahead at nearly the full range would be culled).
+            let lo = if ca <= -self.cos {
+                -1.0
+            } else {
+                ca * self.cos - sa * self.sin
+            };
             // α < half: the cone holds u itself.
             let hi = if ca >= self.cos {
                 1.0
@@ -356,6 +362,28 @@ mod tests {
             }
         }
         assert!(kept > 60 && dropped > 60, "kept {kept}, dropped {dropped}");
+        // A cone straight at a face 1.99 m away, range 2 m: its axis ray hits (the cull once
+        // reached only range · cos(half) = 1.953 m along the face's normal, and dropped it).
+        let flat = Cuboid {
+            centre: Vector::ZERO,
+            rows: [Vector::X, Vector::Y, Vector::Z],
+            half: Vector::new(1.0, 1.0, 0.05),
+        };
+        for half in [5.0f32, 12.5, 30.0] {
+            let h = half.to_radians();
+            let cone = Cone {
+                origin: Vector::new(0.2, -0.1, 0.05 + 1.99),
+                axis: -Vector::Z,
+                cos: h.cos(),
+                sin: h.sin(),
+                range: 2.0,
+            };
+            assert!(ray_cuboid(cone.origin, cone.axis, &flat) <= cone.range);
+            assert!(
+                cone.reaches_box(&flat),
+                "half {half}°: a face straight ahead was culled"
+            );
+        }
         // A single ray along each box axis, from either side, whose end is 0.5 mm inside a face:
         // it hits, so the cull keeps the box however close the call.
         let turn = Rotation::from_scaled_axis(Vector::new(0.4, -0.9, 0.2));
