@@ -31,6 +31,8 @@ enum Cmd {
     Safety(cmd::safety::Args),
     /// The layout study: a grid of sensor layouts through the paper pipeline, one row each.
     Study(cmd::study::Args),
+    /// Everyone in each shipped scene tracked, scored with GOSPA and CLEAR MOT.
+    Cells(cmd::cells::Args),
     /// Quick benchmarks of every hot path, optionally as JSON.
     Bench(cmd::bench::Args),
     /// Render the docs' results tables from the run reports in docs/*.json (or check them).
@@ -50,6 +52,7 @@ fn main() -> std::process::ExitCode {
         Cmd::Priors(a) => cmd::priors::run(a),
         Cmd::Safety(a) => cmd::safety::run(a),
         Cmd::Study(a) => cmd::study::run(a),
+        Cmd::Cells(a) => cmd::cells::run(a),
         Cmd::Bench(a) => cmd::bench::run(a),
         Cmd::Report(a) => cmd::report::run(a),
     };

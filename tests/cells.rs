@@ -1,6 +1,6 @@
 //! The multi-person pipeline end to end on a shipped scene: the twin's classes, the person
 //! candidates and the multi-target tracker, scored with GOSPA and CLEAR MOT against every
-//! person's truth (`examples/cells.rs` is the full run).
+//! person's truth (`insideout cells` is the full run).
 
 use insideout::env::prelude::*;
 use insideout::env::{ArmMode, Scene};

@@ -26,12 +26,12 @@ pub struct CandidateConfig {
     /// A group whose farthest pair is further apart than this (m) is split in two. Default
     /// 1.5. The trade-off: two people whose axes are closer than about 1 m come out as one
     /// candidate, while at 0.9 m one person's scattered returns split into two tracks far more
-    /// often than people walk that close (the validation runs `examples/cells.rs` records:
+    /// often than people walk that close (the validation runs `insideout::people` records:
     /// the paper scene's MOTA 0.43 at link 0.5 m and split 0.9 m, 0.92 at 0.7 and 1.5).
     pub split_width: f32,
     /// One return's position sigma (m); a group of `n` has `sigma / √n`, not below
     /// `sigma_floor`. Default 0.35, chosen with the tracker's settings on validation seeds
-    /// (`examples/cells.rs`); twice the paper detector's RMSE with one return (0.18 m), as a
+    /// (`insideout::people` records the runs); twice the paper detector's RMSE with one return (0.18 m), as a
     /// centre-ray point's error is a cone's scatter, not a Gaussian.
     pub sigma: f32,
     /// The smallest sigma a candidate gets (m). Default 0.06.

@@ -1,6 +1,7 @@
 //! One file per `insideout` subcommand.
 
 pub mod bench;
+pub mod cells;
 pub mod demo;
 pub mod eval;
 pub mod generate;

@@ -162,6 +162,18 @@ impl<'a> Report<'a> {
         })
     }
 
+    /// The object at `key` (a nested part of a report).
+    pub fn object(&self, key: &str) -> Result<Report<'a>, ReportError> {
+        let value = self.field(key)?;
+        if !value.is_object() {
+            return Err(self.wrong(key, "an object"));
+        }
+        Ok(Report {
+            file: self.file,
+            value,
+        })
+    }
+
     /// Every element of the array at `key`, in order.
     pub fn rows(&self, key: &str) -> Result<Vec<Report<'a>>, ReportError> {
         let rows = self

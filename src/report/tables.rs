@@ -74,6 +74,11 @@ pub const TABLES: &[Table] = &[
         render: robots,
     },
     Table {
+        name: "cells",
+        about: "everyone in each shipped scene tracked: GOSPA and CLEAR MOT",
+        render: cells,
+    },
+    Table {
         name: "safety_seed2",
         about: "the safety closed loop, seed 2, twin and --oracle-labels",
         render: safety_seed2,
@@ -114,6 +119,7 @@ const PAPER: &str = "paper_report.json";
 const PAPER_LABELS: &str = "paper_report_oracle_labels.json";
 const PAPER_DYNAMIC: &str = "paper_report_dynamic.json";
 const PAPER_UR5E: &str = "paper_report_ur5e.json";
+const CELLS: &str = "cells.json";
 const SAFETY: [&str; 2] = ["safety_report.json", "safety_report_seed2.json"];
 const SAFETY_LABELS: [&str; 2] = [
     "safety_report_oracle_labels.json",
@@ -386,6 +392,40 @@ fn robots(s: &Sources) -> Result<String, ReportError> {
         ]);
     }
     md.finish(&[ur10, ur5e])
+}
+
+fn cells(s: &Sources) -> Result<String, ReportError> {
+    let c = s.get(CELLS)?;
+    let mut md = Md::new(&[
+        "scene",
+        "people scored",
+        "GOSPA (m)",
+        "localisation / missed / false (m²)",
+        "MOTA",
+        "MOTP (m)",
+        "identity switches a person-minute",
+    ]);
+    for row in c.rows("scenes")? {
+        let name = row.str("scene")?.to_string();
+        for (key, region) in [("everyone", "everyone"), ("near", "within 2 m of the base")] {
+            let r = row.object(key)?;
+            md.row([
+                format!("`{name}`"),
+                region.into(),
+                m3(r.num("gospa")?),
+                format!(
+                    "{} / {} / {}",
+                    m3(r.num("gospa_localisation")?),
+                    m3(r.num("gospa_missed")?),
+                    m3(r.num("gospa_false")?)
+                ),
+                m3(r.num("mota")?),
+                m3(r.num("motp")?),
+                format!("{:.1}", r.num("switches_per_person_minute")?),
+            ]);
+        }
+    }
+    md.finish(&[c])
 }
 
 /// The detectors of the paper run by their JSON id, in table order, with what each is.

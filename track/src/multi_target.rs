@@ -32,7 +32,7 @@ pub struct MultiConfig {
     /// Gate on the squared Mahalanobis distance (2 degrees of freedom). Default 30, wider
     /// than a Gaussian's 99.7 % (11.8): a candidate's error is a cone's scatter, heavier-tailed.
     /// The defaults here and in `insideout_learn::CandidateConfig` were chosen together on
-    /// validation seeds; `examples/cells.rs` records the runs.
+    /// validation seeds; the root crate's `people` module records the runs.
     pub gate: f32,
     /// White-noise acceleration density (m/s², per axis): how fast a walker may change
     /// velocity. Default 3 (a walker turns at up to 1 rad/√s at 1.5 m/s).
