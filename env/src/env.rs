@@ -113,7 +113,6 @@ pub struct Env {
     pub(crate) sensors: Vec<Sensor>,
     /// The arm's published model (built in, or the config's URDF), read once.
     model: RobotModel,
-    capsules: Vec<LinkCapsule>,
     pub(crate) world: World,
     pub(crate) caster: Caster,
     /// Each sensor's nearest sampled return of the scan under way (one per sensor, kept to
@@ -200,7 +199,6 @@ impl Env {
         let model = RobotModel::from_config(&cfg.robot)?;
         cfg.robot = model.limit(&cfg.robot)?;
         let sensors = cfg.sensors.place(&model);
-        let capsules = model.capsules().to_vec();
         let mut rng = StdRng::seed_from_u64(0);
         let q0 = std::array::from_fn(|j| (cfg.robot.joint_low[j] + cfg.robot.joint_high[j]) / 2.0);
         let footprints: Vec<Footprints> = cfg
@@ -222,7 +220,6 @@ impl Env {
             layout: cfg.sensors.layout(),
             sensors,
             model,
-            capsules,
             world,
             caster: Caster::default(),
             returns: vec![None; n],
@@ -284,7 +281,7 @@ impl Env {
 
     /// The arm's link capsules (link frames): for rendering and separation monitoring.
     pub fn capsules(&self) -> &[LinkCapsule] {
-        &self.capsules
+        self.model.capsules()
     }
 
     /// Starts a new episode. `Some(seed)` re-seeds (bit-identical episodes for equal seeds and
@@ -349,7 +346,7 @@ impl Env {
         if self.watch_arm {
             fill_links(
                 &mut self.crowd,
-                &self.capsules,
+                self.model.capsules(),
                 &link_poses_at(&self.model, q0),
             );
         }
@@ -597,7 +594,11 @@ impl Env {
         );
         if self.watch_arm {
             if dynamic {
-                fill_links(&mut self.crowd, &self.capsules, &self.world.link_poses());
+                fill_links(
+                    &mut self.crowd,
+                    self.model.capsules(),
+                    &self.world.link_poses(),
+                );
             } else if !self.crowd.links_are_at(&self.targets.commanded) {
                 // The kinematic arm holds the period's end angles for the whole walk of a
                 // period (and for whole periods while it waits at a goal): its links are
@@ -605,7 +606,7 @@ impl Env {
                 let q = self.targets.commanded;
                 fill_links(
                     &mut self.crowd,
-                    &self.capsules,
+                    self.model.capsules(),
                     &link_poses_at(&self.model, &q),
                 );
                 self.crowd.note_links_at(&q);
@@ -723,7 +724,7 @@ impl Env {
         let (z0, z1) = b.axis_ends();
         let (hp, hq) = (Vector::new(x, y, z0), Vector::new(x, y, z1));
         let mut closest = f32::INFINITY;
-        for c in &self.capsules {
+        for c in self.model.capsules() {
             let p = &poses[c.link];
             let (a, e) = (p.transform_point(c.a), p.transform_point(c.b));
             // A capsule whose box is plainly farther from the person's axis than the nearest

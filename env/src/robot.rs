@@ -35,6 +35,18 @@ pub const UR10_MASS: [f32; NUM_JOINTS] = [7.1, 12.7, 4.27, 2.0, 2.0, 0.365];
 /// `env/robots/` (see [`crate::RobotModel`]).
 pub const SHIPPED_MODELS: [&str; 2] = ["ur10", "ur5e"];
 
+/// The error of a `robot.model` that names no shipped robot.
+pub(crate) fn unknown_model(name: &str) -> ConfigError {
+    ConfigError::invalid(
+        "robot.model",
+        name,
+        format!(
+            "a shipped robot is one of {} (or give your own with robot.urdf = \"FILE\")",
+            SHIPPED_MODELS.join(", ")
+        ),
+    )
+}
+
 /// Names of the links, index 0 = base, for configs and error messages.
 pub const LINK_NAMES: [&str; NUM_JOINTS + 1] = [
     "base",
@@ -153,14 +165,7 @@ impl RobotConfig {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
         if !SHIPPED_MODELS.contains(&self.model.as_str()) {
-            return Err(ConfigError::invalid(
-                "robot.model",
-                &self.model,
-                format!(
-                    "a shipped robot is one of {} (or give your own with robot.urdf = \"FILE\")",
-                    SHIPPED_MODELS.join(", ")
-                ),
-            ));
+            return Err(unknown_model(&self.model));
         }
         if self.urdf.is_some() && self.model != "ur10" {
             return Err(ConfigError::invalid(

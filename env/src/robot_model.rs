@@ -30,8 +30,8 @@ use rapier3d::prelude::{Pose, Rotation, Vector};
 
 use crate::error::ConfigError;
 use crate::robot::{
-    LINK_NAMES, LinkCapsule, NUM_JOINTS, RobotConfig, SHIPPED_MODELS, UR10_MASS, dh_transform,
-    forward_kinematics, link_capsules,
+    LINK_NAMES, LinkCapsule, NUM_JOINTS, RobotConfig, UR10_MASS, dh_transform, forward_kinematics,
+    link_capsules, unknown_model,
 };
 
 /// Collision capsules a model may give one link: the twin's and the casters' lanes hold
@@ -121,14 +121,7 @@ impl RobotModel {
         match cfg.model.as_str() {
             "ur10" => Ok(RobotModel::ur10(cfg)),
             "ur5e" => RobotModel::from_urdf(UR5E_URDF, "model \"ur5e\"", cfg),
-            other => Err(ConfigError::invalid(
-                "robot.model",
-                other,
-                format!(
-                    "a shipped robot is one of {} (or give your own with robot.urdf = \"FILE\")",
-                    SHIPPED_MODELS.join(", ")
-                ),
-            )),
+            other => Err(unknown_model(other)),
         }
     }
 

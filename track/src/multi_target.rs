@@ -291,8 +291,13 @@ impl MultiTracker {
         let gate = f64::from(self.cfg.gate);
         // A pair outside the gate costs more than all gated pairs together.
         let barred = 1e6;
-        let pairs = assign(self.filters.len(), measurements.len(), |i, j| {
-            let (d2, ln_det) = self.filters[i].mahalanobis(&measurements[j]);
+        let m = measurements.len();
+        // Each pair's squared Mahalanobis distance and innovation log-determinant, once.
+        let pair: Vec<(f64, f64)> = (self.filters.iter())
+            .flat_map(|f| measurements.iter().map(|z| f.mahalanobis(z)))
+            .collect();
+        let pairs = assign(self.filters.len(), m, |i, j| {
+            let (d2, ln_det) = pair[i * m + j];
             // ln det S ≥ 4 ln(1 mm) keeps the cost non-negative once shifted by 30.
             if d2 < gate {
                 (d2 + ln_det + 30.0).clamp(0.0, 1e4)
@@ -300,10 +305,10 @@ impl MultiTracker {
                 barred
             }
         });
-        let mut taken = vec![false; measurements.len()];
+        let mut taken = vec![false; m];
         for (i, j) in pairs.iter().enumerate() {
             match *j {
-                Some(j) if self.filters[i].mahalanobis(&measurements[j]).0 < gate => {
+                Some(j) if pair[i * m + j].0 < gate => {
                     self.filters[i].update(&measurements[j]);
                     taken[j] = true;
                     if self.filters[i].hits >= self.cfg.confirm_hits {
