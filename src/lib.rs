@@ -48,6 +48,7 @@ mod error;
 pub mod paper;
 pub mod people;
 pub mod provenance;
+pub mod recording;
 pub mod report;
 pub mod safety;
 pub mod study;

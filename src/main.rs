@@ -33,6 +33,10 @@ enum Cmd {
     Study(cmd::study::Args),
     /// Everyone in each shipped scene tracked, scored with GOSPA and CLEAR MOT.
     Cells(cmd::cells::Args),
+    /// Record closed-loop episodes as MCAP files (ROS 2 messages, Foxglove's scene).
+    Record(cmd::record::Args),
+    /// Replay MCAP logs through the association, trackers and SSM controller.
+    Replay(cmd::replay::Args),
     /// Quick benchmarks of every hot path, optionally as JSON.
     Bench(cmd::bench::Args),
     /// Render the docs' results tables from the run reports in docs/*.json (or check them).
@@ -53,6 +57,8 @@ fn main() -> std::process::ExitCode {
         Cmd::Safety(a) => cmd::safety::run(a),
         Cmd::Study(a) => cmd::study::run(a),
         Cmd::Cells(a) => cmd::cells::run(a),
+        Cmd::Record(a) => cmd::record::run(a),
+        Cmd::Replay(a) => cmd::replay::run(a),
         Cmd::Bench(a) => cmd::bench::run(a),
         Cmd::Report(a) => cmd::report::run(a),
     };

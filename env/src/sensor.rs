@@ -8,11 +8,12 @@
 //! DH frame; the sensor frame has +z along the centre ray and +x along `up` (for a ring, the
 //! link's axis).
 
-use rapier3d::prelude::Vector;
+use rapier3d::prelude::{Pose, Vector};
 use serde::{Deserialize, Serialize};
 
 use crate::field::Field;
 use crate::label::Label;
+use crate::reading::Reading;
 use crate::robot_model::RobotModel;
 use crate::simd::{F, LANES};
 use crate::zones::ZoneCell;
@@ -192,6 +193,17 @@ impl Sensor {
     pub fn with_field(mut self, field: Field) -> Sensor {
         self.field = field;
         self
+    }
+
+    /// Sets `reading`'s origin, direction, up and point (world frame) for this sensor on a
+    /// link at `link_pose` (world frame), as the env places the readings it makes.
+    pub fn place_reading(&self, link_pose: &Pose, reading: &mut Reading) {
+        let origin = link_pose.transform_point(self.origin);
+        let dir = link_pose.transform_vector(self.rays[0]);
+        reading.origin = origin.into();
+        reading.direction = dir.into();
+        reading.up = link_pose.transform_vector(self.up).into();
+        reading.point = (origin + dir * reading.distance).into();
     }
 
     /// Cosine of the cone's half-angle as sampled: the widest ray's angle from the centre ray

@@ -384,8 +384,9 @@ impl TofConfig {
 
     /// The readings' link-frame geometry on the links of `model`, in layout
     /// order: a multizone sensor gives one [`Sensor`] per zone (same origin and `up`, the
-    /// zone's rays).
-    pub(crate) fn place(&self, model: &RobotModel) -> Vec<Sensor> {
+    /// zone's rays). What a robot's software places its readings with from its joint angles
+    /// ([`Sensor::place_reading`]), as a replay of a log without the sensors' poses does.
+    pub fn place(&self, model: &RobotModel) -> Vec<Sensor> {
         let mut out = Vec::with_capacity(self.num_readings());
         for (k, r) in self.rings.iter().enumerate() {
             match self.ring_kind(k) {

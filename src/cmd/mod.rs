@@ -8,6 +8,8 @@ pub mod generate;
 pub mod paper;
 pub mod priors;
 pub mod progress;
+pub mod record;
+pub mod replay;
 pub mod report;
 pub mod safety;
 pub mod study;

@@ -180,6 +180,15 @@ impl<'a> SensingEyes<'a> {
         &self.obstacles
     }
 
+    /// The tracker's particles after the last frame, if it is a particle filter (for a
+    /// recording's drawing of the cloud).
+    pub fn particles(&self) -> Option<&insideout_track::Particles> {
+        match &self.sensing {
+            Sensing::Tracker { tracker, .. } => tracker.particles(),
+            _ => None,
+        }
+    }
+
     /// The last frame's class of each reading, as the trackers were handed it: the twin's
     /// (or with `oracle_labels` the truth's), with the readings of stuck and dark sensors as
     /// [`Label::Dropout`].

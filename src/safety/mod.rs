@@ -41,7 +41,7 @@ pub use log::{LOG_COLUMNS, write_log};
 pub use record::{EpisodeRuns, EyesRun, FrameRecord};
 pub use report::{EyesRow, SafetyReport};
 pub use run::{
-    FaultTrace, calibrate_eyes, closed_loop, fault_runs, run, run_episode, run_faulted, score,
-    score_fault,
+    FaultTrace, FrameTruth, FrameView, RobotSide, Scorer, calibrate_eyes, closed_loop,
+    controller_for, fault_runs, run, run_episode, run_faulted, run_observed, score, score_fault,
 };
 pub use watchdog::{StreamFault, Watchdog};

@@ -10,14 +10,16 @@ use std::sync::mpsc;
 use std::time::Instant;
 
 use insideout_data::Dataset;
-use insideout_env::{Action, Env, Label, NUM_JOINTS, Observation, RobotModel, Step};
+use insideout_env::{
+    Action, Env, Info, Label, NUM_JOINTS, Observation, RobotModel, SensorLayout, Step,
+};
 use insideout_learn::Detector;
 use insideout_track::Estimate;
 use insideout_track::ssm::assess;
 
 use super::calibration::{Calibration, calibrate};
 use super::config::SafetyConfig;
-use super::controller::{Mode, Reason, Sight, SsmController};
+use super::controller::{Decision, Mode, Reason, Sight, SsmController};
 use super::eyes::{EyesKind, SensingEyes, oracle_sight};
 use super::fault::{FaultKind, FaultRow, FaultsConfig, Injector};
 use super::figure;
@@ -169,7 +171,7 @@ const CALIBRATION_EPISODE: usize = 999;
 
 /// The controller of `kind`: `cfg`'s, with Z_d's multiplier from `calibration` where it holds
 /// one for `kind` (`None`: `cfg`'s own, for what does not depend on Z_d).
-fn controller_for(
+pub fn controller_for(
     cfg: &SafetyConfig,
     kind: Option<EyesKind>,
     calibration: &[Calibration],
@@ -532,46 +534,297 @@ pub fn run_faulted(
     detector_rmse: f32,
     reset_seed: u64,
     tracker_seed: u64,
+    fault: Option<Injector>,
+) -> Result<(EyesRun, Option<FaultTrace>)> {
+    run_observed(
+        cfg,
+        kind,
+        controller,
+        detector,
+        detector_rmse,
+        reset_seed,
+        tracker_seed,
+        fault,
+        &mut |_| Ok(()),
+    )
+}
+
+/// One frame of a closed-loop run as it happened, for a recorder ([`run_observed`]).
+pub struct FrameView<'a> {
+    /// What the robot's software read this frame (after any injected fault).
+    pub observation: &'a Observation,
+    /// The simulator's truth of the frame (for the recording's truth topics).
+    pub info: &'a Info,
+    /// What the eyes saw.
+    pub sight: &'a Sight,
+    /// What the controller decided from it.
+    pub decision: &'a Decision,
+    /// The frame scored against the truth.
+    pub record: &'a FrameRecord,
+    /// The eyes (none for the oracle and the positive control).
+    pub eyes: Option<&'a SensingEyes<'a>>,
+}
+
+/// The robot's side of one frame, shared by the live loop and a replay so that both decide
+/// alike: the [`Watchdog`] over the streams, the eyes (or the oracle's or the positive
+/// control's sight) and the controller, all from what the robot's software read.
+pub struct RobotSide<'a> {
+    kind: EyesKind,
+    watchdog: Watchdog,
+    eyes: Option<SensingEyes<'a>>,
+    controller: SsmController,
+}
+
+impl<'a> RobotSide<'a> {
+    /// The eyes of `kind` (trackers seeded with `tracker_seed`) and a fresh copy of
+    /// `controller`, for the sensors `layout`.
+    pub fn new(
+        cfg: &SafetyConfig,
+        kind: EyesKind,
+        controller: &SsmController,
+        layout: &SensorLayout,
+        detector: &'a Detector,
+        detector_rmse: f32,
+        tracker_seed: u64,
+    ) -> Result<RobotSide<'a>> {
+        let mut controller = controller.clone();
+        controller.reset();
+        let mut eyes = match kind {
+            EyesKind::Oracle | EyesKind::Nobody => None,
+            k => Some(SensingEyes::new(
+                k,
+                &cfg.paper,
+                layout,
+                detector,
+                detector_rmse,
+                tracker_seed,
+            )?),
+        };
+        if let Some(e) = &mut eyes {
+            e.reset(tracker_seed);
+        }
+        Ok(RobotSide {
+            kind,
+            watchdog: Watchdog::new(),
+            eyes,
+            controller,
+        })
+    }
+
+    /// The eyes, if these are sensing ones.
+    pub fn eyes(&self) -> Option<&SensingEyes<'a>> {
+        self.eyes.as_ref()
+    }
+
+    /// The controller (its arm model).
+    pub fn controller(&self) -> &SsmController {
+        &self.controller
+    }
+
+    /// One frame: `seen` is what the robot's software read, `dt` the nominal frame period.
+    /// `truth` is read only by the oracle (its sight) and by eyes built with
+    /// `oracle_labels` (its labels); `fault` may corrupt the eyes' sight.
+    pub fn frame(
+        &mut self,
+        seen: &Observation,
+        truth: Option<&Info>,
+        dt: f32,
+        fault: Option<&Injector>,
+    ) -> Result<(Sight, Decision)> {
+        let stream_fault = self.watchdog.check(seen, dt);
+        let sight = match &mut self.eyes {
+            // A frame not fit to decide from is a fault to a safe state; the eyes do not see
+            // it (a stale frame is no new evidence).
+            _ if stream_fault.is_some() => Sight::Fault,
+            // The positive control: sees nobody, ever.
+            None if self.kind == EyesKind::Nobody => Sight::Nobody,
+            // The upper bound: the true person state. No other eyes reads the truth.
+            None => match truth {
+                Some(info) => oracle_sight(info),
+                None => {
+                    return Err(Error::invalid(
+                        "eyes",
+                        "the oracle's sight is the simulator's truth, which this run lacks",
+                    ));
+                }
+            },
+            // What the robot senses, and nothing else (the truth labels are read only by
+            // the `oracle_labels` baseline's eyes). An eyes error is a fault to a safe state
+            // (a protective stop), not an abort.
+            Some(e) => {
+                let labels = truth.map_or(&[][..], |i| &i.labels[..]);
+                let sight = e.see(seen, labels, dt);
+                match fault {
+                    // The fault's clock is the episode's, not the (maybe frozen) frame's.
+                    Some(f) => f.corrupt_sight(truth.map_or(seen.time, |i| i.time), sight),
+                    None => sight,
+                }
+                .unwrap_or(Sight::Fault)
+            }
+        };
+        let obstacles = self.eyes.as_ref().map_or(&[][..], |e| e.obstacles());
+        let decision = self
+            .controller
+            .decide_with_obstacles(seen, &sight, obstacles);
+        Ok((sight, decision))
+    }
+}
+
+/// What the scorer needs of the truth each frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameTruth {
+    /// Episode time (s).
+    pub time: f32,
+    /// Person 0's floor state (x, y, vx, vy; m, m/s).
+    pub human: [f32; 4],
+    /// The true separation (m).
+    pub min_separation: f32,
+    /// The arm program's commanded joint target (rad): a change means the arm moves.
+    pub commanded: [f32; NUM_JOINTS],
+}
+
+impl FrameTruth {
+    /// The scorer's part of the env's truth.
+    pub fn of(info: &Info) -> FrameTruth {
+        let h = &info.human;
+        FrameTruth {
+            time: info.time,
+            human: [h.x, h.y, h.vx, h.vy],
+            min_separation: info.min_separation,
+            commanded: info.robot.commanded,
+        }
+    }
+}
+
+/// Scores each frame's decision against the truth with the standard's semantics: a stop is
+/// scored at its decision with the full `S_p`, and for the rest of it against its braking
+/// residual (no second `T_r`, `v_h` as at the decision); the arm moves while its commanded
+/// target changes or a joint frame moves at `standstill_below` m/s or faster.
+pub struct Scorer {
+    model: RobotModel,
+    body: insideout_env::Body,
+    dt: f32,
+    /// `v_h` at the decision of the protective stop under way, if one is.
+    stop_v_h: Option<f32>,
+    commanded: [f32; NUM_JOINTS],
+    /// The joint frames' world positions at the last frame, for the standstill monitor.
+    frames_at: [[f32; 3]; NUM_JOINTS],
+}
+
+impl Scorer {
+    /// A scorer for the arm `model` starting at joint angles `q0` with commanded target
+    /// `commanded0`, frames `dt` apart, the person's body `body`.
+    pub fn new(
+        model: RobotModel,
+        body: insideout_env::Body,
+        dt: f32,
+        q0: &[f32; NUM_JOINTS],
+        commanded0: [f32; NUM_JOINTS],
+    ) -> Scorer {
+        let frames_at = joint_origins(&model, q0);
+        Scorer {
+            model,
+            body,
+            dt,
+            stop_v_h: None,
+            commanded: commanded0,
+            frames_at,
+        }
+    }
+
+    /// The frame whose robot state is `obs`, truth `truth` and decision `decision`.
+    pub fn score(
+        &mut self,
+        cfg: &SafetyConfig,
+        controller: &SsmController,
+        obs: &Observation,
+        truth: &FrameTruth,
+        decision: &Decision,
+    ) -> FrameRecord {
+        let est = Estimate {
+            mean: truth.human,
+            cov: [[0.0; 4]; 4],
+        };
+        let (q, qd) = (obs.joint_angles, obs.joint_velocities);
+        let braking = self.stop_v_h.is_some();
+        let ssm = match self.stop_v_h {
+            Some(v_h) => cfg.ssm.braking_residual(v_h),
+            None => cfg.ssm.clone(),
+        };
+        let truth_now = assess(&ssm, controller.arm(), &q, &qd, &est, &self.body);
+        self.stop_v_h = match decision.mode {
+            Mode::Stopped => Some(self.stop_v_h.unwrap_or(truth_now.terms.v_h)),
+            _ => None,
+        };
+        let commanded_moved = truth.commanded != self.commanded;
+        self.commanded = truth.commanded;
+        let now_at = joint_origins(&self.model, &q);
+        let speed = frame_speed(&self.frames_at, &now_at, self.dt);
+        self.frames_at = now_at;
+        FrameRecord {
+            time: truth.time,
+            scale: decision.scale,
+            mode: decision.mode,
+            separation: decision.separation,
+            protective_distance: decision.protective_distance,
+            true_separation: truth.min_separation,
+            true_margin: truth_now.margin(),
+            moving: commanded_moved || speed >= cfg.standstill_below,
+            braking,
+            fault: decision.reason == Reason::Fault,
+            reason: decision.reason,
+            terms: decision.terms,
+            link: decision.link,
+            true_terms: truth_now.terms,
+            true_link: truth_now.approach.link,
+        }
+    }
+}
+
+/// [`run_faulted`], handing every frame to `observe` as it happens (a recorder); an error
+/// from `observe` ends the run with it.
+#[allow(clippy::too_many_arguments)]
+pub fn run_observed(
+    cfg: &SafetyConfig,
+    kind: EyesKind,
+    controller: &SsmController,
+    detector: &Detector,
+    detector_rmse: f32,
+    reset_seed: u64,
+    tracker_seed: u64,
     mut fault: Option<Injector>,
+    observe: &mut dyn FnMut(&FrameView<'_>) -> Result<()>,
 ) -> Result<(EyesRun, Option<FaultTrace>)> {
     let env_cfg = &cfg.paper.env;
     let mut env = Env::new(env_cfg.clone())?;
     let layout = env.sensor_layout().clone();
     let dt = env_cfg.physics.sensor_period;
-    let body = env_cfg.human.body;
-    let mut controller = controller.clone();
-    controller.reset();
-    let mut eyes = match kind {
-        EyesKind::Oracle | EyesKind::Nobody => None,
-        k => Some(SensingEyes::new(
-            k,
-            &cfg.paper,
-            &layout,
-            detector,
-            detector_rmse,
-            tracker_seed,
-        )?),
-    };
-    if let Some(e) = &mut eyes {
-        e.reset(tracker_seed);
-    }
+    let mut side = RobotSide::new(
+        cfg,
+        kind,
+        controller,
+        &layout,
+        detector,
+        detector_rmse,
+        tracker_seed,
+    )?;
     env.reset_in_place(Some(reset_seed));
     let mut step = Step::default();
     step.observation.copy_from(env.observation());
     step.info.copy_from(env.info());
     let mut frames = Vec::with_capacity(env_cfg.episode.max_steps as usize + 1);
     let mut trace = fault.as_ref().map(|_| FaultTrace::default());
-    let mut watchdog = Watchdog::new();
     // What the robot's software reads this frame, when a fault is injected.
     let mut seen_buf = Observation::default();
     let mut path = 0.0;
-    let mut commanded = step.info.robot.commanded;
     let (mut goal, mut goals) = (step.info.robot.goal, 0);
-    // The joint frames' world positions at the last frame, for the standstill monitor.
-    let model = env.robot_model().clone();
-    let mut frames_at = joint_origins(&model, &step.observation.joint_angles);
-    // `v_h` at the decision of the protective stop under way, if one is.
-    let mut stop_v_h: Option<f32> = None;
+    let mut scorer = Scorer::new(
+        env.robot_model().clone(),
+        env_cfg.human.body,
+        dt,
+        &step.observation.joint_angles,
+        step.info.robot.commanded,
+    );
     loop {
         let (obs, info) = (&step.observation, &step.info);
         let seen = match &mut fault {
@@ -581,60 +834,21 @@ pub fn run_faulted(
             }
             None => obs,
         };
-        let stream_fault = watchdog.check(seen, dt);
-        let sight = match &mut eyes {
-            // A frame not fit to decide from is a fault to a safe state; the eyes do not see
-            // it (a stale frame is no new evidence).
-            _ if stream_fault.is_some() => Sight::Fault,
-            // The positive control: sees nobody, ever.
-            None if kind == EyesKind::Nobody => Sight::Nobody,
-            // The upper bound: the true person state. No other eyes reads `info`.
-            None => oracle_sight(info),
-            // What the robot senses, and nothing else.
-            // (`info.labels` is read only by the `oracle_labels` baseline's eyes.)
-            // An eyes error is a fault to a safe state (a protective stop), not an abort.
-            Some(e) => {
-                let sight = e.see(seen, &info.labels, dt);
-                match &fault {
-                    Some(f) => f.corrupt_sight(info.time, sight),
-                    None => sight,
-                }
-                .unwrap_or(Sight::Fault)
-            }
-        };
-        let obstacles = eyes.as_ref().map_or(&[][..], |e| e.obstacles());
-        let decision = controller.decide_with_obstacles(seen, &sight, obstacles);
+        let (sight, decision) = side.frame(seen, Some(info), dt, fault.as_ref())?;
         // Scoring: the truth's S_p for the arm's actual joint speeds.
-        let h = &info.human;
-        let truth = Estimate {
-            mean: [h.x, h.y, h.vx, h.vy],
-            cov: [[0.0; 4]; 4],
-        };
-        // A stop is scored at its decision with the full S_p, and for the rest of it against
-        // its braking residual (no second T_r, v_h as at the decision).
-        let (q, qd) = (obs.joint_angles, obs.joint_velocities);
-        let braking = stop_v_h.is_some();
-        let ssm = match stop_v_h {
-            Some(v_h) => cfg.ssm.braking_residual(v_h),
-            None => cfg.ssm.clone(),
-        };
-        let truth_now = assess(&ssm, controller.arm(), &q, &qd, &truth, &body);
-        stop_v_h = match decision.mode {
-            Mode::Stopped => Some(stop_v_h.unwrap_or(truth_now.terms.v_h)),
-            _ => None,
-        };
-        let commanded_moved = info.robot.commanded != commanded;
-        commanded = info.robot.commanded;
-        let now_at = joint_origins(&model, &q);
-        let speed = frame_speed(&frames_at, &now_at, dt);
-        frames_at = now_at;
-        let moving = commanded_moved || speed >= cfg.standstill_below;
+        let record = scorer.score(
+            cfg,
+            side.controller(),
+            obs,
+            &FrameTruth::of(info),
+            &decision,
+        );
         if let (Some(t), Some(f)) = (&mut trace, &fault) {
             let active = f.active(info.time);
             let safe = if f.kind().stops() {
-                !moving
+                !record.moving
             } else {
-                let labels = eyes.as_ref().map_or(&[][..], |e| e.labels());
+                let labels = side.eyes().map_or(&[][..], |e| e.labels());
                 let mut all = true;
                 for &i in f.sensors() {
                     let dropout = labels.get(i) == Some(&Label::Dropout);
@@ -649,26 +863,19 @@ pub fn run_faulted(
             t.active.push(active);
             t.safe.push(safe);
         }
-        frames.push(FrameRecord {
-            time: info.time,
-            scale: decision.scale,
-            mode: decision.mode,
-            separation: decision.separation,
-            protective_distance: decision.protective_distance,
-            true_separation: info.min_separation,
-            true_margin: truth_now.margin(),
-            moving,
-            braking,
-            fault: decision.reason == Reason::Fault,
-            reason: decision.reason,
-            terms: decision.terms,
-            link: decision.link,
-            true_terms: truth_now.terms,
-            true_link: truth_now.approach.link,
-        });
+        observe(&FrameView {
+            observation: seen,
+            info,
+            sight: &sight,
+            decision: &decision,
+            record: &record,
+            eyes: side.eyes(),
+        })?;
+        frames.push(record);
         if step.terminated || step.truncated {
             break;
         }
+        let q = obs.joint_angles;
         env.step_into(&Action::AutoScaled(decision.scale), &mut step)?;
         path += step_path(&q, &step.observation.joint_angles);
         goals += (step.info.robot.goal != goal) as usize;

@@ -346,6 +346,10 @@ impl<M: MeasurementModel> Tracker for SirFilter<M> {
     fn is_locked(&self) -> bool {
         self.locked
     }
+
+    fn particles(&self) -> Option<&Particles> {
+        Some(&self.cloud.p)
+    }
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@
 
 use insideout_env::{Label, Reading};
 
+use crate::cloud::Particles;
 use crate::error::TrackError;
 use crate::estimate::Estimate;
 use crate::update::{FilterStats, Update};
@@ -77,6 +78,12 @@ pub trait Tracker: Send {
 
     /// Whether a measurement has locked the filter on since construction or the last reset.
     fn is_locked(&self) -> bool;
+
+    /// The particles of a particle filter, for drawing the cloud (a recording's); `None`
+    /// for a filter without them.
+    fn particles(&self) -> Option<&Particles> {
+        None
+    }
 }
 
 /// Checks a step length.

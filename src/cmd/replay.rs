@@ -1,0 +1,65 @@
+//! `insideout replay`: the robot's side of the loop (watchdog, association, detector,
+//! tracker, SSM controller) run again on an MCAP log, with the live run's report, scored where
+//! the log holds the truth, and compared with the live run's decisions where it holds them.
+
+use std::path::PathBuf;
+
+use insideout::provenance::Provenance;
+use insideout::recording::{self, RecordingConfig};
+use serde_json::json;
+
+/// Arguments of `insideout replay`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The MCAP files.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// The recording config (a recording's replay.json, or one written for a robot's own
+    /// log); default the file's own metadata.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let cfg = match &args.config {
+        Some(p) => Some(RecordingConfig::from_file(p)?),
+        None => None,
+    };
+    let mut rows = Vec::new();
+    for f in &args.files {
+        let log = recording::read(f, cfg.clone())?;
+        rows.push(recording::replay(&log, f)?);
+    }
+    if args.json {
+        let mut out = json!({ "replays": rows });
+        Provenance::of_this_process().stamp(&mut out);
+        println!("{out}");
+        return Ok(());
+    }
+    let summaries: Vec<_> = rows.iter().map(|r| r.summary.clone()).collect();
+    print!("{}", recording::table(&summaries));
+    for r in &rows {
+        let c = &r.live;
+        let versus = if c.frames == 0 {
+            "no live decisions recorded".to_string()
+        } else {
+            format!(
+                "{}/{} frames identical to the live run{} (largest position difference {:.3e} m)",
+                c.identical,
+                c.frames,
+                c.first_difference
+                    .map_or(String::new(), |t| format!(", first difference at {t:.3} s")),
+                c.max_position_difference
+            )
+        };
+        println!(
+            "{}: poses {}, {versus}; {:.0} frames/s",
+            r.summary.file, r.poses, r.frames_per_second
+        );
+    }
+    Ok(())
+}
