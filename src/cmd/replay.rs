@@ -18,6 +18,10 @@ pub struct Args {
     /// log); default the file's own metadata.
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// Pose the readings from the joint states with the robot's model even where the file
+    /// holds the live run's poses (a ROS 2 bag of a real cell has only the joint states).
+    #[arg(long)]
+    pub kinematics: bool,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -31,7 +35,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let mut rows = Vec::new();
     for f in &args.files {
-        let log = recording::read(f, cfg.clone())?;
+        let log = recording::read(f, cfg.clone(), args.kinematics)?;
         rows.push(recording::replay(&log, f)?);
     }
     if args.json {

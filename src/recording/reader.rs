@@ -106,8 +106,9 @@ fn invalid(path: &Path, what: impl std::fmt::Display) -> Error {
 }
 
 /// Reads `path`. The config is `config` when given, else the file's `insideout` metadata
-/// (a log we did not write needs `config`).
-pub fn read(path: &Path, config: Option<RecordingConfig>) -> Result<Log> {
+/// (a log we did not write needs `config`). With `kinematics` the readings are posed from the
+/// joint states even where the file holds their poses (what a bag without them gives).
+pub fn read(path: &Path, config: Option<RecordingConfig>, kinematics: bool) -> Result<Log> {
     let len = std::fs::metadata(path)
         .map_err(|e| Error::io(path, e))?
         .len();
@@ -144,7 +145,7 @@ pub fn read(path: &Path, config: Option<RecordingConfig>) -> Result<Log> {
             let js = JointState::decode(data)?;
             let (q, qd) = joint_order(&js, &topics.joint_names, path)?;
             joints.push((js.stamp, q, qd));
-        } else if topic == topics.sensor_poses {
+        } else if topic == topics.sensor_poses && !kinematics {
             let p = SensorPoses::decode(data)?;
             let stamp = p.stamp;
             parts.entry(stamp).or_default().poses = Some(p);

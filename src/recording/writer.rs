@@ -276,6 +276,7 @@ impl EpisodeWriter {
             &json!({
                 "time": truth.time,
                 "human": truth.human,
+                "heading": v.info.human.heading,
                 "min_separation": truth.min_separation,
                 "commanded": truth.commanded,
                 "people": people,
