@@ -22,6 +22,10 @@ pub struct Args {
     /// holds the live run's poses (a ROS 2 bag of a real cell has only the joint states).
     #[arg(long)]
     pub kinematics: bool,
+    /// Fail unless every frame with a recorded decision replays identical to it (the round
+    /// trip CI runs).
+    #[arg(long)]
+    pub check: bool,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -38,11 +42,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let log = recording::read(f, cfg.clone(), args.kinematics)?;
         rows.push(recording::replay(&log, f)?);
     }
+    let check = || -> anyhow::Result<()> {
+        for r in &rows {
+            let c = &r.live;
+            if args.check && (c.frames == 0 || c.identical != c.frames) {
+                anyhow::bail!(
+                    "--check: {} replays {}/{} recorded frames identical{}",
+                    r.summary.file,
+                    c.identical,
+                    c.frames,
+                    c.first_difference.map_or(String::new(), |t| format!(
+                        " (first difference at {t:.3} s)"
+                    ))
+                );
+            }
+        }
+        Ok(())
+    };
     if args.json {
         let mut out = json!({ "replays": rows });
         Provenance::of_this_process().stamp(&mut out);
         println!("{out}");
-        return Ok(());
+        return check();
     }
     let summaries: Vec<_> = rows.iter().map(|r| r.summary.clone()).collect();
     print!("{}", recording::table(&summaries));
@@ -65,5 +86,5 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             r.summary.file, r.poses, r.frames_per_second
         );
     }
-    Ok(())
+    check()
 }

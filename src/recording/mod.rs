@@ -5,13 +5,14 @@
 //! Files: `config.rs` ([`RecordingConfig`], [`Topics`]), `cdr.rs` (ROS 2's CDR encoding),
 //! `messages.rs` (the ROS 2 messages and their schemas), `foxglove.rs` (Foxglove's scene,
 //! transform and point-cloud messages), `sensors.rs` (the sensors' ROS frames),
-//! `writer.rs` ([`EpisodeWriter`]), `record.rs` ([`record`]), `reader.rs` ([`read`]: a log
+//! `layout.rs` (the Foxglove layout, [`foxglove_layout`]), `writer.rs` ([`EpisodeWriter`]), `record.rs` ([`record`]), `reader.rs` ([`read`]: a log
 //! back into observations), `replay.rs` ([`replay`]), `summary.rs` (the report both print,
 //! [`EpisodeSummary`]). `docs/recording.md` documents the topics and messages.
 
 mod cdr;
 mod config;
 mod foxglove;
+mod layout;
 pub mod messages;
 mod reader;
 mod record;
@@ -21,6 +22,7 @@ mod summary;
 mod writer;
 
 pub use config::{RecordingConfig, Topics};
+pub use layout::foxglove_layout;
 pub use reader::{LiveDecision, Log, LogFrame, PoseSource, read};
 pub use record::{Recorded, record};
 pub use replay::{Comparison, Replayed, replay};

@@ -6,6 +6,8 @@ use std::path::{Path, PathBuf};
 use insideout_env::RobotModel;
 
 use super::config::RecordingConfig;
+use super::layout::foxglove_layout;
+use super::sensors::sensor_frames;
 use super::summary::{EpisodeSummary, SummaryBuilder};
 use super::writer::EpisodeWriter;
 use crate::error::{Error, Result};
@@ -26,8 +28,8 @@ pub struct Recorded {
 
 /// Records `episodes` episodes into `out` (created if missing): `episode_00.mcap`, ...,
 /// reset with seeds `reset_seed`, `reset_seed + 1`, ..., trackers seeded
-/// `cfg.tracker_seed + e`; and `replay.json`, the first episode's config, for replaying a log
-/// of the same robot that lacks our metadata. `progress(done, total)` per episode.
+/// `cfg.tracker_seed + e`; `replay.json`, the first episode's config, for replaying a log of
+/// the same robot that lacks our metadata; and `foxglove_layout.json` ([`foxglove_layout`]). `progress(done, total)` per episode.
 pub fn record(
     cfg: &RecordingConfig,
     out: &Path,
@@ -61,10 +63,17 @@ pub fn record(
         ep.reset_seed = reset_seed.wrapping_add(e as u64);
         ep.tracker_seed = cfg.tracker_seed.wrapping_add(e as u64);
         if e == 0 {
-            let p = out.join("replay.json");
-            let text = serde_json::to_string_pretty(&ep)
-                .map_err(|err| Error::invalid("recording", err.to_string()))?;
-            std::fs::write(&p, text + "\n").map_err(|err| Error::io(&p, err))?;
+            let layout = foxglove_layout(&ep.topics, &sensor_frames(&env.sensors));
+            for (name, v) in [
+                ("replay.json", serde_json::to_value(&ep)),
+                ("foxglove_layout.json", Ok(layout)),
+            ] {
+                let p = out.join(name);
+                let text = v
+                    .and_then(|v| serde_json::to_string_pretty(&v))
+                    .map_err(|err| Error::invalid("recording", err.to_string()))?;
+                std::fs::write(&p, text + "\n").map_err(|err| Error::io(&p, err))?;
+            }
         }
         let path = out.join(format!("episode_{e:02}.mcap"));
         let mut writer = EpisodeWriter::create(&path, &ep, &model)?;

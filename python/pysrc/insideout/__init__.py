@@ -6,6 +6,8 @@ Gymnasium environments.
 - :class:`InsideoutVectorEnv` — a :class:`gymnasium.vector.VectorEnv` over the Rust ``VecEnv``
   (``gymnasium.make_vec("insideout/UR10ToF-v0", num_envs=n)``).
 - :func:`generate` — a dataset as numpy arrays, the columns ``insideout generate`` writes.
+- :func:`read_recording` — an MCAP log (``insideout record``'s, or a ROS 2 bag) as the
+  dataset's columns.
 - :class:`Twin` — the robot's own association of every reading (the background twin), on a
   live or a recorded observation; ``env.associate(obs)`` is the env's default twin.
 - :mod:`insideout.errors` — the exceptions, each carrying the Rust message.
@@ -28,6 +30,7 @@ from .errors import (
     ResetNeeded,
     SimulationError,
 )
+from .recording import read_recording
 from .spaces import LABELS, STATUSES
 from .twin import Twin
 from .vector import InsideoutVectorEnv
@@ -47,6 +50,7 @@ __all__ = [
     "InsideoutVectorEnv",
     "Twin",
     "generate",
+    "read_recording",
     "InsideoutError",
     "ConfigError",
     "ActionError",
