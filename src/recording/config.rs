@@ -210,11 +210,15 @@ mod tests {
                 .to_string()
                 .contains("joint_names")
         );
-        let mut c = RecordingConfig::default();
-        c.eyes = EyesKind::Oracle;
+        let c = RecordingConfig {
+            eyes: EyesKind::Oracle,
+            ..RecordingConfig::default()
+        };
         assert!(c.validate().unwrap_err().to_string().contains("`eyes`"));
-        let mut c = RecordingConfig::default();
-        c.detector_rmse = f32::NAN;
+        let c = RecordingConfig {
+            detector_rmse: f32::NAN,
+            ..RecordingConfig::default()
+        };
         assert!(
             c.validate()
                 .unwrap_err()

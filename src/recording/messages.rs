@@ -1,4 +1,4 @@
-//! The ROS 2 messages of a recording (CDR, [`super::cdr`]), with their `ros2msg` schema text
+//! The ROS 2 messages of a recording (CDR, `cdr.rs`), with their `ros2msg` schema text
 //! as rosbag2 stores it in MCAP (the type's `.msg`, then each dependency after a line of `=`
 //! and `MSG: pkg/Type`):
 //!

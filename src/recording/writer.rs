@@ -361,7 +361,7 @@ impl EpisodeWriter {
             .collect();
         self.put_json(self.ch.returns, t, &foxglove::point_cloud(t, &points))?;
         let cloud = v.eyes.and_then(|e| e.particles());
-        if let Some(p) = cloud.filter(|_| self.frames % PARTICLE_EVERY == 0) {
+        if let Some(p) = cloud.filter(|_| self.frames.is_multiple_of(PARTICLE_EVERY)) {
             let n = p.x.len();
             let stride = n.div_ceil(MAX_DRAWN_PARTICLES).max(1);
             let xy: Vec<[f32; 2]> = (0..n).step_by(stride).map(|i| [p.x[i], p.y[i]]).collect();
