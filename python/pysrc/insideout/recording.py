@@ -28,16 +28,6 @@ import numpy as np
 
 __all__ = ["read_recording"]
 
-_JOINT_NAMES = (
-    "shoulder_pan_joint",
-    "shoulder_lift_joint",
-    "elbow_joint",
-    "wrist_1_joint",
-    "wrist_2_joint",
-    "wrist_3_joint",
-)
-
-
 def _stamp(header) -> int:
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
@@ -83,7 +73,9 @@ def read_recording(path: str, config: dict[str, Any] | None = None) -> dict[str,
         prefix = topics.get("sensors", "/tof").rstrip("/") + "/"
         poses_topic = topics.get("sensor_poses", "/insideout/sensor_poses")
         truth_topic = topics.get("truth", "/truth")
-        names = topics.get("joint_names", list(_JOINT_NAMES))
+        names = topics.get("joint_names")
+        if not names:
+            raise ValueError(f"{path}: the config names no joints (topics.joint_names)")
         sensors = _sensors(config)
         by_frame = {s[0]: s for s in sensors}
         factory, decoders = DecoderFactory(), {}
