@@ -9,10 +9,19 @@ use std::path::{Path, PathBuf};
 use insideout_learn::Detector;
 use serde::{Deserialize, Serialize};
 
-use super::writer::JOINT_NAMES;
 use crate::config_file::read_onto_default;
 use crate::error::{Error, Result};
 use crate::safety::{EyesKind, SafetyConfig};
+
+/// The default joint names of the joint states (Universal Robots' ROS 2 driver's).
+pub const JOINT_NAMES: [&str; 6] = [
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+];
 
 /// The topics a recording writes and a replay reads.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -21,11 +21,11 @@ mod sensors;
 mod summary;
 mod writer;
 
-pub use config::{RecordingConfig, Topics};
+pub use config::{JOINT_NAMES, RecordingConfig, Topics};
 pub use layout::foxglove_layout;
 pub use reader::{LiveDecision, Log, LogFrame, PoseSource, read};
 pub use record::{Recorded, record};
 pub use replay::{Comparison, Replayed, replay};
 pub use sensors::{SensorFrame, sensor_frames};
 pub use summary::{Digest, EpisodeSummary, SummaryBuilder, table};
-pub use writer::{EpisodeWriter, JOINT_NAMES, METADATA_NAME};
+pub use writer::{EpisodeWriter, METADATA_NAME};

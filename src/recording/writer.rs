@@ -27,16 +27,6 @@ use crate::safety::{FrameTruth, FrameView, Sight};
 /// The metadata record that holds the [`RecordingConfig`] (JSON under the key `config`).
 pub const METADATA_NAME: &str = "insideout";
 
-/// The ROS 2 joint names a recording's joint states carry (Universal Robots' driver's).
-pub const JOINT_NAMES: [&str; 6] = [
-    "shoulder_pan_joint",
-    "shoulder_lift_joint",
-    "elbow_joint",
-    "wrist_1_joint",
-    "wrist_2_joint",
-    "wrist_3_joint",
-];
-
 /// The most particles drawn (evenly strided through the cloud), on every
 /// `PARTICLE_EVERY`th frame (10 Hz at the paper's 30 ms): the cloud's shape and motion at a
 /// fifth of the file, where every particle of every frame would be most of it.
@@ -90,6 +80,8 @@ pub struct EpisodeWriter {
     env: EnvConfig,
     seq: u32,
     frames: usize,
+    /// The joint states' names (`topics.joint_names`).
+    joint_names: Vec<String>,
 }
 
 impl EpisodeWriter {
@@ -183,6 +175,7 @@ impl EpisodeWriter {
             env,
             seq: 0,
             frames: 0,
+            joint_names: cfg.topics.joint_names.clone(),
         })
     }
 
@@ -211,7 +204,7 @@ impl EpisodeWriter {
         // The raw stream, as a ROS 2 robot would publish it.
         let js = JointState {
             stamp: stamp_of(obs.joints_time),
-            name: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            name: self.joint_names.clone(),
             position: obs.joint_angles.iter().map(|&x| f64::from(x)).collect(),
             velocity: obs.joint_velocities.iter().map(|&x| f64::from(x)).collect(),
         };
