@@ -26,7 +26,7 @@
 //! 0.674; coast 0.9 s with four hits to confirm on the fifth, 0.839 / 0.629 / 0.717.)
 
 use insideout_env::{
-    Action, ArmMode, Association, Env, EnvConfig, Observation, Scene, Step, Twin, TwinConfig,
+    Action, ArmMode, Association, Env, EnvConfig, Label, Observation, Scene, Step, Twin, TwinConfig,
 };
 use insideout_learn::circle_fit::FloorHit;
 use insideout_learn::{Candidate, CandidateConfig, candidates};
@@ -83,9 +83,33 @@ impl PeopleTracker {
     /// A reading count that is not the layout's, or a time step the tracker refuses.
     pub fn step(&mut self, obs: &Observation, dt: f32) -> Result<&[Track]> {
         self.twin.associate(obs, &mut self.assoc)?;
+        let labels = std::mem::take(&mut self.assoc.labels);
+        self.measure(obs, &labels);
+        self.assoc.labels = labels;
+        Ok(self.tracker.step(dt, &self.measurements)?)
+    }
+
+    /// [`PeopleTracker::step`] on readings already classed (`labels`, one per reading: the
+    /// robot's own association, after its sensor monitor), for eyes that run the twin once
+    /// for every estimator they feed.
+    ///
+    /// # Errors
+    /// As [`PeopleTracker::step`].
+    pub fn step_classed(
+        &mut self,
+        obs: &Observation,
+        labels: &[Label],
+        dt: f32,
+    ) -> Result<&[Track]> {
+        self.measure(obs, labels);
+        Ok(self.tracker.step(dt, &self.measurements)?)
+    }
+
+    /// This frame's candidates and the tracker's measurements from them.
+    fn measure(&mut self, obs: &Observation, labels: &[Label]) {
         candidates(
             obs,
-            &self.assoc.labels,
+            labels,
             &self.candidate,
             &mut self.hits,
             &mut self.candidates,
@@ -96,7 +120,6 @@ impl PeopleTracker {
                 position: c.position,
                 sigma: c.sigma,
             }));
-        Ok(self.tracker.step(dt, &self.measurements)?)
     }
 
     /// The last frame's candidates.

@@ -93,3 +93,18 @@ def test_read_recording_gives_the_dataset_columns(recorded):
     assert "origins" not in back and "poses" not in back
     with pytest.raises(ValueError, match="no insideout metadata"):
         insideout.read_recording(str(bag))
+
+
+def test_the_foxglove_scene_is_coherent(recorded):
+    """What Foxglove composes: each valid Range drawn in its sensor's frame, placed through
+    the /tf chain (world → link every frame, link → sensor once), ends on its return point in
+    /tof/returns, so the cones, the arm and the returns line up in the 3D panel."""
+    d, _ = recorded
+    spec = importlib.util.spec_from_file_location(
+        "draw_recording", ROOT / "python" / "examples" / "draw_recording.py"
+    )
+    draw = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(draw)
+    _, n, worst, _ = draw.coherence(str(d / "episode_00.mcap"))
+    assert n >= 10, n
+    assert worst < 1e-4, worst

@@ -14,7 +14,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use insideout_env::low_level::Sensor;
-use insideout_env::{NUM_JOINTS, Observation, Reading, RobotModel, SensorKind, Status};
+use insideout_env::{Body, NUM_JOINTS, Observation, Reading, RobotModel, SensorKind, Status};
 use mcap::MessageStream;
 use serde::Deserialize;
 
@@ -55,6 +55,19 @@ struct TruthMessage {
     human: [f32; 4],
     min_separation: f32,
     commanded: [f32; NUM_JOINTS],
+    #[serde(default)]
+    people: Vec<PersonMessage>,
+}
+
+#[derive(Deserialize)]
+struct PersonMessage {
+    id: u16,
+    x: f32,
+    y: f32,
+    vx: f32,
+    vy: f32,
+    radius: f32,
+    height: f32,
 }
 
 /// One frame of a log.
@@ -170,6 +183,16 @@ pub fn read(path: &Path, config: Option<RecordingConfig>, kinematics: bool) -> R
                 human: t.human,
                 min_separation: t.min_separation,
                 commanded: t.commanded,
+                others: (t.people.iter())
+                    .filter(|p| p.id != 0)
+                    .map(|p| {
+                        let body = Body {
+                            radius: p.radius,
+                            height: p.height,
+                        };
+                        ([p.x, p.y, p.vx, p.vy], body)
+                    })
+                    .collect(),
             });
         } else if topic == topics.decision {
             let d: LiveDecision =

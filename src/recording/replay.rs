@@ -63,7 +63,7 @@ pub fn replay(log: &Log, file: &Path) -> Result<Replayed> {
         .map_or(String::new(), |n| n.to_string_lossy().into_owned());
     let mut summary = SummaryBuilder::new(name, cfg.eyes.name());
     let mut scorer = match log.frames.first() {
-        Some(f) => f.truth.map(|t| {
+        Some(f) => f.truth.as_ref().map(|t| {
             RobotModel::from_config(&env.robot).map(|model| {
                 Scorer::new(
                     model,

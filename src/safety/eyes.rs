@@ -16,13 +16,14 @@
 use insideout_env::{
     Association, Info, Label, Observation, SensorLayout, SensorMonitor, Status, Twin,
 };
-use insideout_learn::Detector;
-use insideout_track::{Estimate, FrameInput, Tracker};
+use insideout_learn::{CandidateConfig, Detector};
+use insideout_track::{Estimate, FrameInput, MultiConfig, Tracker};
 use serde::{Deserialize, Serialize};
 
 use super::controller::Sight;
 use crate::error::{Error, Result};
 use crate::paper::{PaperConfig, association, build_trackers};
+use crate::people::PeopleTracker;
 
 /// Which eyes drive the controller, in table order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -42,6 +43,11 @@ pub enum EyesKind {
     Detector,
     /// No sensing: the fixed speed at which `S_p` holds wherever the person may stand.
     Blind,
+    /// The ray filter's sight, and everyone the multi-target tracker follows
+    /// ([`crate::people::PeopleTracker`], on the same classes) kept clear of as an obstacle
+    /// with its own covariance and velocity: a second person whom no ray touches this frame
+    /// is not forgotten. For cells with several people; not in the default table.
+    People,
     /// The positive control, not in the default table: eyes that always report nobody, so the
     /// arm runs at full speed whatever happens. The scoring must count its violations and
     /// contacts (`eyes = ["nobody"]`).
@@ -69,6 +75,7 @@ impl EyesKind {
             EyesKind::Detector => "detector",
             EyesKind::Blind => "blind",
             EyesKind::Nobody => "nobody",
+            EyesKind::People => "people",
         }
     }
 
@@ -76,6 +83,7 @@ impl EyesKind {
     fn tracker(self) -> Option<&'static str> {
         match self {
             EyesKind::Pf | EyesKind::Kf | EyesKind::RayPf => Some(self.name()),
+            EyesKind::People => Some(EyesKind::RayPf.name()),
             _ => None,
         }
     }
@@ -114,8 +122,10 @@ pub struct SensingEyes<'a> {
     obs: Observation,
     /// Each reading's cone half-angle (rad), for the lateral reach of a return.
     half_angles: Vec<f32>,
-    /// The last frame's unexplained foreground returns.
+    /// The last frame's unexplained foreground returns (and, for the `people` eyes, tracks).
     obstacles: Vec<Estimate>,
+    /// The multi-target tracker of the `people` eyes.
+    people: Option<PeopleTracker>,
 }
 
 impl<'a> SensingEyes<'a> {
@@ -170,6 +180,15 @@ impl<'a> SensingEyes<'a> {
             obs: Observation::default(),
             half_angles: layout.sensors.iter().map(|s| s.cone.half_angle).collect(),
             obstacles: Vec::new(),
+            people: match kind {
+                EyesKind::People => Some(PeopleTracker::new(
+                    &paper.env,
+                    &paper.twin,
+                    CandidateConfig::default(),
+                    MultiConfig::default(),
+                )?),
+                _ => None,
+            },
         })
     }
 
@@ -236,6 +255,9 @@ impl<'a> SensingEyes<'a> {
     pub fn reset(&mut self, seed: u64) {
         self.obstacles.clear();
         self.monitor.reset();
+        if let Some(p) = &mut self.people {
+            p.reset();
+        }
         if let Sensing::Tracker { tracker, .. } = &mut self.sensing {
             tracker.reset(seed);
         }
@@ -306,6 +328,19 @@ impl<'a> SensingEyes<'a> {
         match &sight {
             Sight::Person(est) => self.unexplained(Some(est)),
             _ => self.unexplained(None),
+        }
+        if let Some(people) = &mut self.people {
+            let tracks = people.step_classed(&self.obs, &self.assoc.labels, dt)?;
+            self.obstacles.extend(tracks.iter().map(|t| {
+                let mut cov = [[0.0; 4]; 4];
+                for (i, row) in t.covariance.iter().enumerate() {
+                    cov[i][..2].copy_from_slice(row);
+                }
+                Estimate {
+                    mean: [t.position[0], t.position[1], t.velocity[0], t.velocity[1]],
+                    cov,
+                }
+            }));
         }
         Ok(sight)
     }

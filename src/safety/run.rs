@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use insideout_data::Dataset;
 use insideout_env::{
-    Action, Env, Info, Label, NUM_JOINTS, Observation, RobotModel, SensorLayout, Step,
+    Action, Body, Env, Info, Label, NUM_JOINTS, Observation, RobotModel, SensorLayout, Step,
 };
 use insideout_learn::Detector;
 use insideout_track::Estimate;
@@ -573,6 +573,8 @@ pub struct RobotSide<'a> {
     watchdog: Watchdog,
     eyes: Option<SensingEyes<'a>>,
     controller: SsmController,
+    /// The oracle's obstacles: everyone but person 0, as they truly are.
+    others: Vec<Estimate>,
 }
 
 impl<'a> RobotSide<'a> {
@@ -608,6 +610,7 @@ impl<'a> RobotSide<'a> {
             watchdog: Watchdog::new(),
             eyes,
             controller,
+            others: Vec::new(),
         })
     }
 
@@ -662,7 +665,20 @@ impl<'a> RobotSide<'a> {
                 .unwrap_or(Sight::Fault)
             }
         };
-        let obstacles = self.eyes.as_ref().map_or(&[][..], |e| e.obstacles());
+        self.others.clear();
+        if self.kind == EyesKind::Oracle
+            && let Some(info) = truth
+        {
+            let others = info.people.iter().filter(|p| p.id != 0);
+            self.others.extend(others.map(|p| Estimate {
+                mean: [p.pose.x, p.pose.y, p.pose.vx, p.pose.vy],
+                cov: [[0.0; 4]; 4],
+            }));
+        }
+        let obstacles = match &self.eyes {
+            Some(e) => e.obstacles(),
+            None => &self.others[..],
+        };
         let decision = self
             .controller
             .decide_with_obstacles(seen, &sight, obstacles);
@@ -671,7 +687,7 @@ impl<'a> RobotSide<'a> {
 }
 
 /// What the scorer needs of the truth each frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct FrameTruth {
     /// Episode time (s).
     pub time: f32,
@@ -681,6 +697,9 @@ pub struct FrameTruth {
     pub min_separation: f32,
     /// The arm program's commanded joint target (rad): a change means the arm moves.
     pub commanded: [f32; NUM_JOINTS],
+    /// Everyone else in the cell: floor state (x, y, vx, vy) and body. The arm is scored
+    /// against whoever its motion endangers most.
+    pub others: Vec<([f32; 4], Body)>,
 }
 
 impl FrameTruth {
@@ -692,6 +711,10 @@ impl FrameTruth {
             human: [h.x, h.y, h.vx, h.vy],
             min_separation: info.min_separation,
             commanded: info.robot.commanded,
+            others: (info.people.iter())
+                .filter(|p| p.id != 0)
+                .map(|p| ([p.pose.x, p.pose.y, p.pose.vx, p.pose.vy], p.body))
+                .collect(),
         }
     }
 }
@@ -702,7 +725,7 @@ impl FrameTruth {
 /// target changes or a joint frame moves at `standstill_below` m/s or faster.
 pub struct Scorer {
     model: RobotModel,
-    body: insideout_env::Body,
+    body: Body,
     dt: f32,
     /// `v_h` at the decision of the protective stop under way, if one is.
     stop_v_h: Option<f32>,
@@ -716,7 +739,7 @@ impl Scorer {
     /// `commanded0`, frames `dt` apart, the person's body `body`.
     pub fn new(
         model: RobotModel,
-        body: insideout_env::Body,
+        body: Body,
         dt: f32,
         q0: &[f32; NUM_JOINTS],
         commanded0: [f32; NUM_JOINTS],
@@ -751,7 +774,17 @@ impl Scorer {
             Some(v_h) => cfg.ssm.braking_residual(v_h),
             None => cfg.ssm.clone(),
         };
-        let truth_now = assess(&ssm, controller.arm(), &q, &qd, &est, &self.body);
+        let mut truth_now = assess(&ssm, controller.arm(), &q, &qd, &est, &self.body);
+        for (state, body) in &truth.others {
+            let other = Estimate {
+                mean: *state,
+                cov: [[0.0; 4]; 4],
+            };
+            let a = assess(&ssm, controller.arm(), &q, &qd, &other, body);
+            if a.margin() < truth_now.margin() {
+                truth_now = a;
+            }
+        }
         self.stop_v_h = match decision.mode {
             Mode::Stopped => Some(self.stop_v_h.unwrap_or(truth_now.terms.v_h)),
             _ => None,

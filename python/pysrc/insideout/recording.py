@@ -28,6 +28,7 @@ import numpy as np
 
 __all__ = ["read_recording"]
 
+
 def _stamp(header) -> int:
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
