@@ -79,6 +79,11 @@ pub const TABLES: &[Table] = &[
         render: cells,
     },
     Table {
+        name: "safety_cells",
+        about: "the safety closed loop in the workbench and shared-floor scenes, scored against everyone",
+        render: safety_cells,
+    },
+    Table {
         name: "safety_seed2",
         about: "the safety closed loop, seed 2, twin and --oracle-labels",
         render: safety_seed2,
@@ -120,6 +125,11 @@ const PAPER_LABELS: &str = "paper_report_oracle_labels.json";
 const PAPER_DYNAMIC: &str = "paper_report_dynamic.json";
 const PAPER_UR5E: &str = "paper_report_ur5e.json";
 const CELLS: &str = "cells.json";
+/// `insideout safety --scene NAME --config docs/safety_people.toml --json`, per scene.
+const SAFETY_CELLS: [(&str, &str); 2] = [
+    ("workbench", "safety_workbench.json"),
+    ("shared-floor", "safety_shared_floor.json"),
+];
 const SAFETY: [&str; 2] = ["safety_report.json", "safety_report_seed2.json"];
 const SAFETY_LABELS: [&str; 2] = [
     "safety_report_oracle_labels.json",
@@ -426,6 +436,41 @@ fn cells(s: &Sources) -> Result<String, ReportError> {
         }
     }
     md.finish(&[c])
+}
+
+fn safety_cells(s: &Sources) -> Result<String, ReportError> {
+    let mut md = Md::new(&[
+        "scene",
+        "eyes",
+        "violating frames (episodes)",
+        "contacts",
+        "min separation while moving (m)",
+        "productivity",
+        "of the oracle's",
+        "goals per episode",
+    ]);
+    let mut files = Vec::new();
+    for (scene, file) in SAFETY_CELLS {
+        let f = s.get(file)?;
+        for r in f.rows("rows")? {
+            md.row([
+                format!("`{scene}`"),
+                format!("`{}`", r.str("eyes")?),
+                format!(
+                    "{} ({})",
+                    r.int("violations")?,
+                    r.int("violation_episodes")?
+                ),
+                count(r.int("contacts")?),
+                m3(r.num("min_separation_moving")?),
+                pct(r.num("productivity")?),
+                pct(r.num("productivity_vs_oracle")?),
+                format!("{:.2}", r.num("goals_per_episode")?),
+            ]);
+        }
+        files.push(f);
+    }
+    md.finish(&files)
 }
 
 /// The detectors of the paper run by their JSON id, in table order, with what each is.
