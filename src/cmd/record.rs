@@ -23,7 +23,7 @@ pub struct Args {
     /// Frames an episode (30 ms each; default the config's episode length).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub steps: Option<u32>,
-    /// The eyes that drive the controller (ray_pf, pf, kf, detector, blind, nobody).
+    /// The eyes that drive the controller (ray_pf, pf, kf, detector, people, blind, nobody).
     #[arg(long)]
     pub eyes: Option<String>,
     /// A trained detector's directory (`insideout train`) for the pf, kf and detector eyes;
@@ -57,7 +57,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(e) = &args.eyes {
         cfg.eyes = serde_json::from_value::<EyesKind>(json!(e)).map_err(|_| {
             anyhow::anyhow!(
-                "--eyes: unknown eyes {e:?}; use ray_pf, pf, kf, detector, blind or nobody"
+                "--eyes: unknown eyes {e:?}; use ray_pf, pf, kf, detector, people, blind or nobody"
             )
         })?;
     }
