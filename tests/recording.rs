@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use insideout::env::{ArmMode, Scene, SensorKind};
+use insideout::env::{ArmMode, Scene, SensorKind, Status};
 use insideout::recording::{self, PoseSource, RecordingConfig};
 use insideout::safety::EyesKind;
 
@@ -13,6 +13,48 @@ fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("insideout-rec-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
+}
+
+/// A one-frame ROS 2 bag: a joint state with `velocity` and one ranger's reading.
+fn write_bag(path: &std::path::Path, velocity: Vec<f64>) {
+    use insideout::recording::messages::{self, JointState, Range};
+    use std::collections::BTreeMap;
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut w = mcap::Writer::new(file).unwrap();
+    let mut channel = |name: &str, topic: &str| {
+        let schema = messages::schema(name).unwrap();
+        let id = w.add_schema(name, "ros2msg", schema.as_bytes()).unwrap();
+        w.add_channel(id, topic, "cdr", &BTreeMap::new()).unwrap()
+    };
+    let (js, range) = (
+        channel(messages::JOINT_STATE, "/joint_states"),
+        channel(messages::RANGE, "/tof/r0_s00"),
+    );
+    let stamp = 30_000_000;
+    let joint = JointState {
+        stamp,
+        name: insideout::recording::JOINT_NAMES.map(String::from).to_vec(),
+        position: vec![0.0, -1.57, 1.2, -1.2, -1.57, 0.0],
+        velocity,
+    };
+    let reading = Range {
+        stamp,
+        frame_id: "tof_r0_s00".into(),
+        field_of_view: 0.436,
+        min_range: 0.0,
+        max_range: 2.0,
+        range: 1.25,
+    };
+    for (ch, data) in [(js, joint.encode()), (range, reading.encode())] {
+        let header = mcap::records::MessageHeader {
+            channel_id: ch,
+            sequence: 0,
+            log_time: stamp,
+            publish_time: stamp,
+        };
+        w.write_to_known_channel(&header, &data).unwrap();
+    }
+    w.finish().unwrap();
 }
 
 #[test]
@@ -114,6 +156,16 @@ fn bad_logs_and_configs_are_named_errors() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("base_joint"), "{e}");
+    // The config's joint names order a message's joints.
+    let mut other = cfg.clone();
+    other.topics.joint_names.swap(0, 1);
+    let swapped = recording::read(path, Some(other), false).unwrap();
+    let own = recording::read(path, None, false).unwrap();
+    let (a, b) = (&own.frames[5].observation, &swapped.frames[5].observation);
+    assert_eq!(
+        (a.joint_angles[0], a.joint_angles[1]),
+        (b.joint_angles[1], b.joint_angles[0])
+    );
     // Topics where nothing was recorded.
     let mut other = cfg.clone();
     other.topics.sensors = "/ranges".into();
@@ -122,6 +174,24 @@ fn bad_logs_and_configs_are_named_errors() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("/ranges/"), "{e}");
+    // A joint state without velocities: refused, not read as an arm at rest.
+    let bag = out.join("no_velocities.mcap");
+    write_bag(&bag, Vec::new());
+    let e = recording::read(&bag, Some(cfg.clone()), false)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no velocity for shoulder_pan_joint"), "{e}");
+    // The same bag with them reads, posed from the joint states.
+    write_bag(&bag, vec![0.0; 6]);
+    let log = recording::read(&bag, Some(cfg.clone()), false).unwrap();
+    assert_eq!(log.poses, PoseSource::Kinematics);
+    assert_eq!(log.frames.len(), 1);
+    let r = &log.frames[0].observation.readings;
+    assert_eq!((r[0].status, r[0].distance), (Status::Valid, 1.25));
+    assert!(
+        r[1..].iter().all(|r| r.status == Status::Dropout),
+        "a silent sensor is a dropout"
+    );
     // Not a file at all.
     assert!(recording::read(&out.join("none.mcap"), None, false).is_err());
     // The oracle cannot be recorded: a robot's log has no truth to see by.

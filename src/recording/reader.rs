@@ -403,8 +403,16 @@ fn joint_order(
                 format!("a joint state has no position for {n}"),
             ));
         };
+        // The protective distance needs the joints' speeds: a state without them is refused
+        // rather than read as an arm at rest.
+        let Some(&v) = js.velocity.get(i) else {
+            return Err(invalid(
+                path,
+                format!("a joint state has no velocity for {n}: SSM needs the joints' speeds"),
+            ));
+        };
         q[j] = p as f32;
-        qd[j] = js.velocity.get(i).copied().unwrap_or(0.0) as f32;
+        qd[j] = v as f32;
         if !(q[j].is_finite() && qd[j].is_finite()) {
             return Err(invalid(path, format!("joint {n}'s state is not finite")));
         }
