@@ -99,7 +99,11 @@ def read_recording(path: str, config: dict[str, Any] | None = None) -> dict[str,
             msg = decoders[schema.id](message.data)
             if topic == js_topic:
                 order = [list(msg.name).index(n) for n in names]
-                vel = list(msg.velocity) or [0.0] * len(msg.position)
+                vel = list(msg.velocity)
+                if len(vel) != len(msg.position):
+                    raise ValueError(
+                        f"{path}: a joint state without velocities (SSM needs the joints' speeds)"
+                    )
                 joints.append(
                     (_stamp(msg.header), [msg.position[i] for i in order], [vel[i] for i in order])
                 )
