@@ -15,7 +15,8 @@ fn dir(name: &str) -> PathBuf {
     d
 }
 
-/// A one-frame ROS 2 bag: a joint state with `velocity` and one ranger's reading.
+/// A one-frame ROS 2 bag stamped in wall-clock time: a joint state with `velocity` and one
+/// ranger's reading.
 fn write_bag(path: &std::path::Path, velocity: Vec<f64>) {
     use insideout::recording::messages::{self, JointState, Range};
     use std::collections::BTreeMap;
@@ -30,7 +31,8 @@ fn write_bag(path: &std::path::Path, velocity: Vec<f64>) {
         channel(messages::JOINT_STATE, "/joint_states"),
         channel(messages::RANGE, "/tof/r0_s00"),
     );
-    let stamp = 30_000_000;
+    // A real bag's wall-clock stamp (2025-12-17): far past an f32 second's resolution.
+    let stamp = 1_766_000_000_030_000_000;
     let joint = JointState {
         stamp,
         name: insideout::recording::JOINT_NAMES.map(String::from).to_vec(),
@@ -87,6 +89,7 @@ fn a_recorded_episode_replays_bit_for_bit() {
     // kinematics, so such a replay is close, not bit-exact (the kinematic arm's is exact).
     let kin = recording::read(&rec[0].path, None, true).unwrap();
     assert_eq!(kin.poses, PoseSource::Kinematics);
+    assert_eq!(kin.frames.len(), log.frames.len());
     let mut worst = 0.0f32;
     for (a, b) in log.frames.iter().zip(&kin.frames) {
         for (r, s) in a.observation.readings.iter().zip(&b.observation.readings) {
@@ -186,7 +189,13 @@ fn bad_logs_and_configs_are_named_errors() {
     let log = recording::read(&bag, Some(cfg.clone()), false).unwrap();
     assert_eq!(log.poses, PoseSource::Kinematics);
     assert_eq!(log.frames.len(), 1);
-    let r = &log.frames[0].observation.readings;
+    let o = &log.frames[0].observation;
+    assert_eq!(
+        (o.time, o.joints_time),
+        (0.0, 0.0),
+        "stamps count from the log's first"
+    );
+    let r = &o.readings;
     assert_eq!((r[0].status, r[0].distance), (Status::Valid, 1.25));
     assert!(
         r[1..].iter().all(|r| r.status == Status::Dropout),

@@ -45,12 +45,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let check = || -> anyhow::Result<()> {
         for r in &rows {
             let c = &r.live;
-            if args.check && (c.frames == 0 || c.identical != c.frames) {
+            if args.check && (c.recorded == 0 || c.identical != c.recorded) {
                 anyhow::bail!(
-                    "--check: {} replays {}/{} recorded frames identical{}",
+                    "--check: {} replays {}/{} recorded decisions identical{}",
                     r.summary.file,
                     c.identical,
-                    c.frames,
+                    c.recorded,
                     c.first_difference.map_or(String::new(), |t| format!(
                         " (first difference at {t:.3} s)"
                     ))
@@ -69,13 +69,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     print!("{}", recording::table(&summaries));
     for r in &rows {
         let c = &r.live;
-        let versus = if c.frames == 0 {
+        let versus = if c.recorded == 0 {
             "no live decisions recorded".to_string()
         } else {
             format!(
-                "{}/{} frames identical to the live run{} (largest position difference {:.3e} m)",
+                "{}/{} recorded frames identical to the live run{} (largest position difference {:.3e} m)",
                 c.identical,
-                c.frames,
+                c.recorded,
                 c.first_difference
                     .map_or(String::new(), |t| format!(", first difference at {t:.3} s")),
                 c.max_position_difference

@@ -174,6 +174,13 @@ impl RecordingConfig {
                 "name circle-fit, pushed-out or a trained detector's directory",
             ));
         }
+        if self.safety.paper.oracle_labels {
+            return Err(Error::invalid(
+                "safety.paper.oracle_labels",
+                "a recording's eyes class the readings with the robot's own twin: the truth \
+                 labels are not in a robot's log",
+            ));
+        }
         self.topics.validate()?;
         self.safety.validate()
     }

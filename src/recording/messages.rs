@@ -61,8 +61,8 @@ pub fn schema(name: &str) -> Option<String> {
             "# Every reading's sensor pose, world frame, in reading order, as the robot's kinematics placed it.\n\
              std_msgs/Header header\n\
              float32[] origin # m, 3 per reading\n\
-             float32[] direction # unit axis (the sensor frame's +z), 3 per reading\n\
-             float32[] up # unit reference (the sensor frame's +x), 3 per reading\n",
+             float32[] direction # unit axis, 3 per reading (the env's sensor frame's +z; the /tf frame's +x)\n\
+             float32[] up # unit reference, 3 per reading (the env's sensor frame's +x; the /tf frame's +z)\n",
             &header,
         ),
         POSE_COV => deps(

@@ -1,12 +1,13 @@
 //! [`read`]: an MCAP file back into the robot's [`Observation`]s, frame by frame, with the
 //! truth and the live run's decisions where the file has them.
 //!
-//! A frame is the set of sensor messages (`Range`, `ZoneFrame`, `SensorPoses`) that share a
-//! header stamp: a sensor with no message in a frame is a dropout. Its joint state is the
+//! A frame is the sensor messages (`Range`, `ZoneFrame`, `SensorPoses`) stamped within half a
+//! sensor period of its first: a sensor with no message in a frame is a dropout. Stamps count
+//! from the log's first, and frames before the first joint state are skipped. Its joint state is the
 //! latest `JointState` stamped at or before it. A `Range` carries no sigma, so a reading gets
 //! its sensor's noise model at the reported range (as the env's sensors report it); its
-//! status follows REP 117 (`+inf` no target, `NaN` or below `min_range` invalid, beyond
-//! `max_range` no target). The readings' poses are the `SensorPoses` message's when the frame
+//! status follows REP 117 (`+inf` or beyond `max_range` no target, `-inf` or below
+//! `min_range` a return at `min_range`, `NaN` invalid). The readings' poses are the `SensorPoses` message's when the frame
 //! has one (exact), else the robot's kinematics at the joint state (the robot model and the
 //! sensor mounts of the config): what a ROS 2 bag of a real cell gives.
 
@@ -103,6 +104,10 @@ pub struct Log {
     pub messages: usize,
     /// See `messages`.
     pub ignored: usize,
+    /// The live run's decisions the file holds (a replay that is exact matches every one).
+    pub decisions: usize,
+    /// Frames dropped for coming before the first joint state.
+    pub skipped: usize,
 }
 
 #[derive(Default)]
@@ -145,7 +150,7 @@ pub fn read(path: &Path, config: Option<RecordingConfig>, kinematics: bool) -> R
         .collect();
     let mut parts: BTreeMap<Stamp, Parts> = BTreeMap::new();
     let mut joints: Vec<(Stamp, [f32; NUM_JOINTS], [f32; NUM_JOINTS])> = Vec::new();
-    let (mut messages, mut ignored) = (0, 0);
+    let (mut messages, mut ignored, mut decisions) = (0, 0, 0);
     let sensor_prefix = format!("{}/", topics.sensors.trim_end_matches('/'));
     let stream = MessageStream::new(&buf).map_err(|e| invalid(path, e))?;
     for m in stream {
@@ -154,22 +159,25 @@ pub fn read(path: &Path, config: Option<RecordingConfig>, kinematics: bool) -> R
         let topic = m.channel.topic.as_str();
         let schema = m.channel.schema.as_ref().map_or("", |s| s.name.as_str());
         let data = &m.data[..];
+        let at = |e: Error| invalid(path, format!("{topic} at log time {} ns: {e}", m.log_time));
         if topic == topics.joint_states {
-            let js = JointState::decode(data)?;
+            let js = JointState::decode(data).map_err(at)?;
             let (q, qd) = joint_order(&js, &topics.joint_names, path)?;
             joints.push((js.stamp, q, qd));
-        } else if topic == topics.sensor_poses && !kinematics {
-            let p = SensorPoses::decode(data)?;
+        } else if topic == topics.sensor_poses {
+            // With `kinematics` the poses are not used, but they still mark a frame: one in
+            // which every sensor dropped out is a frame all the same.
+            let p = SensorPoses::decode(data).map_err(at)?;
             let stamp = p.stamp;
             parts.entry(stamp).or_default().poses = Some(p);
         } else if topic.starts_with(&sensor_prefix) && schema == messages::RANGE {
-            let r = Range::decode(data)?;
+            let r = Range::decode(data).map_err(at)?;
             let Some(&k) = by_frame.get(r.frame_id.as_str()) else {
                 return Err(unknown_frame(path, &r.frame_id, frames_of.len()));
             };
             parts.entry(r.stamp).or_default().ranges.push((k, r));
         } else if topic.starts_with(&sensor_prefix) && schema == messages::ZONE_FRAME {
-            let z = ZoneFrame::decode(data)?;
+            let z = ZoneFrame::decode(data).map_err(at)?;
             let Some(&k) = by_frame.get(z.frame_id.as_str()) else {
                 return Err(unknown_frame(path, &z.frame_id, frames_of.len()));
             };
@@ -195,6 +203,7 @@ pub fn read(path: &Path, config: Option<RecordingConfig>, kinematics: bool) -> R
                     .collect(),
             });
         } else if topic == topics.decision {
+            decisions += 1;
             let d: LiveDecision =
                 serde_json::from_slice(data).map_err(|e| invalid(path, format!("{topic}: {e}")))?;
             parts.entry(m.log_time).or_default().live = Some(d);
@@ -203,11 +212,30 @@ pub fn read(path: &Path, config: Option<RecordingConfig>, kinematics: bool) -> R
         }
     }
     joints.sort_by_key(|j| j.0);
+    // Stamps count from the log's first (a real bag's are wall-clock times, far beyond an f32
+    // second's resolution); our own start at 0, so theirs are unchanged.
+    let origin = (parts.keys().next().copied().into_iter())
+        .chain(joints.first().map(|j| j.0))
+        .min()
+        .unwrap_or(0);
+    let window = (f64::from(env.physics.sensor_period) * 0.5e9) as u64;
+    let parts = group(parts, window);
     let model = RobotModel::from_config(&env.robot)?;
     let mounts = env.sensors.place(&model);
     let layout = env.sensors.layout();
+    if parts.len().saturating_mul(layout.len()) > MAX_READINGS {
+        return Err(invalid(
+            path,
+            format!(
+                "{} frames of {} readings is more than the {MAX_READINGS} readings a replay holds: split the log",
+                parts.len(),
+                layout.len()
+            ),
+        ));
+    }
     let mut frames = Vec::with_capacity(parts.len());
     let mut poses = PoseSource::Recorded;
+    let mut skipped = 0;
     for (stamp, p) in parts {
         if p.ranges.is_empty() && p.zones.is_empty() && p.poses.is_none() {
             // Truth or decisions alone are no frame of the robot's.
@@ -215,14 +243,9 @@ pub fn read(path: &Path, config: Option<RecordingConfig>, kinematics: bool) -> R
         }
         let at = joints.partition_point(|j| j.0 <= stamp);
         let Some(&(js_stamp, q, qd)) = at.checked_sub(1).and_then(|i| joints.get(i)) else {
-            return Err(invalid(
-                path,
-                format!(
-                    "the frame at {} s comes before any joint state on {}",
-                    seconds_of(stamp),
-                    topics.joint_states
-                ),
-            ));
+            // A frame before the first joint state cannot be placed: a bag often starts so.
+            skipped += 1;
+            continue;
         };
         let mut obs = Observation {
             readings: layout
@@ -237,8 +260,8 @@ pub fn read(path: &Path, config: Option<RecordingConfig>, kinematics: bool) -> R
                 .collect(),
             joint_angles: q,
             joint_velocities: qd,
-            time: seconds_of(stamp),
-            joints_time: seconds_of(js_stamp),
+            time: seconds_of(stamp - origin),
+            joints_time: seconds_of(js_stamp - origin),
         };
         for (k, r) in &p.ranges {
             let i = frames_of[*k].readings.start;
@@ -288,7 +311,7 @@ pub fn read(path: &Path, config: Option<RecordingConfig>, kinematics: bool) -> R
                 r.sigma = z.sigma[j];
             }
         }
-        match &p.poses {
+        match p.poses.as_ref().filter(|_| !kinematics) {
             Some(sp)
                 if sp.origin.len() == 3 * obs.readings.len()
                     && sp.direction.len() == sp.origin.len()
@@ -329,6 +352,15 @@ pub fn read(path: &Path, config: Option<RecordingConfig>, kinematics: bool) -> R
             live: p.live,
         });
     }
+    if frames.is_empty() && skipped > 0 {
+        return Err(invalid(
+            path,
+            format!(
+                "every one of its {skipped} frames comes before the first joint state on {}",
+                topics.joint_states
+            ),
+        ));
+    }
     if frames.is_empty() {
         return Err(invalid(
             path,
@@ -344,7 +376,31 @@ pub fn read(path: &Path, config: Option<RecordingConfig>, kinematics: bool) -> R
         poses,
         messages,
         ignored,
+        decisions,
+        skipped,
     })
+}
+
+/// The most readings (frames × readings a frame) a replay holds in memory (about 1.3 GB).
+pub const MAX_READINGS: usize = 20_000_000;
+
+/// Merges the parts whose stamps lie within `window` ns of a frame's first: rangers that stamp
+/// their messages apart (a real cell's) make one frame, not one frame each.
+fn group(parts: BTreeMap<Stamp, Parts>, window: u64) -> Vec<(Stamp, Parts)> {
+    let mut out: Vec<(Stamp, Parts)> = Vec::new();
+    for (stamp, p) in parts {
+        match out.last_mut() {
+            Some((start, frame)) if stamp - *start < window => {
+                frame.ranges.extend(p.ranges);
+                frame.zones.extend(p.zones);
+                frame.poses = frame.poses.take().or(p.poses);
+                frame.truth = frame.truth.take().or(p.truth);
+                frame.live = frame.live.take().or(p.live);
+            }
+            _ => out.push((stamp, p)),
+        }
+    }
+    out
 }
 
 /// `point` from the rest, as the env computes it.
@@ -363,10 +419,14 @@ pub fn place_from_kinematics(model: &RobotModel, mounts: &[Sensor], obs: &mut Ob
     }
 }
 
-/// A `Range`'s value as the env's reading: distance and status (REP 117).
+/// A `Range`'s value as the env's reading: distance and status (REP 117: `-inf` is an object
+/// too close to range, the nearest return there is, so it and a value below `min_range` are a
+/// return at `min_range`; `+inf` or beyond `max_range` is no target; `NaN` is invalid).
 fn range_reading(range: f32, min_range: f32, max_range: f32) -> (f32, Status) {
-    if range.is_nan() || range == f32::NEG_INFINITY || range < min_range.max(0.0) {
+    if range.is_nan() {
         (max_range, Status::Invalid)
+    } else if range < min_range.max(0.0) {
+        (min_range.clamp(0.0, max_range), Status::Valid)
     } else if range > max_range {
         (max_range, Status::NoTarget)
     } else {
@@ -440,4 +500,41 @@ fn own_config(path: &Path, buf: &[u8]) -> Result<RecordingConfig> {
         return serde_json::from_str(text).map_err(|e| invalid(path, format!("its config: {e}")));
     }
     Err(missing())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_follow_rep_117() {
+        assert_eq!(range_reading(1.25, 0.0, 2.0), (1.25, Status::Valid));
+        assert_eq!(range_reading(2.0, 0.0, 2.0), (2.0, Status::Valid));
+        assert_eq!(
+            range_reading(f32::INFINITY, 0.0, 2.0),
+            (2.0, Status::NoTarget)
+        );
+        assert_eq!(range_reading(2.5, 0.0, 2.0), (2.0, Status::NoTarget));
+        // Too close to range is the nearest return there is, not no evidence.
+        assert_eq!(
+            range_reading(f32::NEG_INFINITY, 0.03, 2.0),
+            (0.03, Status::Valid)
+        );
+        assert_eq!(range_reading(0.01, 0.03, 2.0), (0.03, Status::Valid));
+        assert_eq!(range_reading(f32::NAN, 0.0, 2.0), (2.0, Status::Invalid));
+    }
+
+    #[test]
+    fn rangers_stamped_apart_make_one_frame() {
+        let mut parts = BTreeMap::new();
+        for (stamp, k) in [(1_000, 0), (1_004_000, 1), (14_000_000, 2), (31_000_000, 0)] {
+            let p: &mut Parts = parts.entry(stamp).or_default();
+            p.ranges.push((k, Range::default()));
+        }
+        // Half of 30 ms: the first three are one frame, the fourth the next.
+        let frames = group(parts, 15_000_000);
+        assert_eq!(frames.len(), 2);
+        assert_eq!((frames[0].0, frames[0].1.ranges.len()), (1_000, 3));
+        assert_eq!((frames[1].0, frames[1].1.ranges.len()), (31_000_000, 1));
+    }
 }

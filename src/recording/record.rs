@@ -38,13 +38,6 @@ pub fn record(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Vec<Recorded>> {
     cfg.validate()?;
-    if cfg.safety.paper.oracle_labels {
-        return Err(Error::invalid(
-            "safety.paper.oracle_labels",
-            "a recording's eyes class the readings with the robot's own twin: the truth labels \
-             are not in a robot's log",
-        ));
-    }
     if episodes == 0 || episodes > 10_000 {
         return Err(Error::invalid(
             "episodes",

@@ -17,7 +17,9 @@ use crate::safety::{Decision, RobotSide, Scorer, Sight, controller_for};
 /// How a replay compares with the live run it was recorded from.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Comparison {
-    /// Frames with a recorded decision.
+    /// Decisions the file holds.
+    pub recorded: usize,
+    /// Frames replayed with a recorded decision (fewer than `recorded`: frames were lost).
     pub frames: usize,
     /// Of them, frames whose estimate and decision equal the live run's to the last bit.
     pub identical: usize,
@@ -77,7 +79,10 @@ pub fn replay(log: &Log, file: &Path) -> Result<Replayed> {
         None => None,
     }
     .transpose()?;
-    let mut live = Comparison::default();
+    let mut live = Comparison {
+        recorded: log.decisions,
+        ..Comparison::default()
+    };
     let start = Instant::now();
     for f in &log.frames {
         let (sight, decision) = side.frame(&f.observation, None, dt, None)?;

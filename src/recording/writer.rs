@@ -316,8 +316,8 @@ impl EpisodeWriter {
     }
 
     /// What Foxglove draws of the frame: the links' frames (the arm's capsules are locked to
-    /// them, and the sensors' frames fixed in them, both sent once), the people, the returns
-    /// coloured by the robot's class, and the particle cloud.
+    /// them, and the sensors' frames fixed in them, both sent about once a second), the
+    /// people, the returns coloured by the robot's class, and the particle cloud.
     fn draw(&mut self, v: &FrameView<'_>, t: Stamp) -> Result<()> {
         let obs = v.observation;
         let links = self.model.forward_kinematics(&obs.joint_angles);
@@ -325,7 +325,10 @@ impl EpisodeWriter {
             .map(|(i, p)| foxglove::transform(t, "world", &link_frame(i + 1), p))
             .collect();
         let mut entities = Vec::new();
-        if self.frames == 0 {
+        // The static parts again about once a second: a viewer that seeks shows the latest
+        // message of each topic, and should find the arm and the fixtures there.
+        let every = (1.0 / self.env.physics.sensor_period).round().max(1.0) as usize;
+        if self.frames.is_multiple_of(every) {
             transforms.extend(self.sensor_transforms(t));
             entities.extend(self.arm_entities(t));
             entities.push(self.fixtures().finish(t));
@@ -370,7 +373,9 @@ impl EpisodeWriter {
         (self.sensors.iter())
             .filter_map(|s| {
                 let m = mounts.get(s.readings.start)?;
-                let x = m.rays[0];
+                // A multizone sensor's axis is its zones' centre rays' mean (a symmetric grid).
+                let zones = mounts.get(s.readings.clone())?;
+                let x = zones.iter().map(|z| z.rays[0]).sum::<Vector>().normalize();
                 let z = m.up - x * m.up.dot(x);
                 let rot = if z.length() > 1e-6 {
                     let z = z.normalize();

@@ -2,9 +2,10 @@
 same topics) as the dataset's columns.
 
 It reads what ``insideout replay`` reads, the same way (``docs/recording.md``): a frame is the
-sensor messages sharing a header stamp, a sensor without a message in a frame is a dropout
-(status 3), a ``sensor_msgs/msg/Range`` follows REP 117 (``+inf`` no target, ``NaN`` invalid),
-and the joint state is the latest stamped at or before the frame. Columns (N frames, S
+sensor messages stamped within half a sensor period of its first, a sensor without a message
+in a frame is a dropout (status 3), a ``sensor_msgs/msg/Range`` follows REP 117 (``+inf`` no
+target, ``-inf`` a return at ``min_range``, ``NaN`` invalid), times count from the log's first
+stamp, and the joint state is the latest stamped at or before the frame. Columns (N frames, S
 readings in the layout's order):
 
 ``times`` (N,), ``joint_angles`` and ``joint_velocities`` (N, 6), ``distances`` and
@@ -98,6 +99,9 @@ def read_recording(path: str, config: dict[str, Any] | None = None) -> dict[str,
                 decoders[schema.id] = factory.decoder_for("cdr", schema)
             msg = decoders[schema.id](message.data)
             if topic == js_topic:
+                missing = [n for n in names if n not in msg.name]
+                if missing:
+                    raise ValueError(f"{path}: a joint state has no joint {missing[0]!r} (it names {list(msg.name)})")
                 order = [list(msg.name).index(n) for n in names]
                 vel = list(msg.velocity)
                 if len(vel) != len(msg.position):
@@ -114,10 +118,27 @@ def read_recording(path: str, config: dict[str, Any] | None = None) -> dict[str,
             else:
                 raise ValueError(f"{path}: no sensor of the config has frame {msg.header.frame_id!r}")
     joints.sort(key=lambda j: j[0])
+    # Stamps count from the log's first; sensor messages within half a sensor period of a
+    # frame's first stamp are that frame (as the Rust reader groups them).
+    origin = min([*frames, *(j[0] for j in joints)], default=0)
+    window = int(float(config["safety"]["paper"]["env"]["physics"]["sensor_period"]) * 0.5e9)
+    grouped: dict[int, dict[str, Any]] = {}
+    start = None
+    for t in sorted(frames):
+        if start is None or t - start >= window:
+            start = t
+            grouped[start] = {"sensors": []}
+        part = frames[t]
+        grouped[start]["sensors"].extend(part.get("sensors", []))
+        if "poses" in part:
+            grouped[start].setdefault("poses", part["poses"])
+    joint_stamps = [j[0] for j in joints]
+    # A frame before the first joint state cannot be placed: skipped, as the replay does.
+    frames = {t: p for t, p in grouped.items() if bisect.bisect_right(joint_stamps, t) > 0}
     stamps = sorted(frames)
     n, s = len(stamps), sensors[-1][1] + sensors[-1][2] if sensors else 0
     cols: dict[str, np.ndarray] = {
-        "times": np.array([s_ * 1e-9 for s_ in stamps], dtype=np.float32),
+        "times": np.array([(s_ - origin) * 1e-9 for s_ in stamps], dtype=np.float32),
         "joint_angles": np.zeros((n, 6), np.float32),
         "joint_velocities": np.zeros((n, 6), np.float32),
         "distances": np.zeros((n, s), np.float32),
@@ -129,22 +150,24 @@ def read_recording(path: str, config: dict[str, Any] | None = None) -> dict[str,
     if has_poses:
         for c in ("origins", "directions", "ups"):
             cols[c] = np.zeros((n, s, 3), np.float32)
-    joint_stamps = [j[0] for j in joints]
     for i, t in enumerate(stamps):
         k = bisect.bisect_right(joint_stamps, t) - 1
-        if k < 0:
-            raise ValueError(f"{path}: the frame at {t * 1e-9} s comes before any joint state")
         cols["joint_angles"][i] = joints[k][1]
         cols["joint_velocities"][i] = joints[k][2]
         for msg in frames[t].get("sensors", []):
             _, first, count, max_range = by_frame[msg.header.frame_id]
             if hasattr(msg, "zones_per_side"):
+                if not len(msg.range) == len(msg.status) == count:
+                    raise ValueError(f"{path}: {msg.header.frame_id} sends {len(msg.range)} zones, the config has {count}")
                 cols["distances"][i, first : first + count] = msg.range
                 cols["statuses"][i, first : first + count] = msg.status
                 continue
             r = msg.range
-            if math.isnan(r) or r == -math.inf or r < max(msg.min_range, 0.0):
+            if math.isnan(r):
                 cols["statuses"][i, first] = 2
+            elif r < max(msg.min_range, 0.0):  # REP 117: -inf is too close to range
+                cols["distances"][i, first] = min(max(msg.min_range, 0.0), max_range)
+                cols["statuses"][i, first] = 0
             elif r > max_range:
                 cols["statuses"][i, first] = 1
             else:
