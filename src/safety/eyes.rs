@@ -45,7 +45,7 @@ pub enum EyesKind {
     Blind,
     /// The ray filter's sight, and everyone the multi-target tracker follows
     /// ([`crate::people::PeopleTracker`], on the same classes) kept clear of as an obstacle
-    /// with its own covariance and velocity: a second person whom no ray touches this frame
+    /// at its velocity with its position covariance: a second person whom no ray touches this frame
     /// is not forgotten. For cells with several people; not in the default table.
     People,
     /// The positive control, not in the default table: eyes that always report nobody, so the

@@ -7,7 +7,9 @@
 //! `eyes.rs` (the oracle's sight, the one reader of the truth, and the [`SensingEyes`]: the
 //! paper's trackers on its detector, the detector alone, the blind cell), `record.rs` (what a
 //! run records: [`FrameRecord`], [`EyesRun`], [`EpisodeRuns`]), `run.rs` (the experiment:
-//! [`run`], [`closed_loop`], [`score`]), `report.rs` ([`SafetyReport`] and its JSON),
+//! [`run`], [`closed_loop`], [`score`]), `robot_side.rs` (one frame of the robot's side,
+//! [`RobotSide`], which a replay runs too), `scorer.rs` (a frame judged against the truth,
+//! [`Scorer`]), `report.rs` ([`SafetyReport`] and its JSON),
 //! `figure.rs` (drawn from the records), `log.rs` (the records as per-frame CSV files:
 //! [`write_log`]), `watchdog.rs` (the [`Watchdog`] over the robot's streams: stale frames,
 //! frozen joint states), `fault.rs` (the faults `--faults` injects: [`FaultKind`],
@@ -26,7 +28,9 @@ pub mod figure;
 mod log;
 mod record;
 mod report;
+mod robot_side;
 mod run;
+mod scorer;
 mod watchdog;
 
 pub use calibration::{
@@ -40,8 +44,10 @@ pub use fault::{FaultKind, FaultRow, FaultsConfig, Injector};
 pub use log::{LOG_COLUMNS, write_log};
 pub use record::{EpisodeRuns, EyesRun, FrameRecord};
 pub use report::{EyesRow, SafetyReport};
+pub use robot_side::RobotSide;
 pub use run::{
-    FaultTrace, FrameTruth, FrameView, RobotSide, Scorer, calibrate_eyes, closed_loop,
-    controller_for, fault_runs, run, run_episode, run_faulted, run_observed, score, score_fault,
+    FaultTrace, FrameView, calibrate_eyes, closed_loop, controller_for, fault_runs, run,
+    run_episode, run_faulted, run_observed, score, score_fault,
 };
+pub use scorer::{FrameTruth, Scorer};
 pub use watchdog::{StreamFault, Watchdog};

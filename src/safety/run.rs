@@ -10,22 +10,19 @@ use std::sync::mpsc;
 use std::time::Instant;
 
 use insideout_data::Dataset;
-use insideout_env::{
-    Action, Body, Env, Info, Label, NUM_JOINTS, Observation, RobotModel, SensorLayout, Step,
-};
+use insideout_env::{Action, Env, Info, Label, NUM_JOINTS, Observation, Step};
 use insideout_learn::Detector;
-use insideout_track::Estimate;
-use insideout_track::ssm::assess;
 
 use super::calibration::{Calibration, calibrate};
 use super::config::SafetyConfig;
-use super::controller::{Decision, Mode, Reason, Sight, SsmController};
-use super::eyes::{EyesKind, SensingEyes, oracle_sight};
+use super::controller::{Decision, Mode, Sight, SsmController};
+use super::eyes::{EyesKind, SensingEyes};
 use super::fault::{FaultKind, FaultRow, FaultsConfig, Injector};
 use super::figure;
 use super::record::{EpisodeRuns, EyesRun, FrameRecord};
 use super::report::{EyesRow, SafetyReport};
-use super::watchdog::Watchdog;
+use super::robot_side::RobotSide;
+use super::scorer::{FrameTruth, Scorer};
 use crate::error::{Error, Result};
 use crate::paper::{Progress, StageSeconds, kind_name, simulate_and_train};
 
@@ -523,7 +520,7 @@ pub struct FaultTrace {
 
 /// [`run_episode`] with `fault` injected into what the robot's software reads (the truth the
 /// run is scored on is untouched); returns its [`FaultTrace`] beside the run when faulted.
-/// Every run, faulted or not, passes each frame through the [`Watchdog`] before the eyes and
+/// Every run, faulted or not, passes each frame through the [`Watchdog`](super::Watchdog) before the eyes and
 /// the controller read it.
 #[allow(clippy::too_many_arguments)]
 pub fn run_faulted(
@@ -563,255 +560,6 @@ pub struct FrameView<'a> {
     pub record: &'a FrameRecord,
     /// The eyes (none for the oracle and the positive control).
     pub eyes: Option<&'a SensingEyes<'a>>,
-}
-
-/// The robot's side of one frame, shared by the live loop and a replay so that both decide
-/// alike: the [`Watchdog`] over the streams, the eyes (or the oracle's or the positive
-/// control's sight) and the controller, all from what the robot's software read.
-pub struct RobotSide<'a> {
-    kind: EyesKind,
-    watchdog: Watchdog,
-    eyes: Option<SensingEyes<'a>>,
-    controller: SsmController,
-    /// The oracle's obstacles: everyone but person 0, as they truly are.
-    others: Vec<Estimate>,
-}
-
-impl<'a> RobotSide<'a> {
-    /// The eyes of `kind` (trackers seeded with `tracker_seed`) and a fresh copy of
-    /// `controller`, for the sensors `layout`.
-    pub fn new(
-        cfg: &SafetyConfig,
-        kind: EyesKind,
-        controller: &SsmController,
-        layout: &SensorLayout,
-        detector: &'a Detector,
-        detector_rmse: f32,
-        tracker_seed: u64,
-    ) -> Result<RobotSide<'a>> {
-        let mut controller = controller.clone();
-        controller.reset();
-        let mut eyes = match kind {
-            EyesKind::Oracle | EyesKind::Nobody => None,
-            k => Some(SensingEyes::new(
-                k,
-                &cfg.paper,
-                layout,
-                detector,
-                detector_rmse,
-                tracker_seed,
-            )?),
-        };
-        if let Some(e) = &mut eyes {
-            e.reset(tracker_seed);
-        }
-        Ok(RobotSide {
-            kind,
-            watchdog: Watchdog::new(),
-            eyes,
-            controller,
-            others: Vec::new(),
-        })
-    }
-
-    /// The eyes, if these are sensing ones.
-    pub fn eyes(&self) -> Option<&SensingEyes<'a>> {
-        self.eyes.as_ref()
-    }
-
-    /// The controller (its arm model).
-    pub fn controller(&self) -> &SsmController {
-        &self.controller
-    }
-
-    /// One frame: `seen` is what the robot's software read, `dt` the nominal frame period.
-    /// `truth` is read only by the oracle (its sight) and by eyes built with
-    /// `oracle_labels` (its labels); `fault` may corrupt the eyes' sight.
-    pub fn frame(
-        &mut self,
-        seen: &Observation,
-        truth: Option<&Info>,
-        dt: f32,
-        fault: Option<&Injector>,
-    ) -> Result<(Sight, Decision)> {
-        let stream_fault = self.watchdog.check(seen, dt);
-        let sight = match &mut self.eyes {
-            // A frame not fit to decide from is a fault to a safe state; the eyes do not see
-            // it (a stale frame is no new evidence).
-            _ if stream_fault.is_some() => Sight::Fault,
-            // The positive control: sees nobody, ever.
-            None if self.kind == EyesKind::Nobody => Sight::Nobody,
-            // The upper bound: the true person state. No other eyes reads the truth.
-            None => match truth {
-                Some(info) => oracle_sight(info),
-                None => {
-                    return Err(Error::invalid(
-                        "eyes",
-                        "the oracle's sight is the simulator's truth, which this run lacks",
-                    ));
-                }
-            },
-            // What the robot senses, and nothing else (the truth labels are read only by
-            // the `oracle_labels` baseline's eyes). An eyes error is a fault to a safe state
-            // (a protective stop), not an abort.
-            Some(e) => {
-                let labels = truth.map_or(&[][..], |i| &i.labels[..]);
-                let sight = e.see(seen, labels, dt);
-                match fault {
-                    // The fault's clock is the episode's, not the (maybe frozen) frame's.
-                    Some(f) => f.corrupt_sight(truth.map_or(seen.time, |i| i.time), sight),
-                    None => sight,
-                }
-                .unwrap_or(Sight::Fault)
-            }
-        };
-        self.others.clear();
-        if self.kind == EyesKind::Oracle
-            && let Some(info) = truth
-        {
-            let others = info.people.iter().filter(|p| p.id != 0);
-            self.others.extend(others.map(|p| Estimate {
-                mean: [p.pose.x, p.pose.y, p.pose.vx, p.pose.vy],
-                cov: [[0.0; 4]; 4],
-            }));
-        }
-        let obstacles = match &self.eyes {
-            Some(e) => e.obstacles(),
-            None => &self.others[..],
-        };
-        let decision = self
-            .controller
-            .decide_with_obstacles(seen, &sight, obstacles);
-        Ok((sight, decision))
-    }
-}
-
-/// What the scorer needs of the truth each frame.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FrameTruth {
-    /// Episode time (s).
-    pub time: f32,
-    /// Person 0's floor state (x, y, vx, vy; m, m/s).
-    pub human: [f32; 4],
-    /// The true separation (m).
-    pub min_separation: f32,
-    /// The arm program's commanded joint target (rad): a change means the arm moves.
-    pub commanded: [f32; NUM_JOINTS],
-    /// Everyone else in the cell: floor state (x, y, vx, vy) and body. The arm is scored
-    /// against whoever its motion endangers most.
-    pub others: Vec<([f32; 4], Body)>,
-}
-
-impl FrameTruth {
-    /// The scorer's part of the env's truth.
-    pub fn of(info: &Info) -> FrameTruth {
-        let h = &info.human;
-        FrameTruth {
-            time: info.time,
-            human: [h.x, h.y, h.vx, h.vy],
-            min_separation: info.min_separation,
-            commanded: info.robot.commanded,
-            others: (info.people.iter())
-                .filter(|p| p.id != 0)
-                .map(|p| ([p.pose.x, p.pose.y, p.pose.vx, p.pose.vy], p.body))
-                .collect(),
-        }
-    }
-}
-
-/// Scores each frame's decision against the truth with the standard's semantics: a stop is
-/// scored at its decision with the full `S_p`, and for the rest of it against its braking
-/// residual (no second `T_r`, `v_h` as at the decision); the arm moves while its commanded
-/// target changes or a joint frame moves at `standstill_below` m/s or faster.
-pub struct Scorer {
-    model: RobotModel,
-    body: Body,
-    dt: f32,
-    /// `v_h` at the decision of the protective stop under way, if one is.
-    stop_v_h: Option<f32>,
-    commanded: [f32; NUM_JOINTS],
-    /// The joint frames' world positions at the last frame, for the standstill monitor.
-    frames_at: [[f32; 3]; NUM_JOINTS],
-}
-
-impl Scorer {
-    /// A scorer for the arm `model` starting at joint angles `q0` with commanded target
-    /// `commanded0`, frames `dt` apart, the person's body `body`.
-    pub fn new(
-        model: RobotModel,
-        body: Body,
-        dt: f32,
-        q0: &[f32; NUM_JOINTS],
-        commanded0: [f32; NUM_JOINTS],
-    ) -> Scorer {
-        let frames_at = joint_origins(&model, q0);
-        Scorer {
-            model,
-            body,
-            dt,
-            stop_v_h: None,
-            commanded: commanded0,
-            frames_at,
-        }
-    }
-
-    /// The frame whose robot state is `obs`, truth `truth` and decision `decision`.
-    pub fn score(
-        &mut self,
-        cfg: &SafetyConfig,
-        controller: &SsmController,
-        obs: &Observation,
-        truth: &FrameTruth,
-        decision: &Decision,
-    ) -> FrameRecord {
-        let est = Estimate {
-            mean: truth.human,
-            cov: [[0.0; 4]; 4],
-        };
-        let (q, qd) = (obs.joint_angles, obs.joint_velocities);
-        let braking = self.stop_v_h.is_some();
-        let ssm = match self.stop_v_h {
-            Some(v_h) => cfg.ssm.braking_residual(v_h),
-            None => cfg.ssm.clone(),
-        };
-        let mut truth_now = assess(&ssm, controller.arm(), &q, &qd, &est, &self.body);
-        for (state, body) in &truth.others {
-            let other = Estimate {
-                mean: *state,
-                cov: [[0.0; 4]; 4],
-            };
-            let a = assess(&ssm, controller.arm(), &q, &qd, &other, body);
-            if a.margin() < truth_now.margin() {
-                truth_now = a;
-            }
-        }
-        self.stop_v_h = match decision.mode {
-            Mode::Stopped => Some(self.stop_v_h.unwrap_or(truth_now.terms.v_h)),
-            _ => None,
-        };
-        let commanded_moved = truth.commanded != self.commanded;
-        self.commanded = truth.commanded;
-        let now_at = joint_origins(&self.model, &q);
-        let speed = frame_speed(&self.frames_at, &now_at, self.dt);
-        self.frames_at = now_at;
-        FrameRecord {
-            time: truth.time,
-            scale: decision.scale,
-            mode: decision.mode,
-            separation: decision.separation,
-            protective_distance: decision.protective_distance,
-            true_separation: truth.min_separation,
-            true_margin: truth_now.margin(),
-            moving: commanded_moved || speed >= cfg.standstill_below,
-            braking,
-            fault: decision.reason == Reason::Fault,
-            reason: decision.reason,
-            terms: decision.terms,
-            link: decision.link,
-            true_terms: truth_now.terms,
-            true_link: truth_now.approach.link,
-        }
-    }
 }
 
 /// [`run_faulted`], handing every frame to `observe` as it happens (a recorder); an error
@@ -924,27 +672,6 @@ pub fn run_observed(
         goals,
     };
     Ok((run, trace))
-}
-
-/// The world positions of the arm's six link frames at joint angles `q` (rad).
-fn joint_origins(model: &RobotModel, q: &[f32; NUM_JOINTS]) -> [[f32; 3]; NUM_JOINTS] {
-    model.forward_kinematics(q).map(|p| {
-        let t = p.translation;
-        [t.x, t.y, t.z]
-    })
-}
-
-/// The fastest joint frame's speed between two frames `dt` apart (m/s): what a monitored
-/// standstill watches (the tool flange is the last frame; the elbow can be faster).
-fn frame_speed(before: &[[f32; 3]; NUM_JOINTS], after: &[[f32; 3]; NUM_JOINTS], dt: f32) -> f32 {
-    before
-        .iter()
-        .zip(after)
-        .map(|(a, b)| {
-            let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() / dt
-        })
-        .fold(0.0, f32::max)
 }
 
 /// Scores every eyes over `episodes` against the truth (see [`EyesRow`]).
