@@ -201,6 +201,21 @@ fn bad_logs_and_configs_are_named_errors() {
         r[1..].iter().all(|r| r.status == Status::Dropout),
         "a silent sensor is a dropout"
     );
+    // A URDF robot's recording carries its description; a replay refuses a changed file.
+    let urdf = out.join("arm.urdf");
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/env/robots/ur10.urdf");
+    std::fs::copy(shipped, &urdf).unwrap();
+    let mut own = cfg.clone();
+    own.safety.paper.env.robot.urdf = Some(urdf.clone());
+    let rec = recording::record(&own, &out.join("urdf"), 1, 9000, &mut |_, _| {}).unwrap();
+    recording::read(&rec[0].path, None, false).unwrap();
+    let mut text = std::fs::read_to_string(&urdf).unwrap();
+    text.push_str("<!-- edited -->\n");
+    std::fs::write(&urdf, text).unwrap();
+    let e = recording::read(&rec[0].path, None, false)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not the robot this was recorded with"), "{e}");
     // Not a file at all.
     assert!(recording::read(&out.join("none.mcap"), None, false).is_err());
     // The oracle cannot be recorded: a robot's log has no truth to see by.

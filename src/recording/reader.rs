@@ -22,7 +22,7 @@ use serde::Deserialize;
 use super::config::RecordingConfig;
 use super::messages::{self, JointState, Range, SensorPoses, Stamp, ZoneFrame, seconds_of};
 use super::sensors::sensor_frames;
-use super::writer::METADATA_NAME;
+use super::writer::{METADATA_NAME, ROBOT_DESCRIPTION};
 use crate::error::{Error, Result};
 use crate::safety::{FrameTruth, Mode};
 
@@ -142,6 +142,7 @@ pub fn read(path: &Path, config: Option<RecordingConfig>, kinematics: bool) -> R
         None => own_config(path, &buf)?,
     };
     config.validate()?;
+    check_robot_description(path, &buf, &config)?;
     let env = &config.safety.paper.env;
     let topics = &config.topics;
     let frames_of = sensor_frames(&env.sensors);
@@ -478,6 +479,41 @@ fn joint_order(
         }
     }
     Ok((q, qd))
+}
+
+/// A recording of a URDF robot carries its description: the config's `robot.urdf` must still
+/// hold the same, or the replay would drive another robot than the one recorded.
+fn check_robot_description(path: &Path, buf: &[u8], config: &RecordingConfig) -> Result<()> {
+    let Some(urdf) = &config.safety.paper.env.robot.urdf else {
+        return Ok(());
+    };
+    let Some(summary) = mcap::Summary::read(buf).map_err(|e| invalid(path, e))? else {
+        return Ok(());
+    };
+    let index = (summary.attachment_indexes.iter()).find(|a| a.name == ROBOT_DESCRIPTION);
+    let Some(index) = index else {
+        return Ok(());
+    };
+    let recorded = mcap::read::attachment(buf, index).map_err(|e| invalid(path, e))?;
+    let now = std::fs::read(urdf).map_err(|e| {
+        invalid(
+            path,
+            format!(
+                "robot.urdf {} cannot be read ({e}); the recording's own description is its {ROBOT_DESCRIPTION} attachment",
+                urdf.display()
+            ),
+        )
+    })?;
+    if now != recorded.data.as_ref() {
+        return Err(invalid(
+            path,
+            format!(
+                "robot.urdf {} is not the robot this was recorded with (its {ROBOT_DESCRIPTION} attachment differs)",
+                urdf.display()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The `insideout` metadata record's config.

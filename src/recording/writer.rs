@@ -27,6 +27,9 @@ use crate::safety::{FrameTruth, FrameView, Sight};
 /// The metadata record that holds the [`RecordingConfig`] (JSON under the key `config`).
 pub const METADATA_NAME: &str = "insideout";
 
+/// The attachment that holds a URDF robot's description, as `robot.urdf` read when recording.
+pub const ROBOT_DESCRIPTION: &str = "robot_description.urdf";
+
 /// The most particles drawn (evenly strided through the cloud), on every
 /// `PARTICLE_EVERY`th frame (10 Hz at the paper's 30 ms): the cloud's shape and motion at a
 /// fifth of the file, where every particle of every frame would be most of it.
@@ -149,7 +152,7 @@ impl EpisodeWriter {
             mcap.attach(&Attachment {
                 log_time: 0,
                 create_time: 0,
-                name: "robot_description.urdf".into(),
+                name: ROBOT_DESCRIPTION.into(),
                 media_type: "application/xml".into(),
                 data: data.into(),
             })
