@@ -326,7 +326,7 @@ pub fn read(path: &Path, config: Option<RecordingConfig>, kinematics: bool) -> R
                         sp.direction[3 * i + 2],
                     ];
                     r.up = [sp.up[3 * i], sp.up[3 * i + 1], sp.up[3 * i + 2]];
-                    place(r);
+                    r.place();
                 }
             }
             Some(sp) => {
@@ -402,12 +402,6 @@ fn group(parts: BTreeMap<Stamp, Parts>, window: u64) -> Vec<(Stamp, Parts)> {
         }
     }
     out
-}
-
-/// `point` from the rest, as the env computes it.
-fn place(r: &mut Reading) {
-    use insideout_env::rapier3d::prelude::Vector;
-    r.point = (Vector::from(r.origin) + Vector::from(r.direction) * r.distance).into();
 }
 
 /// Every reading's pose from the joint angles: the link poses of the robot's own model and

@@ -9,6 +9,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+use insideout_env::low_level::Sensor;
 use insideout_env::rapier3d::prelude::{Matrix, Pose, Rotation, Vector};
 use insideout_env::{CellShape, EnvConfig, Label, RobotModel, SensorKind, Status};
 use mcap::records::{MessageHeader, Metadata};
@@ -79,6 +80,8 @@ pub struct EpisodeWriter {
     path: PathBuf,
     ch: Channels,
     sensors: Vec<SensorFrame>,
+    /// The readings' mounts in their links' frames, for the sensors' `/tf` frames.
+    mounts: Vec<Sensor>,
     model: RobotModel,
     env: EnvConfig,
     seq: u32,
@@ -173,6 +176,7 @@ impl EpisodeWriter {
                 returns,
                 particles,
             },
+            mounts: env.sensors.place(model),
             sensors,
             model: model.clone(),
             env,
@@ -372,7 +376,7 @@ impl EpisodeWriter {
     /// Each sensor's frame in its link's (ROS's convention for a ranger: +x along its axis,
     /// +z toward the sensor's reference direction), from the mounts of the config.
     fn sensor_transforms(&self, t: Stamp) -> Vec<serde_json::Value> {
-        let mounts = self.env.sensors.place(&self.model);
+        let mounts = &self.mounts;
         (self.sensors.iter())
             .filter_map(|s| {
                 let m = mounts.get(s.readings.start)?;
